@@ -1,0 +1,8 @@
+rad_module(meshing
+  src/atomic_file.cpp
+  src/scene.cpp
+  src/obj_loader.cpp
+  src/toml_loader.cpp
+  src/triangulate.cpp
+  src/hierarchy.cpp)
+target_link_libraries(rad_meshing PRIVATE CGAL::CGAL OpenMesh::OpenMeshCore tomlplusplus::tomlplusplus)

@@ -1,0 +1,91 @@
+#pragma once
+// The scene as read from disk: input polygons grouped into named surfaces, their
+// materials, point lights, cameras, the length unit and the settings the file asks for.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rad/meshing/vec3.h"
+
+namespace rad::meshing {
+
+/// A diffuse material. `rho` is the diffuse reflectance per channel, each in [0,1).
+/// `emission` is the emitted exitance E in W/m^2 (an OBJ `Ke` radiance becomes pi*Ke).
+struct Material {
+  std::string name;
+  Rgb rho{0.5, 0.5, 0.5};
+  Rgb emission{};
+};
+
+/// One planar input polygon, vertices in scene units, counter-clockwise seen from the
+/// side its normal points to (the lit side). May be non-convex; never self-intersecting.
+struct Polygon {
+  std::vector<Vec3> vertices;
+  int material = 0;  ///< index into Scene::materials
+  int surface = 0;   ///< index into Scene::surfaces
+  std::string file;  ///< where it came from, for messages
+  int line = 0;
+};
+
+/// A named group of polygons (an OBJ `o`/`g`). Reports are made per surface.
+struct Surface {
+  std::string name;
+};
+
+/// An isotropic point light. Radiant power per channel is `power_W * color`
+/// (so `color` = (1,1,1) splits power_W equally into each of the three channels).
+struct PointLight {
+  Vec3 position;  ///< scene units
+  double power_W = 0;
+  Rgb color{1, 1, 1};
+};
+
+struct Camera {
+  std::string name;
+  Vec3 eye, look_at, up{0, 1, 0};
+  double fov_deg = 45;  ///< vertical field of view
+};
+
+/// Settings a scene file may give. Unset ones fall back to the defaults of the stage.
+struct SceneSettings {
+  std::optional<double> patch_size;    ///< scene units
+  std::optional<double> element_size;  ///< scene units
+  std::optional<double> tolerance;
+  std::optional<int> max_iterations;
+  std::optional<int> visibility_rays;
+};
+
+struct Scene {
+  std::vector<Polygon> polygons;
+  std::vector<Surface> surfaces;
+  std::vector<Material> materials;
+  std::vector<PointLight> lights;
+  std::vector<Camera> cameras;
+  std::string unit = "m";         ///< name of the length unit of every coordinate
+  double meters_per_unit = 1.0;   ///< e.g. 0.001 for "mm"
+  SceneSettings settings;
+  std::string source;             ///< the file it was read from
+  std::vector<std::string> warnings;  ///< e.g. dropped degenerate faces, with file:line
+
+  /// Index of the surface named `name`, created when it does not exist yet.
+  int surface_index(const std::string& name);
+};
+
+/// Metres per unit for a unit name ("m", "cm", "mm", "km", "in", "ft"); nullopt if unknown.
+std::optional<double> meters_per_unit(const std::string& unit);
+
+/// Reads a `.toml` scene file or a bare `.obj` (with its `.mtl`). Throws InputError
+/// naming the file and line on any problem; degenerate (zero-area) faces are dropped
+/// and reported in Scene::warnings. `default_unit` applies to a bare OBJ.
+Scene load_scene(const std::filesystem::path& path, const std::string& default_unit = "m");
+
+/// Reads an OBJ file (and the MTL files it names) into `scene`, applying `transform`
+/// (row-major 3x4 affine, applied to every vertex) as it goes.
+void load_obj(const std::filesystem::path& path, Scene& scene, const double transform[12]);
+
+/// Checks the scene as the solver needs it: finite coordinates, rho in [0,1),
+/// emission >= 0, at least one polygon. Throws InputError.
+void validate_scene(const Scene& scene);
+
+}  // namespace rad::meshing

@@ -1,0 +1,50 @@
+#pragma once
+// The baked solution as plain values: what a .vtp file holds. The contract between
+// baking and viewing: render/export/view need nothing else.
+#include <array>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/solve.h"
+
+namespace rad::viewer {
+
+using meshing::Rgb;
+using meshing::Vec3;
+
+struct BakedSolution {
+  std::vector<Vec3> points;                 ///< scene units
+  std::vector<std::vector<int>> cells;      ///< polygons (element outlines), CCW
+  std::vector<Rgb> cell_radiosity;          ///< B per element, W/m^2
+  std::vector<Rgb> cell_reflectance;
+  std::vector<Rgb> cell_emission;           ///< E per element, W/m^2
+  std::vector<int> cell_surface;            ///< index into surface_names
+  std::vector<Rgb> point_radiosity;         ///< B per vertex, averaged within one surface
+  std::vector<std::string> surface_names;
+  std::vector<meshing::Camera> cameras;
+  std::string unit = "m";
+  double meters_per_unit = 1;
+  /// Everything else worth keeping: settings, the solve report, the source scene.
+  /// Written as field data (strings); numbers formatted with full precision.
+  std::map<std::string, std::string> metadata;
+};
+
+/// Builds the baked solution from a bake: element mesh, per-element values and the
+/// per-vertex average (area-weighted over the elements of the same surface).
+BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
+                                  const solver::Solution& solution,
+                                  const std::map<std::string, std::string>& settings);
+
+/// Writes VTK XML PolyData (.vtp). Written to a temporary file in the same folder and
+/// renamed, so an existing file is replaced only by a complete one. Throws std::runtime_error.
+void write_solution(const BakedSolution& solution, const std::filesystem::path& path);
+
+/// Reads a .vtp written by write_solution. Throws meshing::InputError naming the file
+/// and what is missing.
+BakedSolution read_solution(const std::filesystem::path& path);
+
+}  // namespace rad::viewer
