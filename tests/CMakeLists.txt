@@ -1,18 +1,20 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
-# rad_test(NAME SOURCES... LIBS ...): one GoogleTest binary, its tests registered with CTest.
+# rad_test(NAME SOURCES ... LIBS ... [PROPERTIES ...]): one GoogleTest binary, its tests
+# registered with CTest (extra PROPERTIES such as RESOURCE_LOCK apply to each test).
 function(rad_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main rad_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
   target_compile_definitions(${name} PRIVATE
     RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RAD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${T_PROPERTIES})
 endfunction()
 
 add_subdirectory(meshing)
 add_subdirectory(solver)
 add_subdirectory(viewer)
+add_subdirectory(integration)
 add_subdirectory(cli)

@@ -1,1 +1,413 @@
-int main() { return 0; }
+// radiosity: the command-line front end. Thin on purpose: it parses flags, calls the
+// meshing, solver and viewer libraries, and turns their errors into messages and exit codes.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "rad/meshing/atomic_file.h"
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/input_error.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/solve.h"
+#include "rad/viewer/baked_solution.h"
+#include "rad/viewer/render.h"
+
+namespace fs = std::filesystem;
+using rad::meshing::Camera;
+using rad::meshing::Vec3;
+
+namespace {
+
+constexpr int kExitInput = 2;    // bad input: the user can fix the file or the flags
+constexpr int kExitRuntime = 3;  // something failed while working (I/O, rendering)
+
+std::string fmt_double(double v, int precision = 6) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+std::string fmt_g17(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// "1,2,3" -> Vec3, for --eye/--look-at/--up.
+Vec3 parse_vec3(const std::string& flag, const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    size_t used = 0;
+    double d = 0;
+    try {
+      d = std::stod(item, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(d)) {
+      throw CLI::ValidationError(flag, "'" + text + "' is not three finite numbers X,Y,Z");
+    }
+    v.push_back(d);
+  }
+  if (v.size() != 3) throw CLI::ValidationError(flag, "'" + text + "' needs exactly three numbers X,Y,Z");
+  return {v[0], v[1], v[2]};
+}
+
+bool stderr_is_tty() { return ::isatty(fileno(stderr)) != 0; }
+
+std::string format_seconds(double s) {
+  if (s < 1) return fmt_double(s * 1000, 3) + " ms";
+  if (s < 120) return fmt_double(s, 3) + " s";
+  return fmt_double(s / 60, 3) + " min";
+}
+
+// ---------------------------------------------------------------------------------------
+struct BakeArgs {
+  std::string scene;
+  std::string output;
+  std::string surfaces_csv;
+  std::string unit = "m";
+  double patch_size = 0;
+  double element_size = 0;
+  double tolerance = 0;
+  int max_iterations = 0;
+  int visibility_rays = 0;
+  int threads = 0;
+  uint64_t seed = 1;
+  bool quiet = false;
+};
+
+void write_surfaces_csv(const fs::path& path, const std::vector<rad::solver::SurfaceSummary>& rows) {
+  rad::meshing::write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
+    out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b\n";
+    for (const auto& r : rows) {
+      // Names with commas or quotes would break the columns: quote them as RFC 4180 says.
+      std::string name = r.name;
+      if (name.find_first_of(",\"\n") != std::string::npos) {
+        std::string q = "\"";
+        for (char c : name) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
+        name = q + "\"";
+      }
+      out << name << ',' << fmt_g17(r.area_m2);
+      for (const auto* c : {&r.rho, &r.emission, &r.radiosity}) {
+        out << ',' << fmt_g17(c->r) << ',' << fmt_g17(c->g) << ',' << fmt_g17(c->b);
+      }
+      out << '\n';
+    }
+    out.close();
+    if (!out) throw std::runtime_error(path.string() + ": write failed");
+  });
+}
+
+int run_bake(const BakeArgs& a) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  rad::meshing::Scene scene = rad::meshing::load_scene(a.scene, a.unit);
+  rad::meshing::validate_scene(scene);
+  for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+  const double load_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  // Flags override the scene file, which overrides the built-in defaults.
+  rad::meshing::MeshingOptions mopt;
+  mopt.patch_size = a.patch_size;
+  mopt.element_size = a.element_size;
+  mopt = rad::meshing::resolve_options(scene, mopt);
+
+  rad::solver::SolverSettings sopt;
+  sopt.tolerance = a.tolerance > 0 ? a.tolerance : scene.settings.tolerance.value_or(sopt.tolerance);
+  sopt.max_iterations =
+      a.max_iterations > 0 ? a.max_iterations : scene.settings.max_iterations.value_or(sopt.max_iterations);
+  sopt.visibility_rays =
+      a.visibility_rays > 0 ? a.visibility_rays : scene.settings.visibility_rays.value_or(sopt.visibility_rays);
+  sopt.threads = a.threads;
+  sopt.seed = a.seed;
+
+  const auto t1 = Clock::now();
+  rad::meshing::Hierarchy hierarchy = rad::meshing::build_hierarchy(scene, mopt);
+  const double mesh_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  if (!a.quiet) {
+    std::cerr << "meshed " << scene.polygons.size() << " polygons into " << hierarchy.patches.size()
+              << " patches and " << hierarchy.elements.size() << " elements (patch "
+              << fmt_double(hierarchy.options.patch_size) << " " << scene.unit << ", element "
+              << fmt_double(hierarchy.options.element_size) << " " << scene.unit << ")\n";
+  }
+
+  const bool tty = stderr_is_tty();
+  double last_print = -1e9;
+  auto progress = [&](const rad::solver::Progress& p) {
+    if (a.quiet) return;
+    // On a terminal one line is rewritten in place; in a log, a line every 2 s at most.
+    if (!tty && p.elapsed_seconds - last_print < 2.0) return;
+    last_print = p.elapsed_seconds;
+    // Unshot energy falls roughly geometrically; extrapolate the time to the tolerance.
+    std::string eta;
+    if (p.unshot_fraction > sopt.tolerance && p.unshot_fraction < 1 && p.elapsed_seconds > 0.5) {
+      const double rate = -std::log(p.unshot_fraction) / p.elapsed_seconds;
+      if (rate > 0) eta = ", ~" + format_seconds(std::log(p.unshot_fraction / sopt.tolerance) / rate) + " left";
+    }
+    std::ostringstream line;
+    line << "  shot " << p.iteration << "  unshot " << fmt_double(p.unshot_fraction, 3) << "  rays "
+         << p.rays_cast << "  " << format_seconds(p.elapsed_seconds) << eta;
+    if (tty) {
+      std::cerr << "\r" << line.str() << "\033[K" << std::flush;
+    } else {
+      std::cerr << line.str() << "\n";
+    }
+  };
+  rad::solver::Solution solution = rad::solver::solve(scene, hierarchy, sopt, progress);
+  if (tty && !a.quiet) std::cerr << "\n";
+  const auto& r = solution.report;
+
+  std::map<std::string, std::string> settings = {
+      {"scene", fs::absolute(a.scene).lexically_normal().string()},
+      {"unit", scene.unit},
+      {"settings.patch_size", fmt_g17(hierarchy.options.patch_size)},
+      {"settings.element_size", fmt_g17(hierarchy.options.element_size)},
+      {"settings.tolerance", fmt_g17(sopt.tolerance)},
+      {"settings.max_iterations", std::to_string(sopt.max_iterations)},
+      {"settings.visibility_rays", std::to_string(sopt.visibility_rays)},
+      {"settings.seed", std::to_string(sopt.seed)},
+      {"settings.form_factors", "raycast"},
+      {"settings.solver", "progressive"},
+  };
+  const auto t2 = Clock::now();
+  rad::viewer::BakedSolution baked = rad::viewer::make_baked_solution(scene, hierarchy, solution, settings);
+  fs::path out(a.output);
+  if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
+  rad::viewer::write_solution(baked, out);
+  if (!a.surfaces_csv.empty()) {
+    fs::path csv(a.surfaces_csv);
+    if (!csv.parent_path().empty()) fs::create_directories(csv.parent_path());
+    write_surfaces_csv(csv, rad::solver::summarize_surfaces(scene, hierarchy, solution));
+  }
+  const double write_seconds = std::chrono::duration<double>(Clock::now() - t2).count();
+  const double total = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  const double balance =
+      r.emitted_power > 0 ? std::abs(r.emitted_power - r.absorbed_power) / r.emitted_power : 0.0;
+  std::cout << "bake summary: " << a.scene << "\n"
+            << "  input polygons    " << r.input_polygons << "\n"
+            << "  patches           " << r.patches << "\n"
+            << "  elements          " << r.elements << "\n"
+            << "  form factors      " << r.form_factors_stored << " stored (patch -> element, float)\n"
+            << "  rays cast         " << r.rays_cast << "\n"
+            << "  load + mesh time  " << format_seconds(load_seconds + mesh_seconds) << "\n"
+            << "  form-factor time  " << format_seconds(r.form_factor_seconds) << "\n"
+            << "  solve time        " << format_seconds(r.solve_seconds) << "\n"
+            << "  write time        " << format_seconds(write_seconds) << "\n"
+            << "  total time        " << format_seconds(total) << "\n"
+            << "  iterations        " << r.iterations << " shots\n"
+            << "  unshot fraction   " << fmt_double(r.unshot_fraction, 4) << " (tolerance "
+            << fmt_double(r.tolerance, 3) << (r.converged ? ", converged)" : ", NOT converged)") << "\n"
+            << "  residual          " << fmt_double(r.residual, 4) << " (||B - E - rho F B|| / ||B||)\n"
+            << "  energy            emitted " << fmt_double(r.emitted_power, 6) << " W, absorbed "
+            << fmt_double(r.absorbed_power, 6) << " W (difference " << fmt_double(balance * 100, 3)
+            << "% of emitted: unshot + escaped)\n"
+            << "  wrote             " << out.string();
+  if (!a.surfaces_csv.empty()) std::cout << ", " << a.surfaces_csv;
+  std::cout << "\n";
+  if (!r.converged) {
+    // The solution is still valid (and marked as not converged in its field data).
+    std::cerr << "warning: stopped before the tolerance was met; raise --max-iterations to go on\n";
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------
+struct RenderArgs {
+  std::string solution;
+  std::string output;
+  std::string camera;
+  std::string eye, look_at, up = "0,1,0";
+  double fov = 0;
+  int width = 512;
+  int height = 512;
+  double exposure = 0;
+};
+
+// VTK's X11 build needs a display. Without one, re-run ourselves under xvfb-run rather
+// than crash inside VTK: that is what the user would do by hand anyway.
+void ensure_display(int argc, char** argv) {
+  const char* display = std::getenv("DISPLAY");
+  if (display && *display) return;
+  if (std::getenv("RAD_NO_XVFB")) {
+    throw std::runtime_error("no X display (DISPLAY is unset): run under `xvfb-run -a`");
+  }
+  ::setenv("RAD_NO_XVFB", "1", 1);  // never loop
+  std::vector<char*> args;
+  args.push_back(const_cast<char*>("xvfb-run"));
+  args.push_back(const_cast<char*>("-a"));
+  for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
+  args.push_back(nullptr);
+  ::execvp("xvfb-run", args.data());
+  throw std::runtime_error(
+      "no X display (DISPLAY is unset) and xvfb-run is not installed: install xvfb or set DISPLAY");
+}
+
+Camera pick_camera(const RenderArgs& a, const rad::viewer::BakedSolution& s) {
+  if (!a.eye.empty() || !a.look_at.empty()) {
+    if (a.eye.empty() || a.look_at.empty()) {
+      throw CLI::ValidationError("--eye/--look-at", "give both --eye and --look-at");
+    }
+    Camera c;
+    c.name = "command line";
+    c.eye = parse_vec3("--eye", a.eye);
+    c.look_at = parse_vec3("--look-at", a.look_at);
+    c.up = parse_vec3("--up", a.up);
+    c.fov_deg = a.fov > 0 ? a.fov : 45.0;
+    return c;
+  }
+  Camera c;
+  if (!a.camera.empty()) {
+    c = rad::viewer::find_camera(s, a.camera);
+  } else if (!s.cameras.empty()) {
+    c = s.cameras.front();
+  } else {
+    c = rad::viewer::default_camera(s, double(a.width) / a.height);
+  }
+  if (a.fov > 0) c.fov_deg = a.fov;
+  return c;
+}
+
+int run_render(const RenderArgs& a, int argc, char** argv) {
+  const std::string ext = fs::path(a.output).extension().string();
+  if (ext != ".png" && ext != ".exr") {
+    throw CLI::ValidationError("-o", "'" + a.output + "': unsupported image format (use .png or .exr)");
+  }
+  rad::viewer::BakedSolution s = rad::viewer::read_solution(a.solution);
+  Camera cam = pick_camera(a, s);
+  ensure_display(argc, argv);
+  rad::viewer::RenderOptions ro;
+  ro.camera = cam;
+  ro.width = a.width;
+  ro.height = a.height;
+  rad::viewer::Image img = rad::viewer::render(s, ro);
+  fs::path out(a.output);
+  if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
+  rad::viewer::write_image(img, out, rad::viewer::solution_exposure_scale(s), a.exposure);
+  std::cout << "rendered " << a.solution << " from camera '" << cam.name << "' (" << a.width << "x"
+            << a.height << ") to " << a.output << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "radiosity: view-independent diffuse global illumination.\n"
+      "Bake a scene once, then render, export or walk through the solution."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "radiosity 0.1.0");
+
+  BakeArgs bake;
+  auto* bake_cmd = app.add_subcommand("bake", "Mesh a scene, compute form factors and solve for radiosity");
+  bake_cmd->add_option("scene", bake.scene, "Scene file: .toml (see docs/scene-format.md) or .obj with .mtl")
+      ->required();
+  bake_cmd->add_option("-o,--output", bake.output, "Solution file to write (.vtp)")->required();
+  bake_cmd->add_option("--surfaces", bake.surfaces_csv, "Also write a per-surface CSV report");
+  bake_cmd->add_option("--unit", bake.unit, "Length unit of a bare .obj (m, cm, mm, km, in, ft)")
+      ->capture_default_str();
+  bake_cmd->add_option("--patch-size", bake.patch_size, "Largest patch edge, scene units (default: scene file, else diagonal/10)")
+      ->check(CLI::PositiveNumber);
+  bake_cmd->add_option("--element-size", bake.element_size,
+                       "Largest element edge, scene units (default: scene file, else patch size / 4)")
+      ->check(CLI::PositiveNumber);
+  bake_cmd->add_option("--tolerance", bake.tolerance, "Stop when the unshot fraction falls below this (default 1e-3)")
+      ->check(CLI::Range(1e-12, 1.0));
+  bake_cmd->add_option("--max-iterations", bake.max_iterations, "Cap on patch shots (default 100000)")
+      ->check(CLI::PositiveNumber);
+  bake_cmd->add_option("--visibility-rays", bake.visibility_rays,
+                       "Shadow rays per patch-element pair, at most (default 16)")
+      ->check(CLI::Range(1, 4096));
+  bake_cmd->add_option("--threads", bake.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  bake_cmd->add_option("--seed", bake.seed, "Seed of the sample patterns")->capture_default_str();
+  bake_cmd->add_flag("-q,--quiet", bake.quiet, "No progress output");
+
+  RenderArgs render;
+  auto* render_cmd = app.add_subcommand("render", "Render a baked solution offscreen to .png or .exr");
+  render_cmd->add_option("solution", render.solution, "Solution file (.vtp)")->required();
+  render_cmd->add_option("-o,--output", render.output, "Image to write: .exr (linear radiance) or .png (sRGB)")
+      ->required();
+  auto* camera_opt = render_cmd->add_option("--camera", render.camera, "A camera stored in the solution, by name");
+  auto* eye_opt = render_cmd->add_option("--eye", render.eye, "Camera position X,Y,Z (scene units)");
+  auto* look_opt = render_cmd->add_option("--look-at", render.look_at, "Point looked at X,Y,Z");
+  camera_opt->excludes(eye_opt)->excludes(look_opt);
+  render_cmd->add_option("--up", render.up, "Up vector X,Y,Z")->capture_default_str();
+  render_cmd->add_option("--fov", render.fov, "Vertical field of view, degrees")->check(CLI::Range(0.01, 179.0));
+  render_cmd->add_option("--width", render.width, "Image width in pixels")->check(CLI::Range(1, 16384))->capture_default_str();
+  render_cmd->add_option("--height", render.height, "Image height in pixels")->check(CLI::Range(1, 16384))->capture_default_str();
+  render_cmd->add_option("--exposure", render.exposure, "PNG exposure in EV stops on top of the automatic one")
+      ->capture_default_str();
+
+  std::string export_in, export_out;
+  double export_exposure = 0;
+  auto* export_cmd = app.add_subcommand("export", "Export a baked solution as a vertex-coloured mesh (.ply)");
+  export_cmd->add_option("solution", export_in, "Solution file (.vtp)")->required();
+  export_cmd->add_option("-o,--output", export_out, "Mesh to write (.ply)")->required();
+  export_cmd->add_option("--exposure", export_exposure, "Exposure of the 8-bit colours, EV stops")->capture_default_str();
+
+  std::string view_in, view_camera;
+  auto* view_cmd = app.add_subcommand("view", "Walk through a baked solution in a window");
+  view_cmd->add_option("solution", view_in, "Solution file (.vtp)")->required();
+  view_cmd->add_option("--camera", view_camera, "Start from this stored camera");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*bake_cmd) return run_bake(bake);
+    if (*render_cmd) return run_render(render, argc, argv);
+    if (*export_cmd) {
+      if (fs::path(export_out).extension() != ".ply") {
+        throw CLI::ValidationError("-o", "'" + export_out + "': export writes .ply");
+      }
+      rad::viewer::BakedSolution s = rad::viewer::read_solution(export_in);
+      fs::path out(export_out);
+      if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
+      rad::viewer::export_ply(s, out, export_exposure);
+      std::cout << "exported " << s.cells.size() << " elements, " << s.points.size() << " vertices to "
+                << export_out << "\n";
+      return 0;
+    }
+    if (*view_cmd) {
+      rad::viewer::BakedSolution s = rad::viewer::read_solution(view_in);
+      std::optional<Camera> cam;
+      if (!view_camera.empty()) cam = rad::viewer::find_camera(s, view_camera);
+      else if (!s.cameras.empty()) cam = s.cameras.front();
+      ensure_display(argc, argv);
+      rad::viewer::view(s, cam);
+      return 0;
+    }
+  } catch (const rad::meshing::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const CLI::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+  return 0;
+}

@@ -1,1 +1,118 @@
-// placeholder
+#include "rad/viewer/baked_solution.h"
+
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace rad::viewer {
+namespace {
+
+// %.17g round-trips every double exactly, so a report read back from a .vtp compares
+// equal to the one the solver produced.
+std::string format_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+std::string format_number(int v) { return std::to_string(v); }
+std::string format_number(std::uint64_t v) { return std::to_string(v); }
+std::string format_bool(bool v) { return v ? "true" : "false"; }
+
+void add_report(const solver::SolveReport& r, std::map<std::string, std::string>& meta) {
+  meta["report.input_polygons"] = format_number(r.input_polygons);
+  meta["report.patches"] = format_number(r.patches);
+  meta["report.elements"] = format_number(r.elements);
+  meta["report.rays_cast"] = format_number(r.rays_cast);
+  meta["report.form_factors_stored"] = format_number(r.form_factors_stored);
+  meta["report.form_factor_seconds"] = format_number(r.form_factor_seconds);
+  meta["report.solve_seconds"] = format_number(r.solve_seconds);
+  meta["report.iterations"] = format_number(r.iterations);
+  meta["report.unshot_fraction"] = format_number(r.unshot_fraction);
+  meta["report.residual"] = format_number(r.residual);
+  meta["report.converged"] = format_bool(r.converged);
+  meta["report.emitted_power"] = format_number(r.emitted_power);
+  meta["report.absorbed_power"] = format_number(r.absorbed_power);
+  meta["report.tolerance"] = format_number(r.tolerance);
+}
+
+}  // namespace
+
+BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
+                                  const solver::Solution& solution,
+                                  const std::map<std::string, std::string>& settings) {
+  const std::size_t n_elements = hierarchy.elements.size();
+  const std::size_t n_points = hierarchy.vertices.size();
+  if (solution.radiosity.size() != n_elements) {
+    throw std::invalid_argument("make_baked_solution: " + std::to_string(solution.radiosity.size()) +
+                                " radiosity values for " + std::to_string(n_elements) +
+                                " elements");
+  }
+
+  BakedSolution out;
+  out.points = hierarchy.vertices;
+  out.cells.reserve(n_elements);
+  out.cell_radiosity = solution.radiosity;
+  out.cell_reflectance.reserve(n_elements);
+  out.cell_emission.reserve(n_elements);
+  out.cell_surface.reserve(n_elements);
+
+  // vertex_surface is optional in a hand-built hierarchy; when it is there it lets us
+  // enforce "average within one surface" even if a vertex were (wrongly) shared.
+  const bool know_vertex_surface = hierarchy.vertex_surface.size() == n_points;
+  std::vector<Rgb> weighted(n_points);
+  std::vector<double> weight(n_points, 0.0);
+
+  for (std::size_t e = 0; e < n_elements; ++e) {
+    const meshing::Element& el = hierarchy.elements[e];
+    if (el.material < 0 || static_cast<std::size_t>(el.material) >= scene.materials.size()) {
+      throw std::invalid_argument("make_baked_solution: element " + std::to_string(e) +
+                                  " has material " + std::to_string(el.material) + " of " +
+                                  std::to_string(scene.materials.size()));
+    }
+    for (int v : el.vertices) {
+      if (v < 0 || static_cast<std::size_t>(v) >= n_points) {
+        throw std::invalid_argument("make_baked_solution: element " + std::to_string(e) +
+                                    " refers to vertex " + std::to_string(v) + " of " +
+                                    std::to_string(n_points));
+      }
+      if (know_vertex_surface && hierarchy.vertex_surface[static_cast<std::size_t>(v)] != el.surface)
+        continue;
+      // Area weighting: a vertex shared by a large and a small element should lean
+      // towards the value that covers more of its neighbourhood, and a uniformly lit
+      // surface stays exactly uniform regardless of how unevenly it was split.
+      weighted[static_cast<std::size_t>(v)] += solution.radiosity[e] * el.area;
+      weight[static_cast<std::size_t>(v)] += el.area;
+    }
+    out.cells.push_back(el.vertices);
+    const meshing::Material& m = scene.materials[static_cast<std::size_t>(el.material)];
+    out.cell_reflectance.push_back(m.rho);
+    out.cell_emission.push_back(m.emission);
+    out.cell_surface.push_back(el.surface);
+  }
+
+  out.point_radiosity.resize(n_points);
+  for (std::size_t v = 0; v < n_points; ++v) {
+    // Unreferenced vertices (none in a well-formed hierarchy) stay black.
+    if (weight[v] > 0) out.point_radiosity[v] = weighted[v] / weight[v];
+  }
+
+  out.surface_names.reserve(scene.surfaces.size());
+  for (const meshing::Surface& s : scene.surfaces) out.surface_names.push_back(s.name);
+  // Elements may name a surface the scene did not list (hand-built data): give those a
+  // name too so that every cell_surface indexes surface_names.
+  for (int s : out.cell_surface) {
+    if (s < 0) throw std::invalid_argument("make_baked_solution: negative surface index");
+    while (out.surface_names.size() <= static_cast<std::size_t>(s))
+      out.surface_names.push_back("surface_" + std::to_string(out.surface_names.size()));
+  }
+
+  out.cameras = scene.cameras;
+  out.unit = scene.unit;
+  out.meters_per_unit = scene.meters_per_unit;
+  out.metadata = settings;
+  if (!scene.source.empty()) out.metadata["scene.source"] = scene.source;
+  add_report(solution.report, out.metadata);
+  return out;
+}
+
+}  // namespace rad::viewer

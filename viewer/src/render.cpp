@@ -1,1 +1,230 @@
-// placeholder
+// Offscreen float rendering of a baked solution.
+//
+// vtkValuePass draws one component of a point array into a 32-bit float framebuffer,
+// interpolated by the rasteriser like any vertex attribute (perspective-correct, hence
+// exactly linear across a planar triangle) with no colour map in the way. One pass per
+// channel gives linear radiance with float precision; pixels that no primitive touches
+// keep the pass's NaN clear value, which is how coverage is read back.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCameraPass.h>
+#include <vtkFloatArray.h>
+#include <vtkNew.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderPassCollection.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSequencePass.h>
+#include <vtkValuePass.h>
+
+#include "rad/viewer/render.h"
+#include "rad/viewer/tone_map.h"
+#include "render_support.h"
+#include "vtk_support.h"
+
+namespace rad::viewer {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kMaxImageSide = 16384;  // beyond what GL drivers give a framebuffer
+
+}  // namespace
+
+namespace detail {
+
+void require_display() {
+  // VTK 9.1's X11 window aborts the whole process when it cannot open a display;
+  // refuse up front with something a user can act on.
+  const char* display = std::getenv("DISPLAY");
+  if (display == nullptr || *display == '\0') {
+    throw std::runtime_error(
+        "rendering needs an X display and DISPLAY is not set (this VTK build has no "
+        "EGL/OSMesa); run under `xvfb-run -a`");
+  }
+}
+
+void apply_camera(vtkRenderer& renderer, const meshing::Camera& c) {
+  const Vec3 dir = c.look_at - c.eye;
+  if (!is_finite(c.eye) || !is_finite(c.look_at) || !is_finite(c.up) || !(length(dir) > 0))
+    throw std::runtime_error("camera '" + c.name + "': eye and look_at must be distinct points");
+  if (!(length(cross(dir, c.up)) > 1e-12 * length(dir) * length(c.up)))
+    throw std::runtime_error("camera '" + c.name + "': up must not be parallel to the view");
+  if (!(c.fov_deg > 0 && c.fov_deg < 180))
+    throw std::runtime_error("camera '" + c.name + "': fov_deg must be in (0, 180)");
+  vtkCamera* cam = renderer.GetActiveCamera();
+  cam->SetPosition(c.eye.x, c.eye.y, c.eye.z);
+  cam->SetFocalPoint(c.look_at.x, c.look_at.y, c.look_at.z);
+  cam->SetViewUp(c.up.x, c.up.y, c.up.z);
+  cam->OrthogonalizeViewUp();
+  cam->SetUseHorizontalViewAngle(0);  // fov_deg is vertical, as in the scene format
+  cam->SetViewAngle(c.fov_deg);
+  // Near/far from the geometry actually in view: a fixed range either clips rooms
+  // measured in mm or wastes depth precision on ones in km.
+  renderer.ResetCameraClippingRange();
+}
+
+double scene_diagonal(const BakedSolution& s) {
+  if (s.points.empty()) return 0;
+  Vec3 lo = s.points.front(), hi = lo;
+  for (const Vec3& p : s.points) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  return length(hi - lo);
+}
+
+}  // namespace detail
+
+double solution_exposure_scale(const BakedSolution& solution) {
+  std::vector<double> lum;
+  lum.reserve(solution.cell_radiosity.size());
+  for (const Rgb& b : solution.cell_radiosity) lum.push_back(luminance(b / kPi));
+  return auto_exposure_scale(std::move(lum));
+}
+
+meshing::Camera find_camera(const BakedSolution& solution, const std::string& name) {
+  for (const meshing::Camera& c : solution.cameras)
+    if (c.name == name) return c;
+  std::ostringstream msg;
+  msg << "no camera named '" << name << "'";
+  if (solution.cameras.empty()) {
+    msg << " (the solution has no cameras)";
+  } else {
+    msg << " (cameras:";
+    for (std::size_t i = 0; i < solution.cameras.size(); ++i)
+      msg << (i ? ", '" : " '") << solution.cameras[i].name << "'";
+    msg << ")";
+  }
+  throw std::runtime_error(msg.str());
+}
+
+meshing::Camera default_camera(const BakedSolution& solution, double aspect) {
+  meshing::Camera c;
+  c.name = "default";
+  c.fov_deg = 45;
+  c.up = {0, 1, 0};
+  if (solution.points.empty()) {
+    c.eye = {0, 0, -1};
+    c.look_at = {0, 0, 0};
+    return c;
+  }
+  Vec3 lo = solution.points.front(), hi = lo;
+  for (const Vec3& p : solution.points) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const Vec3 centre = (lo + hi) * 0.5;
+  double radius = 0.5 * length(hi - lo);
+  if (!(radius > 0)) radius = 1;
+  // Looking along +z with y up: the classic Cornell-box view (its open side faces -z).
+  // Back off until the bounding sphere fits the narrower of the two view angles.
+  const double half_v = 0.5 * c.fov_deg * kPi / 180;
+  const double a = aspect > 0 && std::isfinite(aspect) ? aspect : 1.0;
+  const double half_h = std::atan(std::tan(half_v) * a);
+  const double half = std::min(half_v, half_h);
+  const double distance = radius / std::sin(half);
+  c.look_at = centre;
+  c.eye = centre - Vec3{0, 0, distance};
+  return c;
+}
+
+Image render(const BakedSolution& solution, const RenderOptions& options) {
+  const int w = options.width, h = options.height;
+  if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide) {
+    throw std::runtime_error("render: image size " + std::to_string(w) + "x" + std::to_string(h) +
+                             " is outside 1.." + std::to_string(kMaxImageSide));
+  }
+  if (solution.point_radiosity.size() != solution.points.size())
+    throw std::runtime_error("render: point_radiosity does not match points");
+
+  Image image;
+  image.width = w;
+  image.height = h;
+  image.rgb.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0.0f);
+  image.coverage.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+  if (solution.cells.empty()) return image;  // nothing to see: no display needed
+
+  detail::require_display();
+
+  vtkSmartPointer<vtkPolyData> poly = detail::make_geometry(solution);
+  // Radiance, not radiosity, goes to the GPU so the read-back needs no rescaling.
+  detail::add_point_rgb(*poly, "radiance", solution.point_radiosity, 1.0 / kPi);
+
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(poly);
+  mapper->ScalarVisibilityOn();
+  mapper->SetScalarModeToUsePointFieldData();
+  mapper->SelectColorArray("radiance");
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  actor->GetProperty()->LightingOff();
+
+  vtkNew<vtkRenderer> renderer;
+  renderer->AddActor(actor);
+  vtkNew<vtkRenderWindow> window;
+  window->SetOffScreenRendering(1);
+  window->SetMultiSamples(0);  // multisampling would blend values across edges
+  window->SetSize(w, h);
+  window->AddRenderer(renderer);
+  vtkNew<detail::VtkMessages> messages;
+  messages->watch(window);
+  messages->watch(renderer);
+
+  detail::apply_camera(*renderer, options.camera);
+
+  vtkNew<vtkValuePass> value_pass;
+  value_pass->SetInputArrayToProcess(VTK_SCALAR_MODE_USE_POINT_FIELD_DATA, "radiance");
+  vtkNew<vtkRenderPassCollection> passes;
+  passes->AddItem(value_pass);
+  vtkNew<vtkSequencePass> sequence;
+  sequence->SetPasses(passes);
+  // The camera pass sets up the view/projection the value pass draws with.
+  vtkNew<vtkCameraPass> camera_pass;
+  camera_pass->SetDelegatePass(sequence);
+  renderer->SetPass(camera_pass);
+
+  const std::size_t n_pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  for (int c = 0; c < 3; ++c) {
+    value_pass->SetInputComponentToProcess(c);
+    window->Render();
+    vtkFloatArray* values = value_pass->GetFloatImageDataArray(renderer);
+    const int* ext = value_pass->GetFloatImageExtents();
+    if (messages->has_errors() || values == nullptr || ext == nullptr) {
+      throw std::runtime_error("render: VTK could not render the float image: " +
+                               messages->first_error());
+    }
+    if (ext[1] - ext[0] + 1 != w || ext[3] - ext[2] + 1 != h ||
+        static_cast<std::size_t>(values->GetNumberOfTuples()) != n_pixels) {
+      throw std::runtime_error("render: float image is " + std::to_string(ext[1] - ext[0] + 1) +
+                               "x" + std::to_string(ext[3] - ext[2] + 1) + ", asked for " +
+                               std::to_string(w) + "x" + std::to_string(h));
+    }
+    const float* src = values->GetPointer(0);
+    for (int y = 0; y < h; ++y) {
+      // GL rows run bottom-up; Image rows top-down.
+      const float* row = src + static_cast<std::size_t>(h - 1 - y) * static_cast<std::size_t>(w);
+      for (int x = 0; x < w; ++x) {
+        const float v = row[x];
+        const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                              static_cast<std::size_t>(x);
+        if (std::isnan(v)) continue;  // background
+        image.coverage[p] = 1;
+        image.rgb[p * 3 + static_cast<std::size_t>(c)] = v;
+      }
+    }
+  }
+  value_pass->ReleaseGraphicsResources(window);
+  renderer->SetPass(nullptr);
+  return image;
+}
+
+}  // namespace rad::viewer
