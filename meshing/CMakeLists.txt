@@ -1,6 +1,8 @@
 rad_module(meshing
   src/atomic_file.cpp
   src/scene.cpp
+  src/loader_common.cpp
+  src/polygon_geometry.cpp
   src/obj_loader.cpp
   src/toml_loader.cpp
   src/triangulate.cpp

@@ -1,1 +1,117 @@
-// placeholder
+#include "rad/meshing/scene.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "loader_common.h"
+#include "rad/meshing/input_error.h"
+
+namespace rad::meshing {
+
+int Scene::surface_index(const std::string& name) {
+  for (size_t i = 0; i < surfaces.size(); ++i)
+    if (surfaces[i].name == name) return static_cast<int>(i);
+  surfaces.push_back(Surface{name});
+  return static_cast<int>(surfaces.size()) - 1;
+}
+
+std::optional<double> meters_per_unit(const std::string& unit) {
+  if (unit == "m") return 1.0;
+  if (unit == "cm") return 0.01;
+  if (unit == "mm") return 0.001;
+  if (unit == "km") return 1000.0;
+  if (unit == "in") return 0.0254;  // exact by definition (1959)
+  if (unit == "ft") return 0.3048;
+  return std::nullopt;
+}
+
+Scene load_scene(const std::filesystem::path& path, const std::string& default_unit) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".toml") return detail::load_toml_scene(path);
+  if (ext != ".obj") {
+    throw InputError(path.string(), 0,
+                     "unsupported scene format '" + path.extension().string() +
+                         "' (expected a .toml scene file or an .obj mesh)");
+  }
+  Scene scene;
+  scene.source = path.string();
+  const std::optional<double> mpu = meters_per_unit(default_unit);
+  if (!mpu) {
+    throw InputError(path.string(), 0,
+                     "unknown unit '" + default_unit + "' (expected m, cm, mm, km, in or ft)");
+  }
+  scene.unit = default_unit;
+  scene.meters_per_unit = *mpu;
+  load_obj(path, scene, nullptr);
+  validate_scene(scene);
+  return scene;
+}
+
+void validate_scene(const Scene& scene) {
+  const std::string& source = scene.source;
+  if (scene.polygons.empty()) {
+    throw InputError(source, 0, "the scene has no polygons (nothing to light)");
+  }
+  if (!(scene.meters_per_unit > 0 && std::isfinite(scene.meters_per_unit))) {
+    throw InputError(source, 0, "meters_per_unit must be a positive finite number");
+  }
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    for (int c = 0; c < 3; ++c) {
+      if (!(m.rho[c] >= 0 && m.rho[c] < 1)) {
+        throw InputError(source, 0,
+                         "material '" + m.name + "': reflectance " +
+                             detail::format_number(m.rho[c]) +
+                             " is outside [0,1): a surface cannot reflect all the light it "
+                             "receives");
+      }
+      if (!(m.emission[c] >= 0 && std::isfinite(m.emission[c]))) {
+        throw InputError(source, 0,
+                         "material '" + m.name + "': emission " +
+                             detail::format_number(m.emission[c]) +
+                             " must be finite and >= 0");
+      }
+    }
+  }
+  for (size_t i = 0; i < scene.polygons.size(); ++i) {
+    const Polygon& p = scene.polygons[i];
+    const std::string& file = p.file.empty() ? source : p.file;
+    const int line = p.file.empty() ? 0 : p.line;
+    const std::string which = p.file.empty() ? "polygon " + std::to_string(i) + ": " : "";
+    if (p.vertices.size() < 3) {
+      throw InputError(file, line, which + "a polygon needs at least 3 vertices");
+    }
+    for (const Vec3& v : p.vertices) {
+      if (!is_finite(v)) throw InputError(file, line, which + "vertex coordinate is not finite");
+    }
+    if (p.material < 0 || p.material >= static_cast<int>(scene.materials.size())) {
+      throw InputError(file, line, which + "material index " + std::to_string(p.material) +
+                                       " is out of range (" +
+                                       std::to_string(scene.materials.size()) + " materials)");
+    }
+    if (p.surface < 0 || p.surface >= static_cast<int>(scene.surfaces.size())) {
+      throw InputError(file, line, which + "surface index " + std::to_string(p.surface) +
+                                       " is out of range (" +
+                                       std::to_string(scene.surfaces.size()) + " surfaces)");
+    }
+  }
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    const PointLight& l = scene.lights[i];
+    const std::string which = "light " + std::to_string(i) + ": ";
+    if (!is_finite(l.position)) throw InputError(source, 0, which + "position is not finite");
+    if (!(l.power_W >= 0 && std::isfinite(l.power_W))) {
+      throw InputError(source, 0, which + "power_W " + detail::format_number(l.power_W) +
+                                      " must be finite and >= 0");
+    }
+    for (int c = 0; c < 3; ++c) {
+      if (!(l.color[c] >= 0 && std::isfinite(l.color[c]))) {
+        throw InputError(source, 0, which + "color components must be finite and >= 0");
+      }
+    }
+  }
+}
+
+}  // namespace rad::meshing

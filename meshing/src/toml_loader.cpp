@@ -1,1 +1,330 @@
-// placeholder
+// The .toml scene file: which meshes, placed how, lit by which point lights, seen from
+// which cameras, and the settings the scene asks for. docs/scene-format.md documents
+// every key; keep the two in step. Unknown keys are errors so that a typo
+// ("pach_size") cannot silently fall back to a default.
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cmath>
+#include <initializer_list>
+
+#include <toml++/toml.h>
+
+#include "loader_common.h"
+#include "rad/meshing/input_error.h"
+#include "rad/meshing/scene.h"
+
+namespace rad::meshing::detail {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kPi = 3.14159265358979323846;
+
+const char* describe_type(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a floating-point number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+int line_of(const toml::key& k) { return static_cast<int>(k.source().begin.line); }
+
+class TomlSceneReader {
+ public:
+  explicit TomlSceneReader(const fs::path& path) : path_(path), file_(path.string()) {
+    scene_.source = file_;
+  }
+
+  Scene read() {
+    const std::string text = read_text_file(path_, file_, 0, "file");
+    toml::table root;
+    try {
+      root = toml::parse(text, file_);
+    } catch (const toml::parse_error& e) {
+      throw InputError(file_, static_cast<int>(e.source().begin.line),
+                       "TOML syntax error: " + std::string(e.description()));
+    }
+
+    // The unit first: it does not depend on anything, and the order of keys in the
+    // file should not matter.
+    if (const toml::node* unit = root.get("unit")) read_unit(*unit);
+    bool any_mesh = false;
+    for (auto&& [key, node] : root) {
+      const std::string_view k = key.str();
+      if (k == "unit") continue;
+      if (k == "mesh") {
+        for_each_table(node, "mesh", [&](const toml::table& t) { read_mesh(t); });
+        any_mesh = true;
+      } else if (k == "light") {
+        for_each_table(node, "light", [&](const toml::table& t) { read_light(t); });
+      } else if (k == "camera") {
+        for_each_table(node, "camera", [&](const toml::table& t) { read_camera(t); });
+      } else if (k == "meshing") {
+        read_meshing(as_table(node, "meshing"));
+      } else if (k == "solver") {
+        read_solver(as_table(node, "solver"));
+      } else {
+        fail(line_of(key), "unknown key '" + std::string(k) +
+                               "' (expected unit, [[mesh]], [[light]], [[camera]], [meshing] or "
+                               "[solver])");
+      }
+    }
+    if (!any_mesh) fail(0, "the scene has no [[mesh]]: there is nothing to light");
+    validate_scene(scene_);
+    return std::move(scene_);
+  }
+
+ private:
+  [[noreturn]] void fail(int line, const std::string& message) const {
+    throw InputError(file_, line, message);
+  }
+
+  // --- typed access; every error names the key and the line of its value -----------
+
+  const toml::table& as_table(const toml::node& n, const std::string& key) const {
+    if (!n.is_table()) {
+      fail(line_of(n), "'" + key + "' must be a table ([" + key + "]), not " + describe_type(n));
+    }
+    return *n.as_table();
+  }
+
+  template <typename Fn>
+  void for_each_table(const toml::node& n, const std::string& key, Fn&& fn) const {
+    const toml::array* array = n.as_array();
+    if (array == nullptr || !array->is_array_of_tables()) {
+      fail(line_of(n), "'" + key + "' must be written as [[" + key +
+                           "]] (an array of tables), not " +
+                           describe_type(n));
+    }
+    for (const toml::node& t : *array) fn(*t.as_table());
+  }
+
+  double number(const toml::node& n, const std::string& key) const {
+    if (!n.is_number()) {
+      fail(line_of(n), "'" + key + "' must be a number, not " + describe_type(n));
+    }
+    const double v = n.value<double>().value_or(0.0);
+    if (!std::isfinite(v)) fail(line_of(n), "'" + key + "' must be finite");
+    return v;
+  }
+
+  double positive(const toml::node& n, const std::string& key) const {
+    const double v = number(n, key);
+    if (!(v > 0)) fail(line_of(n), "'" + key + "' must be > 0, got " + format_number(v));
+    return v;
+  }
+
+  int positive_integer(const toml::node& n, const std::string& key) const {
+    if (!n.is_integer()) {
+      fail(line_of(n), "'" + key + "' must be an integer, not " + describe_type(n));
+    }
+    const long long v = n.value<long long>().value_or(0);
+    if (v < 1 || v > INT_MAX) {
+      fail(line_of(n), "'" + key + "' must be between 1 and " + std::to_string(INT_MAX) +
+                           ", got " + std::to_string(v));
+    }
+    return static_cast<int>(v);
+  }
+
+  std::string string(const toml::node& n, const std::string& key) const {
+    if (!n.is_string()) {
+      fail(line_of(n), "'" + key + "' must be a string, not " + describe_type(n));
+    }
+    return n.value<std::string>().value_or("");
+  }
+
+  Vec3 vec3(const toml::node& n, const std::string& key) const {
+    const toml::array* a = n.as_array();
+    if (a == nullptr || a->size() != 3) {
+      fail(line_of(n), "'" + key + "' must be an array of 3 numbers [x, y, z], not " +
+                           (a ? "an array of " + std::to_string(a->size())
+                              : std::string(describe_type(n))));
+    }
+    return {number((*a)[0], key), number((*a)[1], key), number((*a)[2], key)};
+  }
+
+  /// Rejects keys outside `allowed`, listing them so the fix is obvious.
+  void check_keys(const toml::table& t, std::initializer_list<std::string_view> allowed,
+                  const std::string& where) const {
+    for (auto&& [key, node] : t) {
+      if (std::find(allowed.begin(), allowed.end(), key.str()) != allowed.end()) continue;
+      std::string list;
+      for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      fail(line_of(key), "unknown key '" + std::string(key.str()) + "' in " + where +
+                             " (expected " + list + ")");
+    }
+  }
+
+  const toml::node& required(const toml::table& t, std::string_view key,
+                             const std::string& where) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) fail(line_of(t), where + " needs '" + std::string(key) + "'");
+    return *n;
+  }
+
+  // --- sections ---------------------------------------------------------------------
+
+  void read_unit(const toml::node& n) {
+    const std::string unit = string(n, "unit");
+    const std::optional<double> mpu = meters_per_unit(unit);
+    if (!mpu) {
+      fail(line_of(n), "unknown unit '" + unit + "' (expected m, cm, mm, km, in or ft)");
+    }
+    scene_.unit = unit;
+    scene_.meters_per_unit = *mpu;
+  }
+
+  void read_mesh(const toml::table& t) {
+    check_keys(t, {"file", "translate", "scale", "rotate_deg"}, "[[mesh]]");
+    const toml::node& file_node = required(t, "file", "[[mesh]]");
+    const std::string name = string(file_node, "file");
+    if (name.empty()) fail(line_of(file_node), "'file' must name a mesh file");
+
+    Vec3 translate, scale{1, 1, 1}, rotate;
+    if (const toml::node* n = t.get("translate")) translate = vec3(*n, "translate");
+    if (const toml::node* n = t.get("scale")) {
+      if (n->is_array()) {
+        scale = vec3(*n, "scale");
+      } else {
+        const double s = number(*n, "scale");
+        scale = {s, s, s};
+      }
+      if (scale.x == 0 || scale.y == 0 || scale.z == 0) {
+        fail(line_of(*n), "'scale' must not be zero (it would flatten the mesh)");
+      }
+    }
+    if (const toml::node* n = t.get("rotate_deg")) rotate = vec3(*n, "rotate_deg");
+
+    // x' = T + Rz Ry Rx S x: scale, then rotate about x, y, z in that order, then move.
+    const double cx = std::cos(rotate.x * kPi / 180), sx = std::sin(rotate.x * kPi / 180);
+    const double cy = std::cos(rotate.y * kPi / 180), sy = std::sin(rotate.y * kPi / 180);
+    const double cz = std::cos(rotate.z * kPi / 180), sz = std::sin(rotate.z * kPi / 180);
+    const double r[3][3] = {{cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx},
+                            {sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx},
+                            {-sy, cy * sx, cy * cx}};
+    const double s[3] = {scale.x, scale.y, scale.z};
+    const double t3[3] = {translate.x, translate.y, translate.z};
+    double m[12];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) m[4 * i + j] = r[i][j] * s[j];
+      m[4 * i + 3] = t3[i];
+    }
+
+    fs::path mesh_path = fs::path(name);
+    if (mesh_path.is_relative()) mesh_path = (path_.parent_path() / mesh_path).lexically_normal();
+    std::string ext = mesh_path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext != ".obj") {
+      fail(line_of(file_node), "unsupported mesh format '" + mesh_path.extension().string() +
+                                   "' in '" + name + "' (only .obj meshes can be read)");
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(mesh_path, ec)) {
+      fail(line_of(file_node),
+           "cannot open mesh file '" + name + "' (looked for '" + mesh_path.string() + "')");
+    }
+    try {
+      load_obj(mesh_path, scene_, m);
+    } catch (const InputError& e) {
+      // The OBJ's own file:line leads; where it was included from follows.
+      const std::string prefix = e.line() > 0 ? e.file() + ":" + std::to_string(e.line()) + ": "
+                                              : e.file() + ": ";
+      std::string message = e.what();
+      if (message.compare(0, prefix.size(), prefix) == 0) message.erase(0, prefix.size());
+      throw InputError(e.file(), e.line(),
+                       message + " (in the mesh included at " + file_ + ":" +
+                           std::to_string(line_of(file_node)) + ")");
+    }
+  }
+
+  void read_light(const toml::table& t) {
+    check_keys(t, {"position", "power_W", "color"}, "[[light]]");
+    PointLight light;
+    light.position = vec3(required(t, "position", "[[light]]"), "position");
+    const toml::node& power = required(t, "power_W", "[[light]]");
+    light.power_W = number(power, "power_W");
+    if (light.power_W < 0) {
+      fail(line_of(power), "'power_W' must be >= 0, got " + format_number(light.power_W));
+    }
+    if (const toml::node* n = t.get("color")) {
+      const Vec3 c = vec3(*n, "color");
+      if (c.x < 0 || c.y < 0 || c.z < 0) fail(line_of(*n), "'color' components must be >= 0");
+      light.color = {c.x, c.y, c.z};
+    }
+    scene_.lights.push_back(light);
+  }
+
+  void read_camera(const toml::table& t) {
+    check_keys(t, {"name", "eye", "look_at", "up", "fov_deg"}, "[[camera]]");
+    Camera camera;
+    camera.name = "camera_" + std::to_string(scene_.cameras.size());
+    if (const toml::node* n = t.get("name")) {
+      camera.name = string(*n, "name");
+      for (const Camera& other : scene_.cameras) {
+        if (other.name == camera.name) {
+          fail(line_of(*n), "a camera named '" + camera.name + "' already exists");
+        }
+      }
+    }
+    camera.eye = vec3(required(t, "eye", "[[camera]]"), "eye");
+    const toml::node& look_at = required(t, "look_at", "[[camera]]");
+    camera.look_at = vec3(look_at, "look_at");
+    const Vec3 view = camera.look_at - camera.eye;
+    if (length(view) == 0) fail(line_of(look_at), "'look_at' must differ from 'eye'");
+    if (const toml::node* n = t.get("up")) {
+      camera.up = vec3(*n, "up");
+      if (length(cross(normalized(camera.up), normalized(view))) < 1e-9) {
+        fail(line_of(*n), "'up' must not be zero or parallel to the view direction");
+      }
+    } else if (length(cross(normalized(camera.up), normalized(view))) < 1e-9) {
+      fail(line_of(t), "the camera looks straight along the default up [0, 1, 0]: give 'up'");
+    }
+    if (const toml::node* n = t.get("fov_deg")) {
+      camera.fov_deg = number(*n, "fov_deg");
+      if (!(camera.fov_deg > 0 && camera.fov_deg < 180)) {
+        fail(line_of(*n),
+             "'fov_deg' must be inside (0, 180), got " + format_number(camera.fov_deg));
+      }
+    }
+    scene_.cameras.push_back(camera);
+  }
+
+  void read_meshing(const toml::table& t) {
+    check_keys(t, {"patch_size", "element_size"}, "[meshing]");
+    if (const toml::node* n = t.get("patch_size"))
+      scene_.settings.patch_size = positive(*n, "patch_size");
+    if (const toml::node* n = t.get("element_size"))
+      scene_.settings.element_size = positive(*n, "element_size");
+  }
+
+  void read_solver(const toml::table& t) {
+    check_keys(t, {"tolerance", "max_iterations", "visibility_rays"}, "[solver]");
+    if (const toml::node* n = t.get("tolerance"))
+      scene_.settings.tolerance = positive(*n, "tolerance");
+    if (const toml::node* n = t.get("max_iterations"))
+      scene_.settings.max_iterations = positive_integer(*n, "max_iterations");
+    if (const toml::node* n = t.get("visibility_rays"))
+      scene_.settings.visibility_rays = positive_integer(*n, "visibility_rays");
+  }
+
+  fs::path path_;
+  std::string file_;
+  Scene scene_;
+};
+
+}  // namespace
+
+Scene load_toml_scene(const std::filesystem::path& path) { return TomlSceneReader(path).read(); }
+
+}  // namespace rad::meshing::detail

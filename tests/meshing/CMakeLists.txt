@@ -1,1 +1,6 @@
-# tests for meshing
+rad_test(test_meshing
+  SOURCES
+    obj_loader_test.cpp
+    toml_loader_test.cpp
+    hierarchy_test.cpp
+  LIBS rad::meshing)

@@ -9,7 +9,7 @@ namespace rad::meshing {
 
 struct MeshingOptions {
   double patch_size = 0;    ///< max patch edge, scene units; <= 0: derive from the scene
-  double element_size = 0;  ///< max element edge, scene units; <= 0: patch_size / 4
+  double element_size = 0;  ///< max element edge, scene units; <= 0: derive (see resolve_options)
 };
 
 /// A planar convex element (triangle or quad): the unit that receives light and
@@ -17,7 +17,7 @@ struct MeshingOptions {
 struct Element {
   std::vector<int> vertices;  ///< indices into Hierarchy::vertices, CCW about `normal`
   Vec3 centroid;
-  Vec3 normal;                ///< unit
+  Vec3 normal;                ///< unit; its polygon's (Newell) normal, see build_hierarchy
   double area = 0;            ///< scene units^2
   int patch = 0;
   int polygon = 0;            ///< index into Scene::polygons
@@ -53,12 +53,25 @@ struct Hierarchy {
   MeshingOptions options;  ///< the sizes actually used
 };
 
-/// Default patch size for a scene: about 1/6 of the bounding-box diagonal... see .cpp.
+/// The sizes build_hierarchy will use. A size that is <= 0 (or not finite) is derived:
+/// patch_size from scene.settings.patch_size if set, else 1/10 of the bounding-box
+/// diagonal of all polygons; element_size from scene.settings.element_size if set, else
+/// patch_size / 4. element_size is then clamped to at most patch_size.
 MeshingOptions resolve_options(const Scene& scene, MeshingOptions options);
 
-/// Subdivides every input polygon: triangulated where needed (non-convex, n-gons,
-/// non-planar), then split uniformly so that no patch edge exceeds patch_size and no
-/// element edge exceeds element_size.
+/// Subdivides every input polygon. A planar strictly convex quad stays one quad; a
+/// triangle stays one triangle; anything else (non-convex, more than 4 vertices,
+/// non-planar) is triangulated first (constrained Delaunay, no new vertices). Each quad
+/// is then split uniformly on a bilinear lattice: M = ceil(len / patch_size) patches
+/// along each side direction (len = the longer of the two opposite edges), each of
+/// ceil((len / M) / element_size) elements. Triangles are split barycentrically into M^2
+/// patches of k^2 elements, with M and k from the longest edge over all the triangles of
+/// the polygon, so the polygon's element mesh has no cracks. Element normals are the
+/// polygon's Newell normal (for a polygon that is not planar, each triangle's own).
+/// Zero-area polygons produce no elements. Patches and elements come out in polygon
+/// order. Throws InputError for a self-intersecting polygon, out-of-range
+/// material/surface indices, non-finite coordinates, or sizes that would make more than
+/// 1e8 elements.
 Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options);
 
 }  // namespace rad::meshing

@@ -33,8 +33,9 @@ struct Surface {
   std::string name;
 };
 
-/// An isotropic point light. Radiant power per channel is `power_W * color`
-/// (so `color` = (1,1,1) splits power_W equally into each of the three channels).
+/// An isotropic point light. The radiant power of channel c is `power_W * color[c]`:
+/// a white light (1,1,1) with power_W = 100 carries 100 W in each of the three channels
+/// (the same convention as E and B, which are per-channel too).
 struct PointLight {
   Vec3 position;  ///< scene units
   double power_W = 0;
@@ -81,11 +82,19 @@ std::optional<double> meters_per_unit(const std::string& unit);
 Scene load_scene(const std::filesystem::path& path, const std::string& default_unit = "m");
 
 /// Reads an OBJ file (and the MTL files it names) into `scene`, applying `transform`
-/// (row-major 3x4 affine, applied to every vertex) as it goes.
+/// (row-major 3x4 affine, applied to every vertex; nullptr: identity) as it goes. A
+/// mirroring transform reverses each face's vertex order, so normals keep their side.
+/// Surfaces already in `scene` are never merged with this file's: a clashing name is
+/// prefixed with this file's stem ("box/wall"). Non-planar faces are split into
+/// triangles and degenerate ones dropped, each with a line in Scene::warnings.
+/// Throws InputError naming the OBJ or MTL file and line. docs/scene-format.md has the
+/// accepted subset.
 void load_obj(const std::filesystem::path& path, Scene& scene, const double transform[12]);
 
 /// Checks the scene as the solver needs it: finite coordinates, rho in [0,1),
-/// emission >= 0, at least one polygon. Throws InputError.
+/// emission >= 0 and finite, at least one polygon of at least 3 vertices, material and
+/// surface indices in range, light positions finite, powers and colours finite and
+/// >= 0. Throws InputError (the polygon's file:line where it has one).
 void validate_scene(const Scene& scene);
 
 }  // namespace rad::meshing
