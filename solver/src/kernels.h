@@ -11,8 +11,8 @@ using meshing::Vec3;
 /// vertices). A convex polygon clipped by one plane gains at most one vertex.
 constexpr int kMaxCorners = 32;
 
-/// point_to_polygon() on a raw array. Allocation-free for count <= kMaxCorners;
-/// larger (non-convex) polygons take a heap buffer.
+/// point_to_polygon() on a raw array; any vertex count, no allocation (clipping is
+/// streamed into the contour sum).
 double point_to_polygon(const Vec3& p, const Vec3& n, const Vec3* poly, int count);
 
 /// Sutherland-Hodgman clip of the polygon `in` (count vertices) to the half-space

@@ -1,1 +1,11 @@
-# tests for solver
+# Solver tests: scenes are built by hand (tests/support/hand_scene.h), so these run
+# without the loaders or the meshing implementation.
+rad_test(test_solver
+  SOURCES
+    test_point_to_polygon.cpp
+    test_sampling.cpp
+    test_form_factor.cpp
+    test_solve.cpp
+  LIBS rad::solver)
+# test_sampling.cpp checks the internal sample pattern (solver/src/sampling.h).
+target_include_directories(test_solver PRIVATE ${PROJECT_SOURCE_DIR}/solver/src)

@@ -18,6 +18,12 @@ using meshing::Vec3;
 /// after clipping the polygon to the half-space in front of (p, n). In [0, 1].
 double point_to_polygon(const Vec3& p, const Vec3& n, const std::vector<Vec3>& poly);
 
+/// The plane of a surface a shadow ray starts or ends on: a point on it and its normal.
+struct SurfacePlane {
+  Vec3 point;
+  Vec3 normal;
+};
+
 /// Ray-traced visibility over the scene's input polygons (an Embree BVH).
 class Visibility {
  public:
@@ -27,7 +33,29 @@ class Visibility {
   Visibility& operator=(const Visibility&) = delete;
 
   /// True when the open segment a -> b (its ends trimmed by a relative epsilon) hits nothing.
+  /// The trim is 1e-4 * |b - a| at each end: both ends usually lie on surfaces, and a
+  /// relative trim steps over them in any scene unit. A zero-length segment is visible.
+  /// Thread-safe.
   bool visible(const Vec3& a, const Vec3& b) const;
+
+  /// visible() for `count` segments from[i] -> to[i] at once, traced as Embree packets
+  /// (4, 8 or 16 wide): faster than a loop over visible() when the segments are coherent,
+  /// e.g. the shadow rays of one element/patch pair. Writes out[i] = 1 (unoccluded) or 0
+  /// when `out` is not null; returns the number of unoccluded segments. Thread-safe.
+  int count_visible(const Vec3* from, const Vec3* to, int count, uint8_t* out = nullptr) const;
+
+  /// count_visible() for segments that start on the plane `from_plane` and end on the
+  /// plane `to_plane` (either may be null): triangles lying in those planes are ignored,
+  /// since a segment meets a plane it starts or ends on only at that end. This is what
+  /// keeps rays robust where the relative trim is not: a ray that starts next to a shared
+  /// edge grazes the neighbouring surface it ends on, closer than float rounding over the
+  /// whole trimmed length. ("In the plane": normals within 1e-6, offsets within 1e-6 of
+  /// the scene's extent.)
+  int count_visible_between(const Vec3* from, const Vec3* to, int count,
+                            const SurfacePlane* from_plane, const SurfacePlane* to_plane,
+                            uint8_t* out = nullptr) const;
+
+  /// Segments tested so far by all the queries above, all threads together.
   uint64_t rays_cast() const;
 
  private:
@@ -44,7 +72,18 @@ struct FormFactorEntry {
 /// The row F(patch -> element j) for every element j that can see `patch`:
 /// F_pj = (A_j / A_p) * F(dA_j -> patch) * visibility(j, patch), with F(dA_j -> patch)
 /// evaluated analytically at the element centroid and the visibility fraction from up
-/// to `rays` stratified shadow rays. Parallel over elements.
+/// to `rays` stratified shadow rays. Parallel over elements (tbb::parallel_for, in the
+/// caller's task arena).
+///
+/// Skipped (no entry): elements of the patch's own input polygon (coplanar, F = 0),
+/// elements whose centroid is not in front of the patch's plane, elements whose plane
+/// has every patch corner behind it. Visibility: 4 rays first, one per quadrant of both
+/// the element and the patch (randomised Sobol' points); if they agree the fraction
+/// is 0 or 1, otherwise the same stratified pattern continues up to `rays` in total and
+/// the fraction is taken. Ray ends are sampled on the parts of the element and the patch
+/// in front of each other's planes. `rays` <= 0: no shadow rays, visibility 1
+/// (unoccluded form factors). Entries are sorted by element and never zero. Deterministic
+/// in (`seed`, patch, element), whatever the thread count.
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
                                        int patch, int rays, uint64_t seed);
 

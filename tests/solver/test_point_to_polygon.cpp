@@ -1,0 +1,200 @@
+// point_to_polygon: Lambert's contour integral against closed forms and brute-force
+// quadrature, and its robustness on the degenerate inputs a mesher produces.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "analytic.h"
+#include "rad/solver/form_factor.h"
+
+namespace {
+
+using rad::meshing::Vec3;
+using rad::solver::point_to_polygon;
+
+std::vector<Vec3> reversed(std::vector<Vec3> v) { return {v.rbegin(), v.rend()}; }
+
+// Square of half-side s in the plane z = c, centred on the z axis, CCW seen from +z.
+std::vector<Vec3> coaxial_square(double s, double c) {
+  return {{-s, -s, c}, {s, -s, c}, {s, s, c}, {-s, s, c}};
+}
+
+TEST(SolverPointToPolygon, ParallelCoaxialSquareMatchesClosedForm) {
+  // Four Howell B-3 corner rectangles make the coaxial square. The contour integral is
+  // exact, so only rounding separates the two: 1e-12.
+  for (double s : {0.1, 0.5, 1.0, 3.0}) {
+    for (double c : {0.25, 1.0, 4.0}) {
+      const double expected = 4 * rad::test::ff_point_parallel_rect_corner(s, s, c);
+      const auto sq = coaxial_square(s, c);
+      EXPECT_NEAR(point_to_polygon({0, 0, 0}, {0, 0, 1}, sq), expected, 1e-12) << s << " " << c;
+      EXPECT_NEAR(point_to_polygon({0, 0, 0}, {0, 0, 1}, reversed(sq)), expected, 1e-12);
+    }
+  }
+  // The textbook value for a unit square at distance 1/2 (2 s / c = 2): F = 0.5541...
+  EXPECT_NEAR(point_to_polygon({0, 0, 0}, {0, 0, 1}, coaxial_square(0.5, 0.5)),
+              2 / M_PI * (1 / std::sqrt(2.0)) * std::atan(1 / std::sqrt(2.0)) * 2, 1e-12);
+}
+
+TEST(SolverPointToPolygon, CornerRectangleAndNumericQuadratureAgree) {
+  // Off-axis rectangle [0,a] x [0,b] at height c: Howell B-3 and a 64-point
+  // Gauss-Legendre rule (smooth integrand: converged to ~1e-14).
+  const double a = 2, b = 0.7, c = 1.3;
+  const std::vector<Vec3> rect = {{0, 0, c}, {a, 0, c}, {a, b, c}, {0, b, c}};
+  const double f = point_to_polygon({0, 0, 0}, {0, 0, 1}, rect);
+  EXPECT_NEAR(f, rad::test::ff_point_parallel_rect_corner(a, b, c), 1e-12);
+  // Seen from below, the rectangle's normal must face the point: use the reversed one.
+  EXPECT_NEAR(f, rad::test::ff_point_parallelogram_numeric({0, 0, 0}, {0, 0, 1}, {0, 0, c},
+                                                           {0, b, 0}, {a, 0, 0}, 64),
+              1e-10);
+  // A tilted receiver normal: only the numeric reference exists.
+  const Vec3 n = rad::meshing::normalized(Vec3{0.3, -0.2, 1});
+  EXPECT_NEAR(point_to_polygon({0, 0, 0}, n, rect),
+              rad::test::ff_point_parallelogram_numeric({0, 0, 0}, n, {0, 0, c}, {0, b, 0},
+                                                        {a, 0, 0}, 64),
+              1e-10);
+}
+
+TEST(SolverPointToPolygon, PolygonStraddlingThePlaneIsClipped) {
+  // A wall x = d spanning z in [-1, 1] in front of a floor point: only z >= 0 counts,
+  // which is the perpendicular-rectangle closed form (two halves y < 0 and y > 0).
+  const double d = 0.8, b = 0.6, c = 1.0;
+  const std::vector<Vec3> wall = {{d, -b, -c}, {d, -b, c}, {d, b, c}, {d, b, -c}};
+  const double expected = 2 * rad::test::ff_point_perpendicular_rect(d, b, c);
+  EXPECT_NEAR(point_to_polygon({0, 0, 0}, {0, 0, 1}, wall), expected, 1e-8);
+  EXPECT_NEAR(point_to_polygon({0, 0, 0}, {0, 0, 1}, reversed(wall)), expected, 1e-8);
+  // The same as the already clipped upper half.
+  const std::vector<Vec3> upper = {{d, -b, 0}, {d, -b, c}, {d, b, c}, {d, b, 0}};
+  EXPECT_NEAR(point_to_polygon({0, 0, 0}, {0, 0, 1}, wall),
+              point_to_polygon({0, 0, 0}, {0, 0, 1}, upper), 1e-8);
+  // Tilted so that the clip line crosses the wall obliquely: clipped result equals the
+  // brute force over the front part only, which for this check we approximate by a fine
+  // midpoint sum with the max(0, cos) weight (the kink limits it to ~1e-4).
+  const Vec3 n = rad::meshing::normalized(Vec3{0.2, 0.3, 1});
+  double brute = 0;
+  const int m = 800;
+  for (int i = 0; i < m; ++i)
+    for (int k = 0; k < m; ++k) {
+      const Vec3 q{d, -b + 2 * b * (i + 0.5) / m, -c + 2 * c * (k + 0.5) / m};
+      const double r2 = dot(q, q), cp = dot(n, q), cq = q.x;
+      if (cp > 0) brute += cp * cq / (M_PI * r2 * r2) * (2 * b / m) * (2 * c / m);
+    }
+  EXPECT_NEAR(point_to_polygon({0, 0, 0}, n, wall), brute, 2e-4);
+}
+
+TEST(SolverPointToPolygon, PolygonBehindGivesZero) {
+  EXPECT_EQ(point_to_polygon({0, 0, 0}, {0, 0, 1}, coaxial_square(1, -1)), 0.0);
+  EXPECT_EQ(point_to_polygon({0, 0, 0}, {0, 0, -1}, coaxial_square(1, 1)), 0.0);
+  // In the point's own plane: seen edge-on.
+  EXPECT_EQ(point_to_polygon({0, 0, 0}, {0, 0, 1}, coaxial_square(1, 0)), 0.0);
+}
+
+TEST(SolverPointToPolygon, DegenerateInputsNeverGiveNaN) {
+  const std::vector<Vec3> floor = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  const std::vector<Vec3> wall = {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}};  // y = 0
+  struct Case {
+    Vec3 p, n;
+    const std::vector<Vec3>* poly;
+  };
+  const Case cases[] = {
+      {{0.5, 0, 0}, {0, 1, 0}, &floor},                  // on the floor's edge, wall normal
+      {{0.5, 0, 0}, {0, 0, 1}, &wall},                   // on the wall's edge, floor normal
+      {{0, 0, 0}, {0, 1, 0}, &floor},                    // at a vertex
+      {{0.5, 0.5, 0}, {0, 0, 1}, &floor},                // inside, coplanar
+      {{0.5, 0.5, 0}, rad::meshing::normalized(Vec3{1, 0, 1}), &floor},  // inside, tilted
+      {{0.5, 0, 0.5}, {0, 0, 1}, &wall},                 // inside the wall, floor normal
+      {{2, 0, 0}, {0, 0, 1}, &wall},                     // on the wall's bottom edge line
+      {{0.5, 0, 1e-300}, {0, 1, 0}, &floor},             // denormal offsets
+      {{0.5, 1e-12, 1e-12}, {0, 1, 0}, &floor},
+      {{0.5, 0.5, 0.5}, {0, 0, 0}, &floor},              // zero normal
+  };
+  for (const Case& c : cases) {
+    const double f = point_to_polygon(c.p, c.n, *c.poly);
+    EXPECT_TRUE(std::isfinite(f));
+    EXPECT_GE(f, 0.0);
+    EXPECT_LE(f, 1.0);
+  }
+  // Approaching the shared edge of a wall/floor corner, F tends to 1/2 (the floor is a
+  // half-plane seen from its edge, up to its finite size) with a log-singular slope. The
+  // clip offset (1e-9 of the polygon's size) removes a strip that matters only at heights
+  // z of the same order: the error is ~0.3 (1e-9 / z)^2, 3e-7 at z = 1e-6. Element
+  // centroids sit half an element above such an edge, far above that.
+  for (double z = 1e-1; z > 5e-6; z *= 0.1) {
+    const double f = point_to_polygon({0.5, 0, z}, {0, 1, 0}, floor);
+    EXPECT_NEAR(f, 2 * rad::test::ff_point_perpendicular_rect(z, 0.5, 1.0), 1e-8) << z;
+  }
+  // A point inside a polygon, tilted: the polygon is seen edge-on, F = 0 up to the
+  // rounding noise of nearly antiparallel directions (~1e-16 / 1e-9).
+  EXPECT_LT(point_to_polygon({0.5, 0.5, 0}, rad::meshing::normalized(Vec3{1, 0, 1}), floor),
+            1e-7);
+  // Fewer than 3 vertices, NaN input.
+  EXPECT_EQ(point_to_polygon({0, 0, 0}, {0, 0, 1}, {{0, 0, 1}, {1, 0, 1}}), 0.0);
+  const double nan = std::nan("");
+  EXPECT_EQ(point_to_polygon({nan, 0, 0}, {0, 0, 1}, coaxial_square(1, 1)), 0.0);
+}
+
+TEST(SolverPointToPolygon, ClosedBoxFromInsideSumsToOne) {
+  // Lambert's formula is exact for the point: the five other faces of a cube cover the
+  // hemisphere of any point on the sixth, whatever the point.
+  const double s = 1;
+  const std::vector<std::vector<Vec3>> faces = {
+      {{0, 0, s}, {s, 0, s}, {s, s, s}, {0, s, s}},  // ceiling
+      {{0, 0, 0}, {0, s, 0}, {0, s, s}, {0, 0, s}},  // x = 0
+      {{s, 0, 0}, {s, 0, s}, {s, s, s}, {s, s, 0}},  // x = s
+      {{0, 0, 0}, {0, 0, s}, {s, 0, s}, {s, 0, 0}},  // y = 0
+      {{0, s, 0}, {s, s, 0}, {s, s, s}, {0, s, s}},  // y = s
+  };
+  for (const Vec3 p : {Vec3{0.5, 0.5, 0}, Vec3{0.01, 0.3, 0}, Vec3{0.999, 0.999, 0}}) {
+    double sum = 0;
+    for (const auto& f : faces) sum += point_to_polygon(p, {0, 0, 1}, f);
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+}
+
+TEST(SolverPointToPolygon, RandomPolygonsStayInRangeForBothWindings) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 20000; ++trial) {
+    // A random planar convex polygon (regular n-gon, random frame, position, size).
+    const int n = 3 + trial % 6;
+    const Vec3 centre{u(rng), u(rng), u(rng)};
+    const Vec3 a = rad::meshing::normalized(Vec3{u(rng), u(rng), u(rng)});
+    const Vec3 b = rad::meshing::normalized(cross(a, Vec3{u(rng), u(rng), u(rng)}));
+    const double r = std::pow(10.0, 2 * u(rng));
+    std::vector<Vec3> poly;
+    for (int k = 0; k < n; ++k) {
+      const double t = 2 * M_PI * k / n;
+      poly.push_back(centre + (a * std::cos(t) + b * std::sin(t)) * r);
+    }
+    const Vec3 p = trial % 7 == 0 ? poly[0] * 0.5 + poly[1] * 0.5 : Vec3{u(rng), u(rng), u(rng)};
+    const Vec3 nn = rad::meshing::normalized(Vec3{u(rng), u(rng), u(rng)});
+    const double f1 = point_to_polygon(p, nn, poly);
+    const double f2 = point_to_polygon(p, nn, reversed(poly));
+    ASSERT_TRUE(std::isfinite(f1));
+    ASSERT_GE(f1, 0.0);
+    ASSERT_LE(f1, 1.0);
+    if (trial % 7 == 0) {
+      // p on an edge, in the polygon's plane: exactly 0, up to the rounding noise of the
+      // nearly antiparallel directions next to the clip offset (coordinate rounding
+      // 1e-16 over an offset of 1e-9: ~1e-7; 7e-8 is the worst seen over these trials).
+      // patch_row never meets this case: it culls elements in the patch's plane.
+      ASSERT_LT(f1, 2e-7);
+      ASSERT_LT(f2, 2e-7);
+    } else {
+      ASSERT_NEAR(f1, f2, 1e-12 + 1e-12 * f1);
+    }
+  }
+}
+
+TEST(SolverPointToPolygon, ScaleInvariant) {
+  const auto sq = coaxial_square(0.5, 1);
+  const double f = point_to_polygon({0.1, 0.2, 0}, {0, 0, 1}, sq);
+  for (double k : {1e-6, 1e-3, 1e3, 1e6}) {
+    std::vector<Vec3> scaled;
+    for (const Vec3& v : sq) scaled.push_back(v * k);
+    EXPECT_NEAR(point_to_polygon(Vec3{0.1, 0.2, 0} * k, {0, 0, 1}, scaled), f, 1e-13);
+  }
+}
+
+}  // namespace
