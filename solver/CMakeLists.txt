@@ -2,6 +2,7 @@ rad_module(solver
   src/point_to_polygon.cpp
   src/visibility.cpp
   src/patch_row.cpp
+  src/form_factor_engine.cpp
   src/progressive.cpp
   src/summary.cpp)
 target_link_libraries(rad_solver PUBLIC rad::meshing PRIVATE embree TBB::tbb Eigen3::Eigen)

@@ -97,8 +97,9 @@ class Solver {
     has_row_.assign(np, 0);
     row_sum_.assign(np, 0.0);
 
-    Visibility vis(h_);
-    vis_ = &vis;
+    const std::unique_ptr<FormFactorEngine> engine = make_form_factor_engine(h_, settings_.form_factors);
+    engine_ = engine.get();
+    vis_ = &engine->visibility();
 
     shoot_point_lights();
     // Emitters and reflected direct light are the initial unshot radiosity.
@@ -145,7 +146,7 @@ class Solver {
     uint64_t stored = 0;
     for (const auto& row : rows_) stored += row.size();
     r.form_factors_stored = stored;
-    r.rays_cast = vis.rays_cast();
+    r.rays_cast = engine->rays_cast();
     r.form_factor_seconds = ff_seconds_;
     r.solve_seconds = std::max(0.0, seconds_since(start_) - ff_seconds_);
     report_progress(true);
@@ -154,6 +155,7 @@ class Solver {
     sol.irradiance = std::move(H_);
     sol.unshot = std::move(U_);
     vis_ = nullptr;
+    engine_ = nullptr;
     return sol;
   }
 
@@ -210,8 +212,7 @@ class Solver {
   const std::vector<FormFactorEntry>& row(int p) {
     if (!has_row_[static_cast<size_t>(p)]) {
       const auto t0 = Clock::now();
-      rows_[static_cast<size_t>(p)] =
-          patch_row(h_, *vis_, p, settings_.visibility_rays, settings_.seed);
+      rows_[static_cast<size_t>(p)] = engine_->row(p);
       ff_seconds_ += seconds_since(t0);
       has_row_[static_cast<size_t>(p)] = 1;
       double s = 0;
@@ -229,7 +230,7 @@ class Solver {
     Progress pr;
     pr.iteration = iterations_;
     pr.unshot_fraction = injected_ > 0 ? total_unshot_ / injected_ : 0.0;
-    pr.rays_cast = vis_->rays_cast();
+    pr.rays_cast = engine_->rays_cast();
     pr.elapsed_seconds = std::chrono::duration<double>(now - start_).count();
     progress_(pr);
   }
@@ -333,6 +334,7 @@ class Solver {
   const SolverSettings& settings_;
   const ProgressCallback& progress_;
   const Visibility* vis_ = nullptr;
+  const FormFactorEngine* engine_ = nullptr;
 
   std::vector<Rgb> rho_, emission_, B_, U_, H_, direct_;
   std::vector<double> area_;

@@ -138,7 +138,7 @@ TEST(IntegrationCornell, EnergyBalanceOfTheOpenBox) {
   double escaped = 0;
   for (int p = 0; p < int(h.patches.size()); ++p) {
     double row_sum = 0;
-    for (const auto& e : solver::patch_row(h, vis, p, st.visibility_rays, st.seed)) row_sum += e.value;
+    for (const auto& e : solver::patch_row(h, vis, p, st.form_factors.visibility_rays, st.form_factors.seed)) row_sum += e.value;
     const auto& patch = h.patches[p];
     double sent = 0;
     for (int k = patch.first_element; k < patch.first_element + patch.element_count; ++k) {

@@ -24,7 +24,7 @@ using rad::test::Rect;
 SolverSettings settings_with(double tolerance, int rays = 16) {
   SolverSettings s;
   s.tolerance = tolerance;
-  s.visibility_rays = rays;
+  s.form_factors.visibility_rays = rays;
   return s;
 }
 
@@ -157,7 +157,7 @@ TEST(SolverEnergy, OpenSceneEmittedIsAbsorbedPlusEscaped) {
     for (int j = P.first_element; j < P.first_element + P.element_count; ++j)
       sent += (s.radiosity[size_t(j)] - s.unshot[size_t(j)]) * H.elements[size_t(j)].area;
     double row_sum = 0;
-    for (const auto& f : rad::solver::patch_row(H, vis, p, st.visibility_rays, st.seed))
+    for (const auto& f : rad::solver::patch_row(H, vis, p, st.form_factors.visibility_rays, st.form_factors.seed))
       row_sum += f.value;
     escaped += sent.sum() * (1 - row_sum);
   }

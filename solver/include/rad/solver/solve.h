@@ -7,6 +7,7 @@
 
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
+#include "rad/solver/form_factors.h"
 
 namespace rad::solver {
 
@@ -15,10 +16,8 @@ using meshing::Rgb;
 struct SolverSettings {
   double tolerance = 1e-3;      ///< stop when unshot power / injected power < tolerance
   int max_iterations = 100000;  ///< cap on patch shots
-  int visibility_rays = 16;     ///< shadow rays per (patch, element) pair, at most; <= 0: no
-                                ///< occlusion test (visibility 1 everywhere)
   int threads = 0;              ///< 0: all cores
-  uint64_t seed = 1;            ///< sample pattern seed (results are reproducible)
+  FormFactorSettings form_factors;  ///< method, rays, resolution, seed
   /// Compute SolveReport::residual at the end. It needs the row of every patch with
   /// nonzero radiosity, including rows never shot (their cost is counted in
   /// form_factor_seconds); turn off for large bakes where that matters.
