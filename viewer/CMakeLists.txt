@@ -5,6 +5,10 @@ rad_module(viewer
   src/render.cpp
   src/image_io.cpp
   src/export_ply.cpp
-  src/view.cpp)
-target_link_libraries(rad_viewer PUBLIC rad::solver PRIVATE ${VTK_LIBRARIES} OpenImageIO::OpenImageIO)
+  src/view.cpp
+  src/vtk_support.cpp
+  src/x_display.cpp)
+# This VTK build renders through GLX only; x_display.cpp shares one X connection.
+find_package(X11 REQUIRED)
+target_link_libraries(rad_viewer PUBLIC rad::solver PRIVATE ${VTK_LIBRARIES} OpenImageIO::OpenImageIO X11::X11)
 vtk_module_autoinit(TARGETS rad_viewer MODULES ${VTK_LIBRARIES})

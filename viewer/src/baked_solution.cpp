@@ -18,6 +18,8 @@ std::string format_number(int v) { return std::to_string(v); }
 std::string format_number(std::uint64_t v) { return std::to_string(v); }
 std::string format_bool(bool v) { return v ? "true" : "false"; }
 
+// One line per SolveReport field: keep in step with solver/solve.h (a field left out here
+// is silently missing from every .vtp).
 void add_report(const solver::SolveReport& r, std::map<std::string, std::string>& meta) {
   meta["report.input_polygons"] = format_number(r.input_polygons);
   meta["report.patches"] = format_number(r.patches);
@@ -33,6 +35,9 @@ void add_report(const solver::SolveReport& r, std::map<std::string, std::string>
   meta["report.emitted_power"] = format_number(r.emitted_power);
   meta["report.absorbed_power"] = format_number(r.absorbed_power);
   meta["report.tolerance"] = format_number(r.tolerance);
+  meta["report.injected_power"] = format_number(r.injected_power);
+  meta["report.escaped_power"] = format_number(r.escaped_power);
+  meta["report.residual_seconds"] = format_number(r.residual_seconds);
 }
 
 }  // namespace

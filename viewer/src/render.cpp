@@ -7,7 +7,6 @@
 // keep the pass's NaN clear value, which is how coverage is read back.
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -41,18 +40,7 @@ constexpr int kMaxImageSide = 16384;  // beyond what GL drivers give a framebuff
 
 namespace detail {
 
-void require_display() {
-  // VTK 9.1's X11 window aborts the whole process when it cannot open a display;
-  // refuse up front with something a user can act on.
-  const char* display = std::getenv("DISPLAY");
-  if (display == nullptr || *display == '\0') {
-    throw std::runtime_error(
-        "rendering needs an X display and DISPLAY is not set (this VTK build has no "
-        "EGL/OSMesa); run under `xvfb-run -a`");
-  }
-}
-
-void apply_camera(vtkRenderer& renderer, const meshing::Camera& c) {
+void check_camera(const meshing::Camera& c) {
   const Vec3 dir = c.look_at - c.eye;
   if (!is_finite(c.eye) || !is_finite(c.look_at) || !is_finite(c.up) || !(length(dir) > 0))
     throw std::runtime_error("camera '" + c.name + "': eye and look_at must be distinct points");
@@ -60,6 +48,10 @@ void apply_camera(vtkRenderer& renderer, const meshing::Camera& c) {
     throw std::runtime_error("camera '" + c.name + "': up must not be parallel to the view");
   if (!(c.fov_deg > 0 && c.fov_deg < 180))
     throw std::runtime_error("camera '" + c.name + "': fov_deg must be in (0, 180)");
+}
+
+void apply_camera(vtkRenderer& renderer, const meshing::Camera& c) {
+  check_camera(c);
   vtkCamera* cam = renderer.GetActiveCamera();
   cam->SetPosition(c.eye.x, c.eye.y, c.eye.z);
   cam->SetFocalPoint(c.look_at.x, c.look_at.y, c.look_at.z);
@@ -153,7 +145,8 @@ Image render(const BakedSolution& solution, const RenderOptions& options) {
   image.coverage.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
   if (solution.cells.empty()) return image;  // nothing to see: no display needed
 
-  detail::require_display();
+  detail::check_camera(options.camera);  // before the (slow) window
+  void* display = detail::x_display();
 
   vtkSmartPointer<vtkPolyData> poly = detail::make_geometry(solution);
   // Radiance, not radiosity, goes to the GPU so the read-back needs no rescaling.
@@ -171,6 +164,7 @@ Image render(const BakedSolution& solution, const RenderOptions& options) {
   vtkNew<vtkRenderer> renderer;
   renderer->AddActor(actor);
   vtkNew<vtkRenderWindow> window;
+  window->SetDisplayId(display);
   window->SetOffScreenRendering(1);
   window->SetMultiSamples(0);  // multisampling would blend values across edges
   window->SetSize(w, h);
@@ -178,6 +172,8 @@ Image render(const BakedSolution& solution, const RenderOptions& options) {
   vtkNew<detail::VtkMessages> messages;
   messages->watch(window);
   messages->watch(renderer);
+  // Shader and framebuffer objects are created inside VTK; catch their messages too.
+  detail::ScopedVtkOutputCapture capture(*messages);
 
   detail::apply_camera(*renderer, options.camera);
 
@@ -191,6 +187,13 @@ Image render(const BakedSolution& solution, const RenderOptions& options) {
   vtkNew<vtkCameraPass> camera_pass;
   camera_pass->SetDelegatePass(sequence);
   renderer->SetPass(camera_pass);
+
+  // A throw-away first frame: in VTK 9.1 (seen with Mesa llvmpipe) the frame in which
+  // the value pass creates its float framebuffer draws without a working depth test, so
+  // farther surfaces drawn later show through. From the second frame on it is right
+  // (test ViewerRender.NearerSurfaceHidesFartherInEveryChannel).
+  value_pass->SetInputComponentToProcess(0);
+  window->Render();
 
   const std::size_t n_pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   for (int c = 0; c < 3; ++c) {

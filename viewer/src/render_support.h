@@ -6,8 +6,14 @@ class vtkRenderer;
 
 namespace rad::viewer::detail {
 
-/// Throws std::runtime_error unless an X display is available to VTK.
-void require_display();
+/// The X connection (an Xlib Display*) every VTK window of this process uses, opened on
+/// first use and kept open. Throws std::runtime_error when DISPLAY is unset or the
+/// server cannot be reached. VTK rendering is single-threaded: so is this connection.
+void* x_display();
+
+/// Throws std::runtime_error for a camera no view can be made from: eye == look_at, up
+/// parallel to the view direction, non-finite values, fov_deg outside (0, 180).
+void check_camera(const meshing::Camera& camera);
 
 /// Puts `camera` on the renderer's active camera and fits the clipping range to the
 /// visible geometry. Throws std::runtime_error for a degenerate camera.

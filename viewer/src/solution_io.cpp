@@ -13,7 +13,9 @@
 //               meters_per_unit double[1]
 //               camera_names   string[n]; cameras double[n x 10]: eye, look_at, up, fov_deg
 //               meta:<key>     string[1], one per metadata entry
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -68,6 +70,38 @@ vtkSmartPointer<vtkStringArray> string_array(const std::string& name,
   return a;
 }
 
+// VTK 9.1 writes array names into XML attributes verbatim, so a metadata key with a
+// quote or '<' would make an unreadable file. Escape the name as XML: the reader's
+// parser (expat) decodes the entities again, so the key reads back exactly. Control
+// characters other than tab/newline/return cannot appear in XML 1.0 at all.
+std::string xml_escaped_name(const std::string& name) {
+  std::string out;
+  for (const char ch : name) {
+    switch (ch) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      case '\n': out += "&#10;"; break;
+      case '\r': out += "&#13;"; break;
+      case '\t': out += "&#9;"; break;
+      default:
+        if (static_cast<unsigned char>(ch) < 0x20)
+          throw std::runtime_error("write_solution: metadata key '" + name +
+                                   "' has a control character, which XML cannot hold");
+        out += ch;
+    }
+  }
+  return out;
+}
+
+// vtkStringArray stores each value NUL-terminated: an embedded NUL would cut it short.
+void check_no_nul(const std::string& text, const char* what) {
+  if (text.find('\0') != std::string::npos)
+    throw std::runtime_error(std::string("write_solution: ") + what + " contains a NUL character");
+}
+
 void check_size(std::size_t got, std::size_t want, const char* what, const char* per) {
   if (got != want) {
     throw std::runtime_error(std::string("write_solution: ") + std::to_string(got) + " " + what +
@@ -120,7 +154,13 @@ vtkSmartPointer<vtkPolyData> to_polydata(const BakedSolution& s) {
   fd->AddArray(string_array("camera_names", camera_names));
   fd->AddArray(cameras);
 
-  for (const auto& [key, value] : s.metadata) fd->AddArray(string_array(kMetaPrefix + key, {value}));
+  for (const std::string& name : s.surface_names) check_no_nul(name, "a surface name");
+  for (const meshing::Camera& c : s.cameras) check_no_nul(c.name, "a camera name");
+  check_no_nul(s.unit, "the unit");
+  for (const auto& [key, value] : s.metadata) {
+    check_no_nul(value, ("the value of metadata key '" + key + "'").c_str());
+    fd->AddArray(string_array(kMetaPrefix + xml_escaped_name(key), {value}));
+  }
   return poly;
 }
 
@@ -166,6 +206,129 @@ std::vector<std::string> read_strings(vtkFieldData* fd, const char* name) {
   return out;
 }
 
+// VTK 9.1's XML reader trusts its input more than a viewer of arbitrary files may: a
+// damaged `type` attribute or a damaged block header in the appended binary data makes
+// it dereference null or read past its buffers (a segfault, not an error). So before
+// VTK sees a file we check what it would trust: every array names a known type, and
+// every appended array's block header describes data that lies inside the file.
+// Files in other encodings (ASCII, base64, big endian) get only the type check.
+
+std::string attribute(const std::string& tag, const char* name) {
+  const std::string key = std::string(" ") + name + "=\"";
+  const std::size_t at = tag.find(key);
+  if (at == std::string::npos) return {};
+  const std::size_t begin = at + key.size();
+  const std::size_t end = tag.find('"', begin);
+  return end == std::string::npos ? std::string() : tag.substr(begin, end - begin);
+}
+
+void check_vtk_xml(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) fail(path, "cannot open file");
+
+  // The XML part ends where the raw appended data begins ('_' after <AppendedData ...>).
+  std::string xml;
+  constexpr std::size_t kChunk = 1 << 16;
+  constexpr std::size_t kMaxXml = std::size_t(256) << 20;  // that of any sane .vtp is far less
+  std::string chunk(kChunk, '\0');
+  std::size_t appended = std::string::npos;
+  while (in && xml.size() < kMaxXml) {
+    in.read(chunk.data(), static_cast<std::streamsize>(kChunk));
+    const std::size_t before = xml.size() > 16 ? xml.size() - 16 : 0;
+    xml.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+    appended = xml.find("<AppendedData", before);
+    if (appended != std::string::npos) break;
+  }
+  std::uint64_t data_start = 0;
+  bool raw = false;
+  if (appended != std::string::npos) {
+    const std::size_t tag_end = xml.find('>', appended);
+    raw = tag_end != std::string::npos &&
+          attribute(xml.substr(appended, tag_end - appended), "encoding") == "raw";
+    if (raw) {
+      // The '_' may lie just past what was read; reading more is not needed for it.
+      data_start = static_cast<std::uint64_t>(tag_end) + 1;
+      while (data_start < file_size) {
+        in.clear();
+        in.seekg(static_cast<std::streamoff>(data_start));
+        const int ch = in.get();
+        ++data_start;
+        if (ch == '_') break;
+        if (ch != ' ' && ch != '\n' && ch != '\r' && ch != '\t') fail(path, "damaged file: no appended data marker");
+      }
+    }
+    xml.resize(appended);
+  }
+
+  const std::size_t file_tag = xml.find("<VTKFile");
+  const std::string vtk_file =
+      file_tag == std::string::npos ? std::string() : xml.substr(file_tag, xml.find('>', file_tag) - file_tag);
+  const bool little_endian = attribute(vtk_file, "byte_order") != "BigEndian";
+  const bool compressed = !attribute(vtk_file, "compressor").empty();
+  const std::string header_type = attribute(vtk_file, "header_type");
+  const std::uint64_t h = header_type == "UInt64" ? 8 : 4;
+  const bool check_blocks = raw && little_endian;
+
+  auto read_uint = [&](std::uint64_t at) -> std::uint64_t {
+    if (at + h > file_size) fail(path, "damaged file: appended data ends early");
+    unsigned char b[8] = {};
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(at));
+    in.read(reinterpret_cast<char*>(b), static_cast<std::streamsize>(h));
+    if (!in) fail(path, "damaged file: appended data ends early");
+    std::uint64_t v = 0;
+    for (std::uint64_t k = h; k-- > 0;) v = (v << 8) | b[k];
+    return v;
+  };
+
+  static const char* const kTypes[] = {"Int8",   "Int16",  "Int32",  "Int64",   "UInt8",
+                                       "UInt16", "UInt32", "UInt64", "Float32", "Float64",
+                                       "String", "Bit",    "Char",   "IdType"};
+  for (std::size_t at = 0; (at = xml.find('<', at)) != std::string::npos; ++at) {
+    const bool data_array = xml.compare(at, 11, "<DataArray ") == 0;
+    if (!data_array && xml.compare(at, 7, "<Array ") != 0) continue;
+    const std::size_t end = xml.find('>', at);
+    const std::string tag = xml.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    const std::string type = attribute(tag, "type");
+    bool known = false;
+    for (const char* k : kTypes) known = known || type == k;
+    if (!known) fail(path, "damaged file: an array has the unknown type '" + type + "'");
+    if (!check_blocks || attribute(tag, "format") != "appended") continue;
+
+    const std::string offset_text = attribute(tag, "offset");
+    char* parse_end = nullptr;
+    const unsigned long long offset = std::strtoull(offset_text.c_str(), &parse_end, 10);
+    if (offset_text.empty() || *parse_end != '\0')
+      fail(path, "damaged file: array '" + attribute(tag, "Name") + "' has no valid offset");
+    const std::uint64_t pos = data_start + offset;
+    std::uint64_t payload_end = 0;
+    if (compressed) {
+      const std::uint64_t blocks = read_uint(pos);
+      // Header: block count, block size, last block size, then one size per block.
+      if (blocks > (file_size - std::min(file_size, pos)) / h)
+        fail(path, "damaged file: compressed block header of array '" + attribute(tag, "Name") + "'");
+      // VTK sizes its buffers from the (uncompressed) block sizes before zlib could
+      // object, so they must be consistent: last <= full, none for an empty array.
+      const std::uint64_t block_size = read_uint(pos + h);
+      const std::uint64_t last_size = read_uint(pos + 2 * h);
+      if (block_size > (std::uint64_t(1) << 31) || last_size > block_size ||
+          (blocks == 0 && last_size != 0))
+        fail(path, "damaged file: compressed block header of array '" + attribute(tag, "Name") + "'");
+      std::uint64_t sum = 0;
+      for (std::uint64_t b = 0; b < blocks; ++b) sum += read_uint(pos + (3 + b) * h);
+      payload_end = pos + (3 + blocks) * h + sum;
+      if (sum > file_size) payload_end = file_size + 1;
+    } else {
+      const std::uint64_t size = read_uint(pos);
+      payload_end = size > file_size ? file_size + 1 : pos + h + size;
+    }
+    if (payload_end > file_size)
+      fail(path, "damaged file: data of array '" + attribute(tag, "Name") + "' runs past the end");
+  }
+}
+
 }  // namespace
 
 void write_solution(const BakedSolution& solution, const std::filesystem::path& path) {
@@ -174,6 +337,7 @@ void write_solution(const BakedSolution& solution, const std::filesystem::path& 
     vtkNew<vtkXMLPolyDataWriter> writer;
     vtkNew<detail::VtkMessages> messages;
     messages->watch(writer);
+    detail::ScopedVtkOutputCapture capture(*messages);
     writer->SetFileName(tmp.string().c_str());
     writer->SetInputData(poly);
     // Appended raw binary + zlib: compact and fast; ParaView reads it natively.
@@ -201,11 +365,23 @@ BakedSolution read_solution(const std::filesystem::path& path) {
   vtkNew<vtkXMLPolyDataReader> reader;
   vtkNew<detail::VtkMessages> messages;
   messages->watch(reader);
+  detail::ScopedVtkOutputCapture capture(*messages);
+  // The XML parser (a file's syntax errors) and the per-piece readers are VTK-internal
+  // objects created per read; these hooks are how their messages reach us.
+  reader->SetParserErrorObserver(messages);
+  reader->SetReaderErrorObserver(messages);
   if (reader->CanReadFile(path.string().c_str()) == 0)
     fail(path, "not a VTK XML PolyData (.vtp) file");
+  check_vtk_xml(path);
   reader->SetFileName(path.string().c_str());
   messages->watch(reader->GetExecutive());
-  reader->Update();
+  try {
+    reader->Update();
+  } catch (const std::exception& e) {
+    // Damaged block headers make VTK size vectors from garbage (std::length_error,
+    // std::bad_alloc); to a user that is simply a damaged file.
+    fail(path, std::string("cannot read VTK XML PolyData: damaged data (") + e.what() + ")");
+  }
   vtkPolyData* poly = reader->GetOutput();
   if (messages->has_errors() || reader->GetErrorCode() != 0 || poly == nullptr) {
     std::string why = messages->first_error();

@@ -1,9 +1,17 @@
 #include "vtk_support.h"
 
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
+
 #include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
 #include <vtkIdTypeArray.h>
+#include <vtkLogger.h>
+#include <vtkNew.h>
 #include <vtkObject.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -68,19 +76,62 @@ void VtkMessages::watch(vtkObject* object) {
 }
 
 void VtkMessages::Execute(vtkObject*, unsigned long event, void* call_data) {
-  const char* text = static_cast<const char*>(call_data);
-  std::string& into = event == vtkCommand::ErrorEvent ? errors : warnings;
-  if (!into.empty()) into += '\n';
-  into += text ? text : "(no message)";
+  add(event == vtkCommand::ErrorEvent, static_cast<const char*>(call_data));
 }
 
-std::string VtkMessages::first_error() const {
-  std::string e = errors.substr(0, errors.find('\n'));
-  // VTK prefixes "ClassName (0x55...): "; the address means nothing to a user.
-  const auto colon = e.find("): ");
-  if (colon != std::string::npos) e = e.substr(colon + 3);
-  while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
-  return e;
+void VtkMessages::add(bool error, const char* message) {
+  std::string text = message ? message : "(no message)";
+  // "ERROR: In ./IO/XMLParser/vtkXMLParser.cxx, line 375\nvtkXMLDataParser (0x55..): msg"
+  if (text.rfind("ERROR: In ", 0) == 0 || text.rfind("Warning: In ", 0) == 0) {
+    const auto nl = text.find('\n');
+    text = nl == std::string::npos ? std::string() : text.substr(nl + 1);
+  }
+  const auto colon = text.find("): ");
+  if (colon != std::string::npos && text.find(" (0x") < colon) text = text.substr(colon + 3);
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  if (echo || std::getenv("RAD_DEBUG_VTK"))
+    std::fprintf(stderr, "VTK %s: %s\n", error ? "error" : "warning", text.c_str());
+  (error ? errors : warnings).push_back(text);
+}
+
+namespace {
+
+class CapturingOutputWindow : public vtkOutputWindow {
+ public:
+  static CapturingOutputWindow* New();
+  vtkTypeMacro(CapturingOutputWindow, vtkOutputWindow)
+  VtkMessages* sink = nullptr;
+  void DisplayErrorText(const char* t) override { sink->add(true, t); }
+  void DisplayWarningText(const char* t) override { sink->add(false, t); }
+  void DisplayGenericWarningText(const char* t) override { sink->add(false, t); }
+  void DisplayText(const char*) override {}  // plain/debug text: not ours to show
+  void DisplayDebugText(const char*) override {}
+};
+vtkStandardNewMacro(CapturingOutputWindow);
+
+std::recursive_mutex& output_window_mutex() {
+  static std::recursive_mutex m;
+  return m;
+}
+
+}  // namespace
+
+ScopedVtkOutputCapture::ScopedVtkOutputCapture(VtkMessages& sink) {
+  output_window_mutex().lock();
+  previous_ = vtkOutputWindow::GetInstance();
+  vtkNew<CapturingOutputWindow> capture;
+  capture->sink = &sink;
+  vtkOutputWindow::SetInstance(capture);
+  // vtkLogger has no getter for the stderr level; the overall cutoff equals it unless
+  // someone added log files or callbacks, which then keep working as before.
+  previous_verbosity_ = static_cast<int>(vtkLogger::GetCurrentVerbosityCutoff());
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+}
+
+ScopedVtkOutputCapture::~ScopedVtkOutputCapture() {
+  vtkLogger::SetStderrVerbosity(static_cast<vtkLogger::Verbosity>(previous_verbosity_));
+  vtkOutputWindow::SetInstance(static_cast<vtkOutputWindow*>(previous_.GetPointer()));
+  output_window_mutex().unlock();
 }
 
 }  // namespace rad::viewer::detail

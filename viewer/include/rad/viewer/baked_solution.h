@@ -35,16 +35,29 @@ struct BakedSolution {
 
 /// Builds the baked solution from a bake: element mesh, per-element values and the
 /// per-vertex average (area-weighted over the elements of the same surface).
+/// metadata = `settings`, plus "scene.source" and every SolveReport field as
+/// "report.<field>" (numbers as %.17g, bools as true/false).
+/// Throws std::invalid_argument when solution/hierarchy/scene sizes or indices disagree.
 BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
                                   const solver::Solution& solution,
                                   const std::map<std::string, std::string>& settings);
 
-/// Writes VTK XML PolyData (.vtp). Written to a temporary file in the same folder and
-/// renamed, so an existing file is replaced only by a complete one. Throws std::runtime_error.
+/// Writes VTK XML PolyData (.vtp, appended binary, zlib). Written to a temporary file in
+/// the same folder and renamed, so an existing file is replaced only by a complete one.
+/// Throws std::runtime_error (also for inconsistent array sizes).
+///
+/// File layout (ParaView shows all of it; the names are the format):
+///   polys: one polygon per cell; point data `radiosity` (3 x Float64, the active scalars);
+///   cell data `radiosity`, `reflectance`, `emission` (3 x Float64), `surface_id` (Int32);
+///   field data `surface_names` (string[]), `unit` (string[1]), `meters_per_unit`
+///   (Float64[1]), `camera_names` (string[n]) with `cameras` (Float64, n x 10: eye,
+///   look_at, up, fov_deg), and one string[1] array `meta:<key>` per metadata entry.
 void write_solution(const BakedSolution& solution, const std::filesystem::path& path);
 
 /// Reads a .vtp written by write_solution. Throws meshing::InputError naming the file
-/// and what is missing.
+/// and what is missing or damaged ("FILE: cannot open file", "FILE: missing cell data
+/// array 'radiosity'", ...). Only the two `radiosity` arrays are required: a .vtp trimmed
+/// elsewhere reads with zero reflectance/emission, surface 0 and no cameras.
 BakedSolution read_solution(const std::filesystem::path& path);
 
 }  // namespace rad::viewer

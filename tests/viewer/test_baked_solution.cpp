@@ -1,0 +1,142 @@
+#include <gtest/gtest.h>
+
+#include "rad/viewer/baked_solution.h"
+#include "viewer_test_util.h"
+
+using namespace rad;
+using namespace rad::viewer;
+
+namespace {
+
+meshing::Element quad(std::vector<int> v, double area, int surface, int material) {
+  meshing::Element e;
+  e.vertices = std::move(v);
+  e.area = area;
+  e.normal = {0, 0, 1};
+  e.surface = surface;
+  e.material = material;
+  return e;
+}
+
+// Surface 0 ("floor"): two elements side by side sharing the edge x = 1, areas 1 and 3.
+// Surface 1 ("lamp"): one element whose corner sits on the floor's vertex (1,1,0) but,
+// as the hierarchy promises, through a vertex of its own.
+struct Fixture {
+  meshing::Scene scene;
+  meshing::Hierarchy hierarchy;
+  solver::Solution solution;
+
+  Fixture() {
+    scene.surfaces = {{"floor"}, {"lamp"}};
+    scene.materials = {{"white", {0.5, 0.6, 0.7}, {}}, {"lamp", {0.1, 0.1, 0.1}, {10, 20, 30}}};
+    meshing::Camera cam;
+    cam.name = "front";
+    cam.eye = {1, 2, 3};
+    cam.look_at = {0, 0, 0};
+    cam.up = {0, 0, 1};
+    cam.fov_deg = 30;
+    scene.cameras = {cam};
+    scene.unit = "mm";
+    scene.meters_per_unit = 0.001;
+    scene.source = "/scenes/room.toml";
+
+    hierarchy.vertices = {{0, 0, 0}, {1, 0, 0}, {4, 0, 0}, {4, 1, 0}, {1, 1, 0}, {0, 1, 0},
+                          {1, 1, 0}, {2, 1, 0}, {2, 2, 0}, {1, 2, 0}};
+    hierarchy.vertex_surface = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1};
+    hierarchy.elements = {quad({0, 1, 4, 5}, 1.0, 0, 0), quad({1, 2, 3, 4}, 3.0, 0, 0),
+                          quad({6, 7, 8, 9}, 1.0, 1, 1)};
+
+    solution.radiosity = {{1, 2, 3}, {5, 6, 7}, {100, 200, 300}};
+    solution.report.iterations = 42;
+    solution.report.residual = 0.1;
+    solution.report.converged = true;
+    solution.report.rays_cast = 1ull << 40;
+    solution.report.emitted_power = 1.0 / 3.0;
+  }
+};
+
+void expect_rgb(const Rgb& got, const Rgb& want, const char* what) {
+  EXPECT_DOUBLE_EQ(got.r, want.r) << what;
+  EXPECT_DOUBLE_EQ(got.g, want.g) << what;
+  EXPECT_DOUBLE_EQ(got.b, want.b) << what;
+}
+
+}  // namespace
+
+TEST(ViewerBakedSolution, PointAveragesAreAreaWeightedWithinOneSurface) {
+  Fixture f;
+  const BakedSolution s = make_baked_solution(f.scene, f.hierarchy, f.solution, {});
+  ASSERT_EQ(s.point_radiosity.size(), 10u);
+  // Corners touched by one element keep its value.
+  expect_rgb(s.point_radiosity[0], {1, 2, 3}, "v0");
+  expect_rgb(s.point_radiosity[5], {1, 2, 3}, "v5");
+  expect_rgb(s.point_radiosity[2], {5, 6, 7}, "v2");
+  expect_rgb(s.point_radiosity[3], {5, 6, 7}, "v3");
+  // The shared edge: (1 * B_a + 3 * B_b) / 4, not the plain mean (3, 4, 5).
+  expect_rgb(s.point_radiosity[1], {4, 5, 6}, "v1");
+  expect_rgb(s.point_radiosity[4], {4, 5, 6}, "v4");
+  // The lamp's corner at the same place keeps the lamp's value: no bleeding across surfaces.
+  expect_rgb(s.point_radiosity[6], {100, 200, 300}, "v6");
+  expect_rgb(s.point_radiosity[8], {100, 200, 300}, "v8");
+}
+
+TEST(ViewerBakedSolution, AveragesStayWithinSurfaceEvenIfAVertexWereShared) {
+  // Defensive: if meshing ever welded across surfaces, vertex_surface still decides.
+  Fixture f;
+  f.hierarchy.elements[2].vertices = {4, 7, 8, 9};  // lamp now uses the floor's vertex 4
+  const BakedSolution s = make_baked_solution(f.scene, f.hierarchy, f.solution, {});
+  expect_rgb(s.point_radiosity[4], {4, 5, 6}, "v4");
+}
+
+TEST(ViewerBakedSolution, CellsValuesNamesCamerasUnit) {
+  Fixture f;
+  const BakedSolution s = make_baked_solution(f.scene, f.hierarchy, f.solution, {});
+  EXPECT_EQ(s.points, f.hierarchy.vertices);
+  ASSERT_EQ(s.cells.size(), 3u);
+  EXPECT_EQ(s.cells[1], (std::vector<int>{1, 2, 3, 4}));
+  expect_rgb(s.cell_radiosity[1], {5, 6, 7}, "B");
+  expect_rgb(s.cell_reflectance[0], {0.5, 0.6, 0.7}, "rho");
+  expect_rgb(s.cell_reflectance[2], {0.1, 0.1, 0.1}, "rho lamp");
+  expect_rgb(s.cell_emission[0], {0, 0, 0}, "E");
+  expect_rgb(s.cell_emission[2], {10, 20, 30}, "E lamp");
+  EXPECT_EQ(s.cell_surface, (std::vector<int>{0, 0, 1}));
+  EXPECT_EQ(s.surface_names, (std::vector<std::string>{"floor", "lamp"}));
+  ASSERT_EQ(s.cameras.size(), 1u);
+  EXPECT_EQ(s.cameras[0].name, "front");
+  EXPECT_EQ(s.cameras[0].eye, (Vec3{1, 2, 3}));
+  EXPECT_EQ(s.unit, "mm");
+  EXPECT_EQ(s.meters_per_unit, 0.001);
+}
+
+TEST(ViewerBakedSolution, MetadataHoldsSettingsAndReportAtFullPrecision) {
+  Fixture f;
+  const BakedSolution s =
+      make_baked_solution(f.scene, f.hierarchy, f.solution, {{"patch_size", "0.25"}, {"method", "progressive"}});
+  EXPECT_EQ(s.metadata.at("patch_size"), "0.25");
+  EXPECT_EQ(s.metadata.at("method"), "progressive");
+  EXPECT_EQ(s.metadata.at("scene.source"), "/scenes/room.toml");
+  EXPECT_EQ(s.metadata.at("report.iterations"), "42");
+  EXPECT_EQ(s.metadata.at("report.converged"), "true");
+  EXPECT_EQ(s.metadata.at("report.rays_cast"), "1099511627776");
+  EXPECT_EQ(s.metadata.at("report.residual"), "0.10000000000000001");
+  EXPECT_EQ(std::stod(s.metadata.at("report.emitted_power")), 1.0 / 3.0);  // exact round trip
+  for (const char* key :
+       {"report.input_polygons", "report.patches", "report.elements", "report.form_factors_stored",
+        "report.form_factor_seconds", "report.solve_seconds", "report.unshot_fraction",
+        "report.absorbed_power", "report.tolerance", "report.injected_power",
+        "report.escaped_power", "report.residual_seconds"}) {
+    EXPECT_EQ(s.metadata.count(key), 1u) << key;
+  }
+}
+
+TEST(ViewerBakedSolution, RejectsInconsistentInput) {
+  Fixture f;
+  f.solution.radiosity.pop_back();
+  EXPECT_THROW(make_baked_solution(f.scene, f.hierarchy, f.solution, {}), std::invalid_argument);
+  Fixture g;
+  g.hierarchy.elements[0].material = 7;
+  EXPECT_THROW(make_baked_solution(g.scene, g.hierarchy, g.solution, {}), std::invalid_argument);
+  Fixture h;
+  h.hierarchy.elements[0].vertices[0] = 99;
+  EXPECT_THROW(make_baked_solution(h.scene, h.hierarchy, h.solution, {}), std::invalid_argument);
+}

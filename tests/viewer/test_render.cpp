@@ -1,0 +1,310 @@
+// Rendering tests. They need an X display, so they are registered only where one
+// exists: CTest runs them in the `ViewerRender` entry under xvfb-run (see
+// CMakeLists.txt); a plain `test_viewer` without DISPLAY simply does not list them.
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+
+#include "rad/viewer/render.h"
+#include "rad/viewer/tone_map.h"
+#include "viewer_test_util.h"
+
+using namespace rad;
+using namespace rad::viewer;
+using rad::viewer::test::kPi;
+using rad::viewer::test::TempDir;
+
+namespace {
+
+class RenderCase : public ::testing::Test {
+ public:
+  explicit RenderCase(void (*body)()) : body_(body) {}
+  void TestBody() override {
+    if (!test::has_display()) GTEST_SKIP() << "no X display (run under xvfb-run -a)";
+    body_();
+  }
+
+ private:
+  void (*body_)();
+};
+
+bool register_render_test(const char* name, void (*body)(), const char* file, int line) {
+  if (!test::has_display()) return false;
+  ::testing::RegisterTest("ViewerRender", name, nullptr, nullptr, file, line,
+                          [body]() -> RenderCase* { return new RenderCase(body); });
+  return true;
+}
+
+#define VIEWER_RENDER_TEST(name)                                                          \
+  void name();                                                                            \
+  [[maybe_unused]] const bool name##_registered = register_render_test(#name, &name, __FILE__, __LINE__); \
+  void name()
+
+// Looking down -z at the square [-1,1]^2 from distance 5 with a 30 degree view: the
+// square covers the middle 75% of the picture, the corners see nothing.
+constexpr double kDistance = 5, kFov = 30;
+meshing::Camera front_camera() {
+  meshing::Camera c;
+  c.name = "test";
+  c.eye = {0, 0, kDistance};
+  c.look_at = {0, 0, 0};
+  c.up = {0, 1, 0};
+  c.fov_deg = kFov;
+  return c;
+}
+
+// Where the ray through the centre of pixel (i, j) (row 0 at the top) meets z = 0.
+void pixel_to_plane(int i, int j, int w, int h, double* x, double* y) {
+  const double half = kDistance * std::tan(0.5 * kFov * kPi / 180);
+  const double aspect = static_cast<double>(w) / h;
+  *x = (2.0 * (i + 0.5) / w - 1.0) * half * aspect;
+  *y = (1.0 - 2.0 * (j + 0.5) / h) * half;
+}
+
+std::size_t at(const Image& im, int i, int j) {
+  return static_cast<std::size_t>(j) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(i);
+}
+
+}  // namespace
+
+VIEWER_RENDER_TEST(UniformSquareIsExactAndCornersAreEmpty) {
+  const Rgb B = Rgb{2, 1, 0.5} * kPi;  // L = B / pi = (2, 1, 0.5)
+  const BakedSolution s = test::square_solution(1.0, [&](double, double) { return B; }, B);
+  RenderOptions o;
+  o.camera = front_camera();
+  o.width = o.height = 65;  // odd: the centre pixel's centre is on the optical axis
+  const Image im = render(s, o);
+  ASSERT_EQ(im.width, 65);
+  ASSERT_EQ(im.rgb.size(), 65u * 65 * 3);
+
+  const std::size_t c = at(im, 32, 32);
+  EXPECT_EQ(im.coverage[c], 1);
+  EXPECT_NEAR(im.rgb[c * 3 + 0], 2.0, 1e-3);
+  EXPECT_NEAR(im.rgb[c * 3 + 1], 1.0, 1e-3);
+  EXPECT_NEAR(im.rgb[c * 3 + 2], 0.5, 1e-3);
+  for (auto [i, j] : {std::pair{0, 0}, {64, 0}, {0, 64}, {64, 64}}) {
+    const std::size_t p = at(im, i, j);
+    EXPECT_EQ(im.coverage[p], 0) << i << "," << j;
+    EXPECT_EQ(im.rgb[p * 3], 0.0f) << i << "," << j;
+  }
+  // Every covered pixel has the one value (no shading, no lighting), and the covered
+  // area matches the square's projection up to its one-pixel outline.
+  std::size_t covered = 0;
+  for (int j = 0; j < 65; ++j)
+    for (int i = 0; i < 65; ++i) {
+      const std::size_t p = at(im, i, j);
+      if (!im.coverage[p]) continue;
+      ++covered;
+      EXPECT_NEAR(im.rgb[p * 3], 2.0, 1e-5) << i << "," << j;
+    }
+  const double side_px = 65 / std::tan(0.5 * kFov * kPi / 180) / kDistance;  // square side in pixels
+  EXPECT_NEAR(static_cast<double>(covered), side_px * side_px, 4 * side_px + 4);
+
+  // And through the EXR file, as a user would get it.
+  TempDir dir;
+  write_image(im, dir / "u.exr", 1, 0);
+  auto in = OIIO::ImageInput::open((dir / "u.exr").string());
+  ASSERT_TRUE(in) << OIIO::geterror();
+  std::vector<float> px(65 * 65 * 3);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data()));
+  EXPECT_NEAR(px[c * 3], 2.0, 1e-3);
+  EXPECT_EQ(px[at(im, 0, 0) * 3], 0.0f);
+}
+
+VIEWER_RENDER_TEST(HighDynamicRangeSurvives) {
+  // An 8-bit or clamped path would lose both of these.
+  for (double L : {12345.678, 1.0e-4}) {
+    const Rgb B = Rgb{L, L, L} * kPi;
+    const BakedSolution s = test::square_solution(1.0, [&](double, double) { return B; }, B);
+    RenderOptions o;
+    o.camera = front_camera();
+    o.width = o.height = 33;
+    const Image im = render(s, o);
+    EXPECT_NEAR(im.rgb[at(im, 16, 16) * 3 + 1], L, L * 1e-6);
+  }
+}
+
+VIEWER_RENDER_TEST(LinearGradientIsInterpolatedLinearly) {
+  // L_r = 1 + x over [-1, 1] (mean 1), L_g = 1 + y/2 (tells top from bottom), L_b = 3.
+  auto field = [](double x, double y) { return Rgb{1 + x, 1 + 0.5 * y, 3} * kPi; };
+  const BakedSolution s = test::square_solution(1.0, field, Rgb{1, 1, 3} * kPi);
+  RenderOptions o;
+  o.camera = front_camera();
+  o.width = 81;
+  o.height = 61;  // not square: checks the aspect handling too
+  const Image im = render(s, o);
+
+  // The centre pixel's centre lies on the optical axis (odd sizes), i.e. at the square's
+  // centre, where a linear field equals its mean over the square. Rasterisation
+  // interpolates perspective-correctly, which is exact for a planar linear field, so the
+  // only error is float32 arithmetic: one ulp at 2 is 2.4e-7 and llvmpipe stays within
+  // 1 ulp. kTol = 1e-5 (~40 ulps) leaves room for other drivers yet is 100x tighter than
+  // a half-float buffer (ulp 1e-3 at 2) and 400x tighter than the 8-bit colour-map
+  // fallback (2/255/2 = 4e-3), so either would fail here.
+  constexpr double kTol = 1e-5;
+  const std::size_t c = at(im, 40, 30);
+  EXPECT_NEAR(im.rgb[c * 3 + 0], 1.0, kTol);
+  EXPECT_NEAR(im.rgb[c * 3 + 1], 1.0, kTol);
+  EXPECT_NEAR(im.rgb[c * 3 + 2], 3.0, kTol);
+
+  // Everywhere inside, the value is the field at the pixel centre: linear, no steps.
+  const double pixel = 2 * kDistance * std::tan(0.5 * kFov * kPi / 180) / o.height;
+  double worst = 0;
+  int checked = 0;
+  for (int j = 0; j < o.height; ++j)
+    for (int i = 0; i < o.width; ++i) {
+      double x, y;
+      pixel_to_plane(i, j, o.width, o.height, &x, &y);
+      if (std::abs(x) > 1 - 2 * pixel || std::abs(y) > 1 - 2 * pixel) continue;
+      const std::size_t p = at(im, i, j);
+      ASSERT_EQ(im.coverage[p], 1) << i << "," << j;
+      const Rgb want = field(x, y) / kPi;
+      worst = std::max({worst, std::abs(im.rgb[p * 3] - want.r), std::abs(im.rgb[p * 3 + 1] - want.g)});
+      ++checked;
+    }
+  EXPECT_GT(checked, 1000);
+  EXPECT_LT(worst, kTol) << "largest deviation from the linear field";
+  // Top rows show larger y: row 0 is the top of the image.
+  EXPECT_GT(im.rgb[at(im, 40, 10) * 3 + 1], im.rgb[at(im, 40, 50) * 3 + 1]);
+}
+
+VIEWER_RENDER_TEST(ViewFrameUsesTheSameToneMapAsThePng) {
+  const Rgb B = Rgb{2, 1, 0.5} * kPi;
+  const BakedSolution s = test::square_solution(1.0, [&](double, double) { return B; }, B);
+  for (double ev : {0.0, -1.5}) {
+    ViewOptions vo;
+    vo.width = 65;
+    vo.height = 65;
+    vo.exposure_ev = ev;
+    const Srgb8Image frame = render_view_frame(s, front_camera(), vo);
+    ASSERT_EQ(frame.width, 65);
+    ASSERT_EQ(frame.height, 65);
+    const auto want = to_srgb8(B / kPi, solution_exposure_scale(s), ev);
+    const std::size_t c = (32 * 65 + 32) * 3;
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(frame.rgb[c + static_cast<std::size_t>(k)], want[static_cast<std::size_t>(k)], 1) << k;
+    EXPECT_EQ(frame.rgb[0], 0);  // background black
+  }
+}
+
+VIEWER_RENDER_TEST(DefaultCameraSeesTheWholeScene) {
+  const Rgb B{1, 1, 1};
+  BakedSolution s = test::square_solution(3.0, [&](double, double) { return B; }, B);
+  for (Vec3& p : s.points) p = {p.x + 10, p.y, p.z + 4};  // off the origin
+  RenderOptions o;
+  o.width = 64;
+  o.height = 48;
+  o.camera = default_camera(s, 64.0 / 48.0);
+  const Image im = render(s, o);
+  std::size_t covered = 0;
+  for (int j = 0; j < o.height; ++j)
+    for (int i = 0; i < o.width; ++i) covered += im.coverage[at(im, i, j)];
+  EXPECT_GT(covered, 64u * 48u / 5);       // the square is in view and not tiny
+  for (int i = 0; i < o.width; ++i) {       // and not cut off at the top or bottom
+    EXPECT_EQ(im.coverage[at(im, i, 0)], 0);
+    EXPECT_EQ(im.coverage[at(im, i, o.height - 1)], 0);
+  }
+}
+
+VIEWER_RENDER_TEST(DegenerateCameraIsRefused) {
+  const Rgb B{1, 1, 1};
+  const BakedSolution s = test::square_solution(1.0, [&](double, double) { return B; }, B);
+  RenderOptions o;
+  o.camera.eye = o.camera.look_at = {1, 1, 1};
+  EXPECT_THROW(render(s, o), std::runtime_error);
+  o.camera = front_camera();
+  o.camera.up = {0, 0, 1};  // parallel to the view direction
+  EXPECT_THROW(render(s, o), std::runtime_error);
+}
+
+namespace {
+
+struct FrameStats {
+  std::size_t lit = 0;
+  int min_x = 1 << 30, min_y = 1 << 30;
+};
+FrameStats stats(const Srgb8Image& f) {
+  FrameStats st;
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      const std::size_t p = (static_cast<std::size_t>(y) * f.width + x) * 3;
+      if (f.rgb[p] + f.rgb[p + 1] + f.rgb[p + 2] == 0) continue;
+      ++st.lit;
+      st.min_x = std::min(st.min_x, x);
+      st.min_y = std::min(st.min_y, y);
+    }
+  return st;
+}
+
+}  // namespace
+
+VIEWER_RENDER_TEST(ViewKeysWalkExposeResetAndScreenshot) {
+  const Rgb B = Rgb{2, 1, 0.5} * kPi;
+  const BakedSolution s = test::square_solution(1.0, [&](double, double) { return B; }, B);
+  ViewOptions vo;
+  vo.width = vo.height = 65;
+  const double scale = solution_exposure_scale(s);
+  const std::size_t centre = (32 * 65 + 32) * 3;
+  auto frame = [&](const std::string& keys) { return render_view_frame(s, front_camera(), vo, keys); };
+
+  const Srgb8Image base = frame("");
+  const FrameStats b = stats(base);
+  ASSERT_GT(b.lit, 1000u);
+  // Walking forward (w) brings the square closer; s walks back.
+  EXPECT_GT(stats(frame("wwwww")).lit, b.lit + 100);
+  EXPECT_LT(stats(frame("sssss")).lit, b.lit - 100);
+  // Strafing left (a) moves the camera to -x: the square slides right in the picture;
+  // moving up (e) slides it down.
+  EXPECT_GT(stats(frame("aaa")).min_x, b.min_x);
+  EXPECT_GT(stats(frame("eee")).min_y, b.min_y);
+  EXPECT_LT(stats(frame("qqq")).min_y, b.min_y);
+  // r returns to the starting camera exactly.
+  EXPECT_EQ(frame("wwaaeer").rgb, base.rgb);
+  // +/- change the exposure in 0.5 EV steps, with the PNG's tone map.
+  for (auto [keys, ev] : {std::pair<const char*, double>{"+", 0.5}, {"--", -1.0}, {"+-+", 0.5}}) {
+    const Srgb8Image f = frame(keys);
+    const auto want = to_srgb8(B / kPi, scale, ev);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(f.rgb[centre + k], want[k], 1) << keys << " channel " << k;
+  }
+  // k saves radiosity_screenshot_<N>.png in the current folder.
+  TempDir dir;
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path());
+  const Srgb8Image shot = frame("kk");
+  std::filesystem::current_path(cwd);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"radiosity_screenshot_1.png", "radiosity_screenshot_2.png"}));
+  auto in = OIIO::ImageInput::open((dir / "radiosity_screenshot_1.png").string());
+  ASSERT_TRUE(in) << OIIO::geterror();
+  EXPECT_EQ(in->spec().width, 65);
+  EXPECT_EQ(in->spec().height, 65);
+  std::vector<unsigned char> px(65 * 65 * 3);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+  EXPECT_EQ(px, shot.rgb);  // what was on screen, top row first
+}
+
+VIEWER_RENDER_TEST(NearerSurfaceHidesFartherInEveryChannel) {
+  // Two squares facing the camera, the nearer one listed (so drawn) first: without a
+  // working depth test the farther one, drawn last, would show through.
+  BakedSolution s;
+  const Rgb near_b = Rgb{1, 2, 3} * kPi, far_b = Rgb{7, 8, 9} * kPi;
+  s.points = {{-0.5, -0.5, 1}, {0.5, -0.5, 1}, {0.5, 0.5, 1}, {-0.5, 0.5, 1},
+              {-2, -2, 0}, {2, -2, 0}, {2, 2, 0}, {-2, 2, 0}};
+  s.cells = {{0, 1, 2, 3}, {4, 5, 6, 7}};
+  s.point_radiosity = {near_b, near_b, near_b, near_b, far_b, far_b, far_b, far_b};
+  s.cell_radiosity = {near_b, far_b};
+  s.cell_reflectance = s.cell_emission = {{0, 0, 0}, {0, 0, 0}};
+  s.cell_surface = {0, 1};
+  s.surface_names = {"near", "far"};
+  RenderOptions o;
+  o.camera = front_camera();
+  o.width = o.height = 33;
+  const Image im = render(s, o);
+  const std::size_t c = at(im, 16, 16);
+  EXPECT_NEAR(im.rgb[c * 3 + 0], 1.0, 1e-5);
+  EXPECT_NEAR(im.rgb[c * 3 + 1], 2.0, 1e-5);
+  EXPECT_NEAR(im.rgb[c * 3 + 2], 3.0, 1e-5);
+  const std::size_t edge = at(im, 2, 16);  // outside the near square, on the far one
+  EXPECT_NEAR(im.rgb[edge * 3 + 0], 7.0, 1e-5);
+}
