@@ -135,10 +135,11 @@ int run_bake(const BakeArgs& a) {
   sopt.tolerance = a.tolerance > 0 ? a.tolerance : scene.settings.tolerance.value_or(sopt.tolerance);
   sopt.max_iterations =
       a.max_iterations > 0 ? a.max_iterations : scene.settings.max_iterations.value_or(sopt.max_iterations);
-  sopt.visibility_rays =
-      a.visibility_rays > 0 ? a.visibility_rays : scene.settings.visibility_rays.value_or(sopt.visibility_rays);
+  sopt.form_factors.visibility_rays = a.visibility_rays > 0
+                                          ? a.visibility_rays
+                                          : scene.settings.visibility_rays.value_or(sopt.form_factors.visibility_rays);
   sopt.threads = a.threads;
-  sopt.seed = a.seed;
+  sopt.form_factors.seed = a.seed;
 
   const auto t1 = Clock::now();
   rad::meshing::Hierarchy hierarchy = rad::meshing::build_hierarchy(scene, mopt);
@@ -183,8 +184,8 @@ int run_bake(const BakeArgs& a) {
       {"settings.element_size", fmt_g17(hierarchy.options.element_size)},
       {"settings.tolerance", fmt_g17(sopt.tolerance)},
       {"settings.max_iterations", std::to_string(sopt.max_iterations)},
-      {"settings.visibility_rays", std::to_string(sopt.visibility_rays)},
-      {"settings.seed", std::to_string(sopt.seed)},
+      {"settings.visibility_rays", std::to_string(sopt.form_factors.visibility_rays)},
+      {"settings.seed", std::to_string(sopt.form_factors.seed)},
       {"settings.form_factors", "raycast"},
       {"settings.solver", "progressive"},
   };
@@ -249,12 +250,16 @@ void ensure_display(int argc, char** argv) {
   const char* display = std::getenv("DISPLAY");
   if (display && *display) return;
   if (std::getenv("RAD_NO_XVFB")) {
-    throw std::runtime_error("no X display (DISPLAY is unset): run under `xvfb-run -a`");
+    throw std::runtime_error(
+        "no X display (DISPLAY is unset): run under `xvfb-run -a -s \"-screen 0 1280x1024x24\"`");
   }
   ::setenv("RAD_NO_XVFB", "1", 1);  // never loop
   std::vector<char*> args;
   args.push_back(const_cast<char*>("xvfb-run"));
   args.push_back(const_cast<char*>("-a"));
+  // xvfb-run's default screen is 8 bits deep, which has no GLX visual VTK accepts.
+  args.push_back(const_cast<char*>("-s"));
+  args.push_back(const_cast<char*>("-screen 0 1280x1024x24"));
   for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
   args.push_back(nullptr);
   ::execvp("xvfb-run", args.data());

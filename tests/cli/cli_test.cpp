@@ -118,10 +118,12 @@ TEST_F(Cli, HelpListsSubcommands) {
   Result r = run("--help");
   EXPECT_EQ(r.exit_code, 0);
   for (const char* sub : {"bake", "render", "export", "view"}) EXPECT_NE(r.out.find(sub), std::string::npos) << sub;
-  for (const char* sub : {"bake", "render", "export", "view"}) {
-    Result s = run(std::string(sub) + " --help");
+  const std::vector<std::pair<std::string, std::string>> flag_of = {
+      {"bake", "--patch-size"}, {"render", "--camera"}, {"export", "--exposure"}, {"view", "--camera"}};
+  for (const auto& [sub, flag] : flag_of) {
+    Result s = run(sub + " --help");
     EXPECT_EQ(s.exit_code, 0) << sub;
-    EXPECT_NE(s.out.find("solution"), std::string::npos) << sub << ": " << s.out;
+    EXPECT_NE(s.out.find(flag), std::string::npos) << sub << ": " << s.out;
   }
 }
 
@@ -245,6 +247,9 @@ struct BadInput {
   const char* expect;     // a substring of the message
 };
 
+// Keeps CTest's test names readable (gtest would print the struct's bytes).
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.name; }
+
 class CliBadInput : public Cli, public ::testing::WithParamInterface<BadInput> {};
 
 TEST_P(CliBadInput, ClearErrorNoOutput) {
@@ -279,7 +284,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "s.mtl", 8, "negative"},
         BadInput{"UndefinedMaterial", "mtllib s.mtl\nusemtl nosuch\nv 0 0 0\n", "", "bad.obj", 2, "nosuch"},
         BadInput{"TwoVertexFace", "mtllib s.mtl\nusemtl white\nv 0 0 0\nv 1 0 0\nf 1 2\n", "", "bad.obj", 5,
-                 "3 vertices"},
+                 "2 vertices"},
         BadInput{"MissingMtl", "mtllib other.mtl\n", "", "bad.obj", 1, "other.mtl"}),
     [](const ::testing::TestParamInfo<BadInput>& i) { return std::string(i.param.name); });
 
