@@ -3,3 +3,12 @@ find_package(benchmark REQUIRED CONFIG)
 add_executable(bench_bake bench_bake.cpp)
 target_link_libraries(bench_bake PRIVATE rad::solver rad::meshing benchmark::benchmark rad_warnings)
 target_compile_definitions(bench_bake PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# bench_form_factors: form-factor rows (ray cast, hemicube) against raw Embree occlusion
+# on the same scene; links embree directly for the raw baseline.
+add_executable(bench_form_factors bench_form_factors.cpp)
+target_link_libraries(bench_form_factors PRIVATE rad::solver rad::meshing embree TBB::tbb benchmark::benchmark rad_warnings)
+target_include_directories(bench_form_factors PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+# bench_solvers: time to accuracy of the four solvers on the Cornell box (a plain main).
+add_executable(bench_solvers bench_solvers.cpp)
+target_link_libraries(bench_solvers PRIVATE rad::solver rad::meshing rad_warnings)
+target_compile_definitions(bench_solvers PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

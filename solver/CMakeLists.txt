@@ -3,6 +3,11 @@ rad_module(solver
   src/visibility.cpp
   src/patch_row.cpp
   src/form_factor_engine.cpp
+  src/hemicube.cpp
+  src/diagnostics.cpp
+  src/view_factors.cpp
   src/progressive.cpp
+  src/system.cpp
+  src/matrix_solvers.cpp
   src/summary.cpp)
 target_link_libraries(rad_solver PUBLIC rad::meshing PRIVATE embree TBB::tbb Eigen3::Eigen)

@@ -1,5 +1,6 @@
 #include <stdexcept>
 
+#include "hemicube.h"
 #include "rad/solver/form_factors.h"
 
 namespace rad::solver {
@@ -24,7 +25,7 @@ class RaycastEngine final : public FormFactorEngine {
  public:
   RaycastEngine(const meshing::Hierarchy& h, const FormFactorSettings& s) : h_(h), s_(s), vis_(h) {}
   std::vector<FormFactorEntry> row(int patch) const override {
-    return patch_row(h_, vis_, patch, s_.visibility_rays, s_.seed);
+    return patch_row(h_, vis_, patch, s_.visibility_rays, s_.seed, s_.quadrature_tolerance);
   }
   uint64_t rays_cast() const override { return vis_.rays_cast(); }
   const Visibility& visibility() const override { return vis_; }
@@ -42,9 +43,9 @@ std::unique_ptr<FormFactorEngine> make_form_factor_engine(const meshing::Hierarc
                                                           const FormFactorSettings& settings) {
   switch (settings.method) {
     case FormFactorMethod::raycast: return std::make_unique<RaycastEngine>(hierarchy, settings);
-    case FormFactorMethod::hemicube: break;
+    case FormFactorMethod::hemicube: return detail::make_hemicube_engine(hierarchy, settings);
   }
-  throw std::invalid_argument("form-factor method '" + to_string(settings.method) + "' is not available yet");
+  throw std::invalid_argument("unknown form-factor method");
 }
 
 }  // namespace rad::solver

@@ -79,12 +79,19 @@ double point_to_polygon(const Vec3& p, const Vec3& n_in, const Vec3* poly, int c
   if (count < 3) return 0.0;
   // Callers pass unit normals; renormalising costs one sqrt and makes F independent of
   // the length of n (and a zero normal yields 0 rather than garbage).
-  const Vec3 n = normalized(n_in);
+  // (Unit already, as from every caller in the solver: skip the sqrt, the kernel runs
+  // several times per pair.)
+  const double n2 = dot(n_in, n_in);
+  const Vec3 n = std::abs(n2 - 1.0) < 1e-12 ? n_in : normalized(n_in);
   if (!(dot(n, n) > 0.5)) return 0.0;
   // Scale of the problem seen from p: the clip offset is relative to it so that the
   // kernel is unit-free (a scene in mm or km gives the same F).
-  double scale = 0;
-  for (int k = 0; k < count; ++k) scale = std::max(scale, length(poly[k] - p));
+  double scale2 = 0;
+  for (int k = 0; k < count; ++k) {
+    const Vec3 d = poly[k] - p;
+    scale2 = std::max(scale2, dot(d, d));
+  }
+  const double scale = std::sqrt(scale2);
   if (!(scale > 0) || !std::isfinite(scale)) return 0.0;
 
   // Keep the part strictly in front of the receiver's tangent plane. The offset keeps
@@ -116,6 +123,351 @@ double point_to_polygon(const Vec3& p, const Vec3& n_in, const Vec3* poly, int c
   const double f = std::abs(contour.finish()) / (2.0 * M_PI);
   if (!std::isfinite(f)) return 0.0;
   return std::min(f, 1.0);
+}
+
+double distance_to_convex_polygon(const Vec3& p, const Vec3* poly, int count, const Vec3& n) {
+  if (count <= 0) return 0.0;
+  const double h = dot(n, p - poly[0]);
+  const Vec3 q = p - n * h;  // projection onto the plane
+  // Inside a convex polygon every edge sees q on the same side (either winding).
+  bool pos = false, neg = false;
+  double best = 1e300;
+  for (int k = 0; k < count; ++k) {
+    const Vec3& a = poly[k];
+    const Vec3& b = poly[(k + 1) % count];
+    const double side = dot(n, cross(b - a, q - a));
+    if (side > 0) pos = true;
+    if (side < 0) neg = true;
+    const Vec3 ab = b - a;
+    const double len2 = dot(ab, ab);
+    const double t = len2 > 0 ? std::min(1.0, std::max(0.0, dot(p - a, ab) / len2)) : 0.0;
+    best = std::min(best, length(p - (a + ab * t)));
+  }
+  return (pos && neg) ? best : std::abs(h);
+}
+
+namespace {
+
+// The receiver quadrature. r = h / d is a cell's diameter over its centroid's distance to
+// the shooter; the point kernel is smooth on the scale d, so an n-point rule's relative
+// error falls like r^(2n). Measured (a square cell under a parallel and beside a
+// perpendicular unit square, worst of 9 placements, against a 16x16x3x3 reference):
+//     r      0.005   0.01    0.05    0.1     0.2     0.4
+//     1 pt   7.8e-6  3.1e-5  7.8e-4  3.1e-3  1.2e-2  5.0e-2
+//     2x2    4e-11   7e-10   4e-7    6.6e-6  1.1e-4  1.6e-3
+//     3x3    -       -       6e-11   3.5e-9  2.1e-7  1.1e-5
+// so with a budget of ~1e-5 per element: one point below r = 0.006, 2x2 (or the degree-2
+// triangle rule) below 0.12, 3x3 (degree 4) below 0.4. Beyond, and for cells straddling
+// the shooter's plane, the cell is integrated with both the 2- and the 3-point rule and
+// split in four unless they agree to kRelTol: an error estimate rather than h/d, because
+// nearly touching plates have h/d >> 1 everywhere yet an integrand that is flat except
+// within the gap's width of the edges. |Q3 - Q2| estimates the error of Q2 while Q3 is
+// kept, so the error left is well below kRelTol.
+// Those thresholds follow from the table's fits, error ~ 0.31 r^2 (1 point),
+// 0.066 r^4 (2x2), 0.0033 r^6 (3x3), for any per-element budget `tolerance`:
+// r1 = sqrt(tol/0.31), r2 = (tol/0.066)^(1/4), r3 = (tol/0.0033)^(1/6); tol = 1e-5 gives
+// 0.0057 / 0.11 / 0.38, the values above. The split test's kRelTol is 10 x tolerance.
+struct Thresholds {
+  double one_point, two_point, three_point, rel_tol;
+  explicit Thresholds(double tol)
+      : one_point(std::sqrt(tol / 0.31)),
+        two_point(std::pow(tol / 0.066, 0.25)),
+        three_point(std::pow(tol / 0.0033, 1.0 / 6)),
+        rel_tol(10 * tol) {}
+};
+constexpr double kAbsTol = 1e-9;
+// Safety nets: splits (2^-30 of the element's size is below any gap a scene in float can
+// hold) and cells per element (a shared edge needs ~10; plates 1e-3 of their size apart
+// ~10^3 with the anisotropic split, most of them split without a kernel evaluation).
+constexpr int kMaxDepth = 30;
+constexpr int kMaxCells = 6000;
+
+struct Shooter {
+  const Vec3* poly;
+  int np;
+  Vec3 normal;
+  Vec3 point;
+  double plane_eps;
+};
+
+struct Integrator {
+  Shooter s;
+  Vec3 recv_normal;
+  QuadratureStats* stats;
+  Thresholds th;
+
+  double f(const Vec3& x) const {
+    if (stats) ++stats->kernel_evaluations;
+    if (!(dot(s.normal, x - s.point) > s.plane_eps)) return 0.0;  // behind the shooter
+    return point_to_polygon(x, recv_normal, s.poly, s.np);
+  }
+
+  // 0: all vertices behind the shooter's plane, 1: all in front, 2: straddling.
+  int side(const Vec3* v, int n) const {
+    bool front = false, back = false;
+    for (int k = 0; k < n; ++k) {
+      if (dot(s.normal, v[k] - s.point) > s.plane_eps)
+        front = true;
+      else
+        back = true;
+    }
+    return front ? (back ? 2 : 1) : 0;
+  }
+
+  mutable int cells = 0;
+  mutable double density = 0;
+  mutable bool in_clip = false;
+  mutable bool density_set = false;
+  mutable double first_area = 0;
+
+  double dist(const Vec3& x) const { return distance_to_convex_polygon(x, s.poly, s.np, s.normal); }
+
+  double ratio(const Vec3* v, int n) const {
+    Vec3 c{0, 0, 0};
+    for (int k = 0; k < n; ++k) c += v[k];
+    c = c / n;
+    double h = 0;
+    for (int k = 0; k < n; ++k)
+      for (int l = k + 1; l < n; ++l) h = std::max(h, length(v[k] - v[l]));
+    const double d = distance_to_convex_polygon(c, s.poly, s.np, s.normal);
+    return d > 0 ? h / d : 1e300;
+  }
+
+  // Gauss-Legendre product rule of order o (1..3) over the planar quad a b c d (bilinear
+  // map, exact Jacobian); returns the integral and the area (the rule integrates the
+  // bilinear Jacobian exactly from order 1 on).
+  double quad_rule(const Vec3* q, int o, double& area) const {
+    static const double x1[] = {0.5}, w1[] = {1.0};
+    static const double x2[] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)},
+                        w2[] = {0.5, 0.5};
+    static const double x3[] = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)},
+                        w3[] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
+    const double* x = o == 1 ? x1 : (o == 2 ? x2 : x3);
+    const double* w = o == 1 ? w1 : (o == 2 ? w2 : w3);
+    const Vec3 &a = q[0], &b = q[1], &c = q[2], &d = q[3];
+    double sum = 0;
+    area = 0;
+    for (int i = 0; i < o; ++i)
+      for (int j = 0; j < o; ++j) {
+        const double u = x[i], t = x[j];
+        const Vec3 p = a * ((1 - u) * (1 - t)) + b * (u * (1 - t)) + c * (u * t) + d * ((1 - u) * t);
+        const Vec3 du = (b - a) * (1 - t) + (c - d) * t;
+        const Vec3 dv = (d - a) * (1 - u) + (c - b) * u;
+        const double jw = w[i] * w[j] * length(cross(du, dv));
+        area += jw;
+        sum += jw * f(p);
+      }
+    return sum;
+  }
+
+  // The symmetric rules of degree 1, 2 (3 interior points) and 4 (Dunavant's 6 points)
+  // over the triangle t.
+  double tri_rule(const Vec3* t, int o, double& area) const {
+    area = 0.5 * length(cross(t[1] - t[0], t[2] - t[0]));
+    auto at = [&](double l0, double l1, double l2) { return f(t[0] * l0 + t[1] * l1 + t[2] * l2); };
+    if (o == 1) return area * at(1.0 / 3, 1.0 / 3, 1.0 / 3);
+    if (o == 2) {
+      const double p = 2.0 / 3, q = 1.0 / 6;
+      return area * (at(p, q, q) + at(q, p, q) + at(q, q, p)) / 3.0;
+    }
+    const double a1 = 0.445948490915965, b1 = 1 - 2 * a1, w1 = 0.223381589678011;
+    const double a2 = 0.091576213509771, b2 = 1 - 2 * a2, w2 = 0.109951743655322;
+    return area * (w1 * (at(a1, a1, b1) + at(a1, b1, a1) + at(b1, a1, a1)) +
+                   w2 * (at(a2, a2, b2) + at(a2, b2, a2) + at(b2, a2, a2)));
+  }
+
+  // The integrand of a cell that a shooter edge passes over at a small height h_e (nearly
+  // touching plates, a tiny patch just above a big element) drops from its plateau to
+  // near 0 within ~h_e of the edge's footprint: a feature the cell's Gauss points can
+  // straddle without seeing, so the error estimate would pass. Such a cell is split
+  // (across the edge) until it is no wider than ~2 h_e. An edge lying in the receiver's
+  // plane (a shared edge, h_e = 0) gives a bounded, log-smooth integrand that the rules
+  // handle: not forced. Returns the axis to halve (0: u, 1: v) or -1.
+  int forced_split(const Vec3* v, int n) const {
+    if (n == 3) return forced_split_triangle(v);
+    if (n != 4) return -1;
+    const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
+    const Vec3 U = (b + c - a - d) * 0.5, V = (c + d - a - b) * 0.5;
+    const double lu = length(U), lv = length(V);
+    const Vec3 m = (a + b + c + d) * 0.25;
+    // Every edge whose footprint crosses the cell counts (near a corner, two); the one
+    // the cell is widest across, relative to its height, decides.
+    int axis = -1;
+    double worst = 2;  // width / h_e above which a split is forced
+    for (int k = 0; k < s.np; ++k) {
+      const Vec3& p0 = s.poly[k];
+      const Vec3& p1 = s.poly[(k + 1) % s.np];
+      const Vec3 e = p1 - p0;
+      const double len2 = dot(e, e);
+      if (!(len2 > 0)) continue;
+      const double t = std::min(1.0, std::max(0.0, dot(m - p0, e) / len2));
+      const Vec3 q = p0 + e * t - m;
+      const double up = dot(recv_normal, q);
+      const double hgt = std::abs(up);
+      const double le = std::sqrt(len2);
+      // An edge in the receiver's plane up to rounding (a shared edge) has no gap.
+      if (!(hgt > 1e-9 * le)) continue;
+      if (length(q - recv_normal * up) > 0.5 * std::sqrt(lu * lu + lv * lv) + hgt) continue;  // elsewhere
+      // Only an edge whose height is about constant over the cell: where it dips to the
+      // receiver's plane (a shared vertex, an edge crossing the plane) the geometry is
+      // self-similar and the split would never end; the rules handle those.
+      if (std::abs(dot(recv_normal, e)) / le * std::max(lu, lv) > 0.5 * hgt) continue;
+      // Halve the axis more nearly perpendicular to the edge.
+      const double cu = lu > 0 ? std::abs(dot(U, e)) / (lu * le) : 1.0;
+      const double cv = lv > 0 ? std::abs(dot(V, e)) / (lv * le) : 1.0;
+      const int ax = cu < cv ? 0 : 1;
+      const double ratio = (ax == 0 ? lu : lv) / hgt;
+      if (ratio > worst) {
+        worst = ratio;
+        axis = ax;
+      }
+    }
+    return axis;
+  }
+
+  // The same test for a triangle, split isotropically (returns 2 to split, else -1): its
+  // diameter against the height of any shooter edge whose footprint crosses it.
+  int forced_split_triangle(const Vec3* v) const {
+    const Vec3 m = (v[0] + v[1] + v[2]) * (1.0 / 3);
+    const double diam = std::max({length(v[1] - v[0]), length(v[2] - v[1]), length(v[0] - v[2])});
+    for (int k = 0; k < s.np; ++k) {
+      const Vec3& p0 = s.poly[k];
+      const Vec3 e = s.poly[(k + 1) % s.np] - p0;
+      const double len2 = dot(e, e);
+      if (!(len2 > 0)) continue;
+      const double t = std::min(1.0, std::max(0.0, dot(m - p0, e) / len2));
+      const Vec3 q = p0 + e * t - m;
+      const double up = dot(recv_normal, q);
+      const double hgt = std::abs(up);
+      if (!(hgt > 1e-9 * std::sqrt(len2)) || length(q - recv_normal * up) > diam + hgt) continue;
+      if (std::abs(dot(recv_normal, e)) / std::sqrt(len2) * diam > 0.5 * hgt) continue;
+      if (diam > 2 * hgt) return 2;
+    }
+    return -1;
+  }
+
+  double halve(const Vec3* v, int axis, int depth) const {
+    const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
+    const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
+    if (axis == 0) {
+      const Vec3 k0[4] = {a, ab, cd, d}, k1[4] = {ab, b, c, cd};
+      return cell(k0, 4, depth + 1) + cell(k1, 4, depth + 1);
+    }
+    const Vec3 k0[4] = {a, b, bc, da}, k1[4] = {da, bc, c, d};
+    return cell(k0, 4, depth + 1) + cell(k1, 4, depth + 1);
+  }
+
+  // Integral of f over a quad (n = 4) or triangle (n = 3) cell.
+  double cell(const Vec3* v, int n, int depth) const {
+    int sd = side(v, n);
+    if (sd == 0) return 0.0;
+    if (sd == 2 && !in_clip) {
+      // Straddling the shooter's plane: the integrand has a kink along the plane, which
+      // the rules resolve only by splitting along a line (2^depth cells). Cut the cell at
+      // the plane instead; the part in front is smooth. Its pieces (a fan of collapsed
+      // quads) have vertices on the plane, so they are not tested for straddling again.
+      Vec3 clipped[2 * kMaxCorners];
+      const int m = clip_to_half_space(v, n, s.point, s.normal, s.plane_eps, clipped);
+      if (m < 3) return 0.0;
+      in_clip = true;
+      double sum = 0;
+      for (int k = 1; k + 1 < m; ++k) {
+        const Vec3 t[4] = {clipped[0], clipped[k], clipped[k + 1], clipped[k + 1]};
+        sum += cell(t, 4, depth + 1);
+      }
+      in_clip = false;
+      return sum;
+    }
+    if (sd == 2) sd = 1;
+    ++cells;
+    if (stats) ++stats->cells;
+    if (depth < kMaxDepth && cells < kMaxCells) {
+      const int axis = forced_split(v, n);
+      if (axis >= 0 && n == 4) return halve(v, axis, depth);
+      if (axis >= 0) return split_triangle(v, depth);
+    }
+    double area;
+    auto rule = [&](int o) { return n == 4 ? quad_rule(v, o, area) : tri_rule(v, o, area); };
+    if (sd == 1) {
+      const double r = ratio(v, n);
+      if (r < th.one_point) return rule(1);
+      if (r < th.two_point) return rule(2);
+      if (r < th.three_point) return rule(3);
+    }
+    const double q2 = rule(2), q3 = rule(3);
+    // The first estimate (the whole element, or its first clipped piece) sets the error
+    // budget per unit area, so a
+    // cell whose own value is near 0 (along the shooter's plane, where the integrand has
+    // a kink) is not refined for an error that cannot matter to the element.
+    if (!density_set) {
+      density = std::abs(q3) / std::max(area, 1e-300);
+      first_area = area;
+      density_set = true;
+    }
+    // Allowed: kRelTol of the cell's value plus a share of the element's that halves per
+    // level. A share proportional to the cell's area would never be met next to a point
+    // or line where the integrand is not smooth (a shared vertex, a clipped corner): the
+    // rules' relative error there does not shrink with the cell, so those chains would
+    // run to the budget. With 2^-depth the refinement stops a few levels down and the
+    // error left sums to ~kRelTol of the element (geometric over the levels).
+    const double budget = density * first_area * std::ldexp(1.0, -depth);
+    if (depth >= kMaxDepth || cells >= kMaxCells ||
+        std::abs(q3 - q2) <= th.rel_tol * (std::abs(q3) + budget) + kAbsTol * area)
+      return q3;
+    if (n == 4) {
+      const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
+      const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
+      // Anisotropic split: next to a shared edge or a contact line the integrand varies
+      // fast across the line and slowly along it, so halving only across it keeps the
+      // cells along the line long (a graded strip, ~2 cells per level instead of 2^level).
+      // The direction is the one with the larger second difference of the integrand
+      // through the cell's centre (5 kernel evaluations per split).
+      const Vec3 m = (a + b + c + d) * 0.25;
+      const double fm = 2 * f(m);
+      const double du = std::abs(f(da) - fm + f(bc)), dv = std::abs(f(ab) - fm + f(cd));
+      if (du > 4 * dv) return halve(v, 0, depth);
+      if (dv > 4 * du) return halve(v, 1, depth);
+      const Vec3 k0[4] = {a, ab, m, da}, k1[4] = {ab, b, bc, m}, k2[4] = {m, bc, c, cd},
+                 k3[4] = {da, m, cd, d};
+      return cell(k0, 4, depth + 1) + cell(k1, 4, depth + 1) + cell(k2, 4, depth + 1) +
+             cell(k3, 4, depth + 1);
+    }
+    return split_triangle(v, depth);
+  }
+
+  double split_triangle(const Vec3* v, int depth) const {
+    const Vec3 &a = v[0], &b = v[1], &c = v[2];
+    const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, ca = (c + a) * 0.5;
+    const Vec3 k0[3] = {a, ab, ca}, k1[3] = {ab, b, bc}, k2[3] = {ca, bc, c}, k3[3] = {ab, bc, ca};
+    return cell(k0, 3, depth + 1) + cell(k1, 3, depth + 1) + cell(k2, 3, depth + 1) +
+           cell(k3, 3, depth + 1);
+  }
+};
+
+}  // namespace
+
+double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, const Vec3* poly,
+                          int np, const Vec3& poly_normal, double plane_eps,
+                          QuadratureStats* stats, double tolerance) {
+  if (nr < 3 || np < 3) return 0.0;
+  Integrator in{{poly, np, poly_normal, poly[0], plane_eps}, recv_normal, stats, Thresholds(tolerance)};
+  double integral = 0, area = 0;
+  if (nr == 4) {
+    integral = in.cell(recv, 4, 0);
+    area = 0.5 * length(cross(recv[2] - recv[0], recv[3] - recv[1]));
+  } else {
+    for (int k = 1; k + 1 < nr; ++k) {
+      // A triangle as a quad with a collapsed edge (a b c c): the bilinear map's Jacobian
+      // vanishes there, the Gauss points stay inside, and the quads' anisotropic and forced
+      // splits apply (the symmetric triangle rules split only isotropically, which costs
+      // 2^depth cells along a shared edge).
+      const Vec3 t[4] = {recv[0], recv[k], recv[k + 1], recv[k + 1]};
+      integral += in.cell(t, 4, 0);
+      area += 0.5 * length(cross(recv[k] - recv[0], recv[k + 1] - recv[0]));
+    }
+  }
+  if (!(area > 0) || !std::isfinite(integral)) return 0.0;
+  return std::min(1.0, std::max(0.0, integral / area));
 }
 
 }  // namespace detail

@@ -26,28 +26,26 @@ meshing::Scene cornell() {
 }  // namespace
 
 // With one element per patch, patch_row gives the element-to-element matrix both ways.
-// Without shadow rays the only error is the centroid rule's, O((size/distance)^2);
-// with them, the visibility estimate adds its own (stratified, 1/rays at a partly hidden pair).
+// Without shadow rays the only error is the receiver quadrature's; with them, the
+// visibility estimate adds its own (stratified, ~1/rays at a partly hidden pair).
 struct ReciprocityError {
   double aggregate;  // sum |A_i F_ij - A_j F_ji| / sum (A_i F_ij + A_j F_ji)/2, all pairs
   double far;        // the same over pairs further apart than 4 element sizes
   double worst_far;  // worst single far pair carrying at least 1e-4 of the exchange
 };
 
-// True when element a has vertices strictly on both sides of element b's plane.
-bool straddles(const meshing::Hierarchy& h, int a, int b) {
-  const auto& eb = h.elements[b];
-  bool front = false, back = false;
-  for (int v : h.elements[a].vertices) {
-    const double s = meshing::dot(h.vertices[v] - eb.centroid, eb.normal);
-    front |= s > 1e-9;
-    back |= s < -1e-9;
+// `empty`: without the two blocks. Unoccluded factors (rays = 0) are only meaningful there:
+// with the blocks, surfaces behind them would count as seen, rows would sum past 1 and be
+// scaled back, which breaks reciprocity by construction.
+ReciprocityError cornell_reciprocity(int rays, bool empty) {
+  meshing::Scene scene = cornell();
+  if (empty) {
+    std::vector<meshing::Polygon> kept;
+    for (const auto& poly : scene.polygons) {
+      if (scene.surfaces[poly.surface].name.find("block") == std::string::npos) kept.push_back(poly);
+    }
+    scene.polygons = kept;
   }
-  return front && back;
-}
-
-ReciprocityError cornell_reciprocity(int rays) {
-  const meshing::Scene scene = cornell();
   meshing::MeshingOptions opt;
   opt.patch_size = 70;
   opt.element_size = 70;
@@ -74,10 +72,7 @@ ReciprocityError cornell_reciprocity(int rays) {
       sum += 0.5 * (a + b);
       const double d = meshing::length(h.elements[i].centroid - h.elements[j].centroid);
       const double size = std::sqrt(std::max(h.elements[i].area, h.elements[j].area));
-      // An element that straddles the other's plane is seen by only part of its area,
-      // which a one-point (centroid) rule cannot resolve one way round: leave those out of
-      // the per-pair figure (they stay in the aggregates).
-      if (d > 4 * size && !straddles(h, i, j) && !straddles(h, j, i)) {
+      if (d > 4 * size) {
         far_abs += std::abs(a - b);
         far_sum += 0.5 * (a + b);
         if (std::max(a, b) > 1e-4 * max_exchange) {
@@ -92,26 +87,29 @@ ReciprocityError cornell_reciprocity(int rays) {
 }
 
 TEST(IntegrationCornell, ReciprocityOfUnoccludedElementFormFactors) {
-  const ReciprocityError r = cornell_reciprocity(0);
+  const ReciprocityError r = cornell_reciprocity(0, true);
   RecordProperty("aggregate", std::to_string(r.aggregate));
   RecordProperty("far", std::to_string(r.far));
   RecordProperty("worst_far", std::to_string(r.worst_far));
   std::printf("unoccluded: aggregate %.4g far %.4g worst far %.4g\n", r.aggregate, r.far, r.worst_far);
-  // Measured 0.051 / 0.0068 / 0.124 (deterministic: fixed seed, no rays). The centroid
-  // rule errs by O((size/distance)^2): up to ~1/16 times a constant of order 2 for the
-  // far pairs; near pairs (adjacent elements across a corner) dominate the aggregate.
-  EXPECT_LT(r.aggregate, 0.07);
-  EXPECT_LT(r.far, 0.01);
-  EXPECT_LT(r.worst_far, 0.2);
+  // Measured 3.5e-6 / 9.7e-7 / 1.5e-4 (deterministic: no rays). Each direction is an
+  // adaptive quadrature of the same double area integral with a budget of 1e-5 relative
+  // per pair (patch_row's default), stored as float (6e-8): pairs agree to that budget,
+  // the worst far pair (tiny exchange at grazing angles) to ~1e-4.
+  EXPECT_LT(r.aggregate, 2e-5);
+  EXPECT_LT(r.far, 1e-5);
+  EXPECT_LT(r.worst_far, 5e-4);
 }
 
 TEST(IntegrationCornell, ReciprocityOfElementFormFactorsWithOcclusion) {
-  const ReciprocityError r = cornell_reciprocity(64);
+  const ReciprocityError r = cornell_reciprocity(64, false);
   std::printf("64 rays: aggregate %.4g far %.4g worst far %.4g\n", r.aggregate, r.far, r.worst_far);
-  // Measured 0.067 / 0.022: the 64-ray visibility estimate adds ~1/64 per partly hidden
-  // pair on top of the unoccluded figures above.
-  EXPECT_LT(r.aggregate, 0.09);
-  EXPECT_LT(r.far, 0.03);
+  // Measured 0.0082 / 0.015: with the blocks the only error left is the visibility
+  // estimate, 64 stratified rays drawn independently in each direction (~1/64 at a
+  // partly hidden pair); single pairs can disagree fully where 4 agreeing rays settle
+  // one direction and not the other, so no per-pair bound here.
+  EXPECT_LT(r.aggregate, 0.015);
+  EXPECT_LT(r.far, 0.025);
 }
 
 // The box is open at the front: at convergence, emitted = absorbed + escaped + unshot,

@@ -5,7 +5,12 @@ rad_test(test_solver
     test_point_to_polygon.cpp
     test_sampling.cpp
     test_form_factor.cpp
+    test_closed_forms.cpp
+    test_hemicube.cpp
+    test_hard_cases.cpp
+    test_diagnostics.cpp
     test_solve.cpp
+    test_solvers.cpp
   LIBS rad::solver)
 # test_sampling.cpp checks the internal sample pattern (solver/src/sampling.h).
 target_include_directories(test_solver PRIVATE ${PROJECT_SOURCE_DIR}/solver/src)

@@ -92,3 +92,14 @@ inline double ff_point_parallelogram_numeric(const meshing::Vec3& p, const meshi
 }
 
 }  // namespace rad::test
+
+namespace rad::test {
+
+/// Howell C-41: between coaxial parallel discs of radii r1 (sender) and r2 at distance h.
+inline double ff_coaxial_discs(double r1, double r2, double h) {
+  const double R1 = r1 / h, R2 = r2 / h;
+  const double X = 1 + (1 + R2 * R2) / (R1 * R1);
+  return 0.5 * (X - std::sqrt(X * X - 4 * (R2 / R1) * (R2 / R1)));
+}
+
+}  // namespace rad::test

@@ -1,7 +1,6 @@
 // Ray-cast rows (patch_row) and the visibility BVH against analytic form factors.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -51,51 +50,33 @@ TEST(SolverFormFactor, AnalyticReferencesAreTheTabulatedValues) {
   EXPECT_NEAR(rad::test::ff_perpendicular_rects_common_edge(1, 1, 1), 0.200044, 1e-6);
 }
 
-// C-11. F_12 = sum_j A_j F(c_j -> square 0) / A_0: the midpoint rule over square 1 of a
-// smooth integrand, error O(h^2) (h = 1/n). Measured: n = 2: 4.0e-2 relative (centroids
-// see more than the average: overestimate), then /4 per halving of h; n = 16: 5.9e-4,
-// n = 32: 1.5e-4. Asserted: a drop of at least 0.6 per halving, < 1e-3 at n = 16.
-TEST(SolverFormFactor, ParallelSquaresConvergeToHowellC11) {
+// C-11 and C-14 with the receiver split into n x n elements: the receiver quadrature
+// (kernels.h element_to_polygon) makes each element's F exact to ~1e-7, so the error no
+// longer depends on n (the centroid rule it replaced was 4e-2 at n = 2, O(h^2)). The
+// closed forms at other sizes and distances are in test_closed_forms.cpp. Bound 1e-5:
+// 100x the measured error (2e-8 .. 6e-7: float storage of n^2 entries), 10x below the
+// issue's 1e-4.
+TEST(SolverFormFactor, ParallelSquaresMatchHowellC11AtEveryElementSize) {
   const double exact = rad::test::ff_parallel_rects(1, 1, 1);
-  double prev_err = 1;
-  for (int n : {2, 4, 8, 16, 32}) {
+  for (int n : {1, 2, 4, 16}) {
     HandScene hs = parallel_squares(1.0, n);
     Visibility vis(hs.hierarchy);
     const auto row = patch_row(hs.hierarchy, vis, 0, 16, 7);
     const double f = row_sum_to(hs, row, 1);
-    const double err = std::abs(f - exact) / exact;
-    std::printf("C-11 n=%2d F=%.6f rel.err=%.2e\n", n, f, err);
-    EXPECT_LT(err, 0.6 * prev_err) << n;  // O(h^2): the ratio tends to 1/4
-    prev_err = err;
-    if (n == 16) {
-      EXPECT_LT(err, 1e-3);
-    }
-    // No occluder: all 4 first rays agree, exactly 4 rays per element (and none for the
-    // bottom square's own element).
-    EXPECT_EQ(vis.rays_cast(), 4u * n * n);
+    EXPECT_NEAR(f, exact, 1e-5 * exact) << n;
+    // No occluder: pairs far next to their size cast the 4 first rays only, close pairs
+    // (size above distance: all of them here) the full 16.
+    EXPECT_EQ(vis.rays_cast(), 16u * n * n);
   }
 }
 
-// C-14. The integrand F(x -> floor) rises to 1/2 at the shared edge with a slope that is
-// logarithmically singular, which costs the first row of elements a log(1/h) factor on
-// top of h^2; in practice the rate stays close to 1/4 per halving (measured: 1.0e-2 at
-// n = 2, 1.5e-4 at n = 16, 3.7e-5 at n = 32). The centroid underestimates (the integrand
-// is concave near the edge). Asserted: a drop of at least 0.6 per halving, < 5e-4 at 16.
-TEST(SolverFormFactor, PerpendicularSquaresConvergeToHowellC14) {
+TEST(SolverFormFactor, PerpendicularSquaresMatchHowellC14AtEveryElementSize) {
   const double exact = rad::test::ff_perpendicular_rects_common_edge(1, 1, 1);
-  double prev_err = 1;
-  for (int n : {2, 4, 8, 16, 32}) {
+  for (int n : {1, 2, 8}) {
     HandScene hs = perpendicular_squares(n);
     Visibility vis(hs.hierarchy);
     const auto row = patch_row(hs.hierarchy, vis, 0, 16, 7);
-    const double f = row_sum_to(hs, row, 1);
-    const double err = std::abs(f - exact) / exact;
-    std::printf("C-14 n=%2d F=%.6f rel.err=%.2e\n", n, f, err);
-    EXPECT_LT(err, 0.6 * prev_err) << n;
-    prev_err = err;
-    if (n == 16) {
-      EXPECT_LT(err, 5e-4);
-    }
+    EXPECT_NEAR(row_sum_to(hs, row, 1), exact, 1e-5 * exact) << n;
   }
 }
 
@@ -162,18 +143,12 @@ TEST(SolverFormFactor, HalfBlockingPlateHalvesTheFormFactor) {
   }
 }
 
-// Reciprocity A_P F_PQ = A_Q F_QP between the 24 patches (2 x 2 per face) of a unit box.
-// A_P F_PQ is the sum over Q's elements of A_j F(c_j -> P): a midpoint rule over Q; the
-// other side is a midpoint rule over P. The two are different quadratures of one double
-// integral, so their gap is the quadrature error, and it must shrink as the elements
-// shrink. Measured (max relative gap over the pairs, h = element size):
-//   k = 1 element per patch (h = 1/2): 0.26, k = 2: 0.067, k = 4: 0.017, k = 8: 0.0042,
-// i.e. O(h^2) (the largest gaps are pairs next to a shared edge, where the cosine of one
-// side varies by O(1) across an element of the other). Asserted: at least a 3x drop per
-// halving of h, and < 1% at h = 1/16.
-TEST(SolverFormFactor, ReciprocityGapIsQuadratureErrorAndShrinks) {
-  double prev = 1;
-  for (int k : {1, 2, 4, 8}) {
+// Reciprocity A_p F_pq = A_q F_qp between the patches of a closed box. With the centroid
+// rule the gap was O(h^2) (0.26 at one element per patch); the receiver quadrature makes
+// both sides exact integrals of the same double integral, so only float storage and the
+// 1e-7-level quadrature error remain (measured 1e-8 .. 7e-7). Bound 1e-5.
+TEST(SolverFormFactor, ReciprocityHoldsToQuadratureAccuracy) {
+  for (int k : {1, 2, 4}) {
     HandScene hs = rad::test::make_box(1.0, 2 * k, 2, {0.5, 0.5, 0.5}, {});
     Visibility vis(hs.hierarchy);
     const auto& H = hs.hierarchy;
@@ -197,19 +172,14 @@ TEST(SolverFormFactor, ReciprocityGapIsQuadratureErrorAndShrinks) {
         ASSERT_GT(b, 0.0);
         worst = std::max(worst, std::abs(a - b) / std::max(a, b));
       }
-    std::printf("reciprocity k=%d (h=1/%d): worst relative gap %.4f\n", k, 2 * k, worst);
-    EXPECT_LT(worst, prev / 3) << k;
-    prev = worst;
-    if (k == 8) {
-      EXPECT_LT(worst, 0.01);
-    }
+    EXPECT_LT(worst, 1e-5) << k;
   }
 }
 
 // In a closed box every element sees the whole hemisphere, so the gather sums
 // sum_p F_jp = sum_p F(c_j -> p) V are exactly 1: the kernel is exact for the point and
-// nothing inside occludes. Only the float storage of the entries (~1e-7) remains. (The
-// shooting sums sum_j F_pj carry the midpoint error instead; see the energy tests.)
+// nothing inside occludes. Only the float storage of the entries (~1e-7) and the
+// receiver quadrature (~1e-7 per element) remain.
 TEST(SolverFormFactor, GatherSumsOfAClosedBoxAreOne) {
   HandScene hs = rad::test::make_box(1.0, 4, 2, {0.5, 0.5, 0.5}, {});
   const auto& H = hs.hierarchy;
@@ -242,33 +212,6 @@ TEST(SolverFormFactor, CullsPairsThatCannotSeeEachOther) {
   EXPECT_EQ(vis.rays_cast(), 16u);
   ASSERT_EQ(unoccluded.size(), row.size());
   for (size_t k = 0; k < row.size(); ++k) EXPECT_EQ(unoccluded[k].value, row[k].value);
-}
-
-// Not a pass/fail check: prints the throughput of patch_row on a box of 6 x 32 x 32
-// elements in 96 patches with 6 floating plates (about a third of the pairs partly
-// occluded), every row with 16 rays, on however many cores the test gets.
-TEST(SolverSpeed, PatchRowThroughput) {
-  const int n = 32;
-  HandScene hs = rad::test::make_box(1.0, n, 4, {0.5, 0.5, 0.5}, {});
-  for (int k = 0; k < 3; ++k) {
-    const Vec3 o{0.15 + 0.25 * k, 0.2, 0.3 + 0.15 * k};
-    hs.add({o, {0.2, 0, 0}, {0, 0.5, 0}, n / 4, n / 4, 1, 1, {0.5, 0.5, 0.5}, {}, ""});
-    hs.add({o, {0, 0.5, 0}, {0.2, 0, 0}, n / 4, n / 4, 1, 1, {0.5, 0.5, 0.5}, {}, ""});
-  }
-  const auto& H = hs.hierarchy;
-  Visibility vis(H);
-  const auto t0 = std::chrono::steady_clock::now();
-  size_t entries = 0;
-  for (int p = 0; p < static_cast<int>(H.patches.size()); ++p)
-    entries += patch_row(H, vis, p, 16, 1).size();
-  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double pairs = double(H.elements.size()) * double(H.patches.size());
-  std::printf("patch_row: %zu elements x %zu patches, %.2f s: %.2f M rays/s (%.1f rays per "
-              "stored entry), %.2f M pairs/s, %zu entries\n",
-              H.elements.size(), H.patches.size(), t, vis.rays_cast() / t * 1e-6,
-              double(vis.rays_cast()) / double(entries), pairs / t * 1e-6, entries);
-  RecordProperty("rays_per_second", std::to_string(vis.rays_cast() / t));
-  EXPECT_GT(vis.rays_cast(), 0u);
 }
 
 TEST(SolverVisibility, SegmentsAndBatchesAgree) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hand_scene.h"
+#include "test_engines.h"
 #include "rad/solver/form_factor.h"
 #include "rad/solver/solve.h"
 
@@ -21,8 +22,11 @@ using rad::solver::solve;
 using rad::test::HandScene;
 using rad::test::Rect;
 
+// These tests pin down progressive refinement (shots, unshot power, the bookkeeping
+// invariant); the other solvers are in test_solvers.cpp.
 SolverSettings settings_with(double tolerance, int rays = 16) {
   SolverSettings s;
+  s.solver = rad::solver::SolverKind::progressive;
   s.tolerance = tolerance;
   s.form_factors.visibility_rays = rays;
   return s;
@@ -44,7 +48,8 @@ void expect_balanced(const rad::solver::SolveReport& r) {
 // Error bound. The bookkeeping invariant gives B - E - rho F B = -rho F Ubar (Ubar: the
 // unshot radiosity left per patch), so e = B* - B = (I - rho F)^-1 rho F Ubar >= 0, and
 // with unit row sums ||e||_inf <= rho / (1 - rho) max_j U_j: a rigorous bound from the
-// solution itself. Since the iteration stops when sum U A < tol * sum E A, and Southwell
+// solution itself. Since the iteration stops only once sum U A < tol * sum E A (and its
+// error estimate is below tol / 2 as well, which at rho = 0.9 is the tighter), and Southwell
 // keeps the unshot spread out (it always shoots the largest), max U is a small multiple
 // c of the mean u E, giving e / B* <= c rho tol. Measured c < 1.5; asserted 3. The
 // ambient term of Cohen et al. adds back rho * mean(U) / (1 - rho_avg), which for a
@@ -126,7 +131,9 @@ TEST(SolverEnergy, ClosedBoxAbsorbsWhatItEmits) {
                 k, r.emitted_power, r.absorbed_power, unshot, r.escaped_power, gap);
     EXPECT_NEAR(gap, std::abs(r.escaped_power) / r.emitted_power, 1e-9);
     EXPECT_LT(gap, 1.5e-2 / (k * k));
-    EXPECT_LT(gap, prev / 2.5);  // O(h^2)
+    // O(h^2) until float rounding of the rows (~1e-7 relative per entry) takes over:
+    // area-averaged rows (adaptive quadrature over the receiver) sit at that floor already.
+    EXPECT_LT(gap, std::max(prev / 2.5, 1e-6));
     prev = gap;
     // emitted_power: sum over channels of E A = (10 + 9 + 8) * 2 m^2.
     EXPECT_NEAR(r.emitted_power, 27 * 2.0, 1e-9);
@@ -245,10 +252,12 @@ HandScene cornellish(int n) {
 
 TEST(SolverReport, ResidualIsSmallAtConvergenceAndFieldsAreFilled) {
   HandScene hs = cornellish(8);
+  // The rows once for the three tolerances (they are deterministic: same result).
+  rad::test::CachedEngine engine(hs.hierarchy, settings_with(1e-2).form_factors);
   double prev_residual = 1;
   for (double tol : {1e-2, 1e-3, 1e-4}) {
     int calls = 0, last_iteration = -1;
-    const Solution s = solve(hs.scene, hs.hierarchy, settings_with(tol),
+    const Solution s = solve(hs.scene, hs.hierarchy, settings_with(tol), engine,
                              [&](const rad::solver::Progress& p) {
                                ++calls;
                                last_iteration = p.iteration;

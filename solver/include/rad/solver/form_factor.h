@@ -70,21 +70,29 @@ struct FormFactorEntry {
 };
 
 /// The row F(patch -> element j) for every element j that can see `patch`:
-/// F_pj = (A_j / A_p) * F(dA_j -> patch) * visibility(j, patch), with F(dA_j -> patch)
-/// evaluated analytically at the element centroid and the visibility fraction from up
-/// to `rays` stratified shadow rays. Parallel over elements (tbb::parallel_for, in the
-/// caller's task arena).
+/// F_pj = (A_j / A_p) * F(A_j -> patch) * visibility(j, patch). F(A_j -> patch) is the mean
+/// over the element of Lambert's point-to-polygon factor, by adaptive quadrature
+/// (one point for a far pair, 2x2 / 3x3 Gauss points as the pair gets closer relative to
+/// the element's size, then error-controlled splitting, forced across the footprint of a
+/// shooter edge that hovers just above the element, and an exact cut where the element
+/// straddles the patch's plane): ~1e-6 relative per element against the closed forms,
+/// shared edges and gaps down to 1e-3 of the size included. Parallel over elements
+/// (tbb::parallel_for, in the caller's task arena).
 ///
 /// Skipped (no entry): elements of the patch's own input polygon (coplanar, F = 0),
-/// elements whose centroid is not in front of the patch's plane, elements whose plane
-/// has every patch corner behind it. Visibility: 4 rays first, one per quadrant of both
-/// the element and the patch (randomised Sobol' points); if they agree the fraction
-/// is 0 or 1, otherwise the same stratified pattern continues up to `rays` in total and
-/// the fraction is taken. Ray ends are sampled on the parts of the element and the patch
-/// in front of each other's planes. `rays` <= 0: no shadow rays, visibility 1
-/// (unoccluded form factors). Entries are sorted by element and never zero. Deterministic
-/// in (`seed`, patch, element), whatever the thread count.
+/// elements with no vertex in front of the patch's plane, elements whose plane has every
+/// patch corner behind it. Visibility: 4 rays first, one per quadrant of both the element
+/// and the patch (randomised Sobol' points); if they agree the fraction is 0 or 1 --
+/// unless the pair is close (either surface's diameter above their distance), where 4
+/// rays can miss a partial occluder and the full count is always cast -- otherwise the
+/// same stratified pattern continues up to `rays` in total and the fraction is taken.
+/// Ray ends are sampled on the parts of the element and the patch in front of each
+/// other's planes. `rays` <= 0: no shadow rays, visibility 1 (unoccluded form factors).
+/// A row whose sum exceeds 1 (possible only by float storage) is scaled back to 1.
+/// Entries are sorted by element and never zero. Deterministic in (`seed`, patch,
+/// element), whatever the thread count.
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
-                                       int patch, int rays, uint64_t seed);
+                                       int patch, int rays, uint64_t seed,
+                                       double quadrature_tolerance = 1e-5);
 
 }  // namespace rad::solver

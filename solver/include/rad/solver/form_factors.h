@@ -26,6 +26,10 @@ struct FormFactorSettings {
   int hemicube_resolution = 256; ///< hemicube: pixels along the top face's edge
   bool hemicube_jitter = false;  ///< hemicube: jitter each pixel's ray within the pixel
   uint64_t seed = 1;             ///< sample patterns (results are reproducible)
+  /// raycast: relative error budget of the receiver quadrature per (patch, element) pair.
+  /// 1e-5 makes the kernel exact next to any mesh error (what `viewfactors` uses); a bake
+  /// needs far less, since the element size bounds its accuracy (docs/performance.md).
+  double quadrature_tolerance = 1e-5;
 };
 
 /// Computes patch rows. row() is thread-safe: solvers may ask for several rows at once.

@@ -1,5 +1,6 @@
 #pragma once
 // Hierarchy in -> per-element radiosity out.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -13,9 +14,62 @@ namespace rad::solver {
 
 using meshing::Rgb;
 
+/// How the system B_j = E_j + rho_j (E_direct_j + sum_p F_jp Bbar_p) is solved
+/// (docs/performance.md, "Solvers: time to accuracy on the Cornell box", says how each
+/// works and what it costs). All four read their rows from FormFactorEngine::row.
+enum class SolverKind {
+  progressive,   ///< Southwell shooting, rows computed lazily and cached within a budget
+  gauss_seidel,  ///< on the stored sparse gather matrix, ambient (coarse) correction
+  jacobi,        ///< same matrix, same correction, one simultaneous update per iteration
+  direct,        ///< LU of the patch-level system: the reference for small scenes
+};
+
+/// "progressive" / "gauss-seidel" / "jacobi" / "direct" <-> SolverKind (underscores are
+/// accepted too). parse throws std::invalid_argument naming the choices.
+SolverKind parse_solver_kind(const std::string& name);
+std::string to_string(SolverKind kind);
+
+/// The default solver: the fastest to a relative error of 1e-3 on the Cornell box at its
+/// default mesh (patch 80 mm, element 20 mm; docs/performance.md, "Solvers: time to
+/// accuracy on the Cornell box"). Jacobi is within 1-5% of it where patch = element,
+/// and needs ~100x the sweeps on nearly bipartite scenes (two facing plates).
+constexpr SolverKind kDefaultSolver = SolverKind::gauss_seidel;
+
+/// Largest patch count the direct solver accepts (dense LU up to kDirectDenseMaxPatches,
+/// sparse LU above, and then only while the patch system has at most 3e7 entries):
+/// beyond it the factorisation's time and fill are not worth a reference.
+constexpr int kDirectDenseMaxPatches = 3000;
+constexpr int kDirectMaxPatches = 20000;
+
 struct SolverSettings {
-  double tolerance = 1e-3;      ///< stop when unshot power / injected power < tolerance
-  int max_iterations = 100000;  ///< cap on patch shots
+  SolverKind solver = kDefaultSolver;
+  /// Stopping rule, the same meaning for every iterative solver: stop when the estimated
+  /// relative error of B (power norm, sum_j A_j sum_c |B*_jc - B_jc| / sum_j A_j sum_c B_jc)
+  /// is below tolerance / 2 (the element-wise error can exceed the mean; system.h,
+  /// kStopSafety); progressive also needs unshot_fraction < tolerance. The
+  /// estimate is the size of the last correction times q / (1 - q), q the observed
+  /// contraction per iteration (solver/src/system.h), so the error of B, not the unshot
+  /// fraction, meets the tolerance even at rho -> 1. Direct ignores it.
+  double tolerance = 1e-3;
+  int max_iterations = 100000;  ///< cap on patch shots (progressive) or sweeps (GS, Jacobi)
+  double max_seconds = 0;       ///< wall-time budget of the whole solve; <= 0: none
+  /// Set from another thread (a SIGINT handler) to stop early: the solve returns the
+  /// current, valid iterate marked converged = false. Polled about every row / shot.
+  const std::atomic<bool>* cancel = nullptr;
+  /// Progressive only: shoot more than the unshot radiosity, by rho_p times the ambient
+  /// estimate of what the patch will still receive (Feda and Purgathofer 1992). The patch
+  /// is left with negative unshot radiosity (a debt), paid mostly by the light it then
+  /// receives; debts are shot only when the light left is below 1/10 of the largest.
+  bool overshoot = false;
+  /// Memory for stored form-factor rows, MiB (8 bytes per entry: element index + float).
+  /// Progressive caches rows in the order they are first shot while the total fits and
+  /// recomputes the others at every use; GS and Jacobi need the whole matrix and refuse
+  /// (std::runtime_error) when it does not fit.
+  double max_matrix_MiB = 2048;
+  /// The residual ||B - E - rho (E_direct + F B)|| in the history costs about one sweep
+  /// (one shot per patch for progressive); it is computed every `residual_every` history
+  /// rows (Jacobi gets it free every iteration) and always for the last row.
+  int residual_every = 4;
   int threads = 0;              ///< 0: all cores
   FormFactorSettings form_factors;  ///< method, rays, resolution, seed
   /// Compute SolveReport::residual at the end. It needs the row of every patch with
@@ -23,6 +77,25 @@ struct SolverSettings {
   /// form_factor_seconds); turn off for large bakes where that matters.
   bool compute_residual = true;
 };
+
+/// One row of the convergence history, the same columns for every solver.
+struct HistoryRow {
+  int iteration = 0;  ///< shots (progressive), sweeps (GS, Jacobi), 1 for direct
+  /// Progressive: sum |U| A / injected power. GS and Jacobi: the power of the last
+  /// change, sum_j A_j sum_c |B_k - B_{k-1}| / injected power (row 0: the residual
+  /// power). Direct: the residual power. (SolveReport::unshot_fraction of GS, Jacobi and
+  /// direct is the signed residual power sum_j A_j sum_c (E + rho H - B)_jc / injected,
+  /// which keeps the energy balance exact.)
+  double unshot_fraction = 0;
+  /// ||B - E - rho (E_direct + F B)|| / ||B|| (area-weighted L2); NaN where not computed.
+  double residual = 0;
+  double error_estimate = 0;  ///< estimated relative error of B (the stopping rule); NaN: none yet
+  double elapsed_seconds = 0; ///< since the solve started (form factors included)
+};
+
+/// "iteration,unshot_fraction,residual,error_estimate,elapsed_seconds" and one line per
+/// row (%.17g, NaN written as "nan").
+std::string history_csv(const std::vector<HistoryRow>& history);
 
 /// What a bake cost and how close it got. All powers in W (areas converted with
 /// Scene::meters_per_unit), times in seconds. Energy balance, exact up to rounding at any
@@ -57,6 +130,13 @@ struct SolveReport {
   /// Wall time of the residual alone (its rows count in form_factor_seconds, the rest in
   /// solve_seconds): what a bake with compute_residual = false would save.
   double residual_seconds = 0;
+  SolverKind solver = kDefaultSolver;  ///< which solver produced this
+  /// Why it stopped: "tolerance", "max_iterations", "max_seconds", "cancelled", "exact"
+  /// (direct), "dark" (nothing to distribute).
+  std::string stop_reason;
+  double error_estimate = 0;        ///< estimated relative error of B at the end (see tolerance)
+  uint64_t matrix_bytes = 0;        ///< bytes of stored rows / matrix at the end
+  std::vector<HistoryRow> history;  ///< convergence, same columns for every solver
 };
 
 struct Solution {
@@ -77,17 +157,28 @@ struct Progress {
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 
-/// Progressive refinement (Southwell, with substructuring: patches shoot to elements).
-/// Point lights are shot first (one shadow ray per element centroid and light). Form
-/// factors are ray-cast with Embree: the analytic point-to-polygon factor from each
-/// element to the shooting patch, times a visibility fraction from shadow rays. Rows are
-/// cached sparse for reshooting.
+/// Solves with settings.solver (kDefaultSolver unless set). Point lights are shot first (one shadow ray per element centroid
+/// and light). Rows come from make_form_factor_engine(settings.form_factors).
+/// Progressive: Southwell with substructuring (patches shoot to elements), rows cached
+/// within settings.max_matrix_MiB. Gauss-Seidel / Jacobi: every row first, stored as an
+/// element x patch gather matrix, then sweeps. Direct: LU of the patch-level system.
+/// Stopped early (max_iterations, max_seconds, cancel) it returns the current iterate,
+/// converged = false. The direct solver throws std::invalid_argument above
+/// kDirectMaxPatches patches; GS and Jacobi throw std::runtime_error when the matrix is
+/// over max_matrix_MiB.
 /// Runs in a tbb::task_arena of settings.threads threads (0: TBB's default, all cores).
 /// `progress` is called about every 0.25 s and once at the end; an exception it throws
 /// aborts the solve and propagates.
 /// Throws std::invalid_argument for an inconsistent scene/hierarchy pair.
 Solution solve(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
                const SolverSettings& settings, const ProgressCallback& progress = {});
+
+/// solve() with the rows from `engine` instead of make_form_factor_engine(settings): for
+/// tests with exact form factors, or to share one engine between solves. settings.
+/// form_factors is then only reported. Point lights use engine.visibility().
+Solution solve(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
+               const SolverSettings& settings, const FormFactorEngine& engine,
+               const ProgressCallback& progress = {});
 
 /// Per-surface summary of a solution, one entry per Scene::surfaces (a surface without
 /// elements gets area 0 and zero means).

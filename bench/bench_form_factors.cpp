@@ -1,0 +1,207 @@
+// Form-factor throughput against raw Embree on the same scene, in the same run. Run:
+//   build-ff/bench/bench_form_factors --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+// The scene: a closed box of 6 x 32 x 32 elements in 6 x 4 x 4 patches with six floating
+// plates (about a third of the pairs partly occluded). The /1 and /2 arguments are the
+// number of TBB threads (a task_arena of that size).
+#include <benchmark/benchmark.h>
+#include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "hand_scene.h"
+#include "rad/solver/form_factor.h"
+#include "rad/solver/form_factors.h"
+
+using namespace rad;
+using meshing::Vec3;
+
+namespace {
+
+const test::HandScene& scene() {
+  static const test::HandScene hs = [] {
+    const int n = 32;
+    test::HandScene s = test::make_box(1.0, n, 4, {0.5, 0.5, 0.5}, {});
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 o{0.15 + 0.25 * k, 0.2, 0.3 + 0.15 * k};
+      s.add({o, {0.2, 0, 0}, {0, 0.5, 0}, n / 4, n / 4, 1, 1, {0.5, 0.5, 0.5}, {}, ""});
+      s.add({o, {0, 0.5, 0}, {0.2, 0, 0}, n / 4, n / 4, 1, 1, {0.5, 0.5, 0.5}, {}, ""});
+    }
+    return s;
+  }();
+  return hs;
+}
+
+// Raw Embree: the scene's input triangles, no filter, rtcOccluded16 on precomputed
+// segments shaped like the form-factor rays (16 per random element/patch pair that face
+// each other, ends uniform on both), parallel over packets.
+struct Raw {
+  RTCDevice device = nullptr;
+  RTCScene rtc = nullptr;
+  std::vector<float> org, dir, len;  // 3 + 3 + 1 floats per segment
+  size_t count = 0;
+  Raw() {
+    const auto& H = scene().hierarchy;
+    device = rtcNewDevice(nullptr);
+    rtc = rtcNewScene(device);
+    rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_HIGH);
+    const size_t tris = H.triangle_vertices.size() / 3;
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                           3 * sizeof(float), 3 * tris));
+    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                              3 * sizeof(unsigned), tris));
+    for (size_t k = 0; k < 3 * tris; ++k) {
+      vb[3 * k] = float(H.triangle_vertices[k].x);
+      vb[3 * k + 1] = float(H.triangle_vertices[k].y);
+      vb[3 * k + 2] = float(H.triangle_vertices[k].z);
+      ib[k] = unsigned(k);
+    }
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(rtc, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(rtc);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> U(0, 1);
+    auto point_on = [&](const std::vector<Vec3>& q) {
+      const double u = U(rng), v = U(rng);
+      const Vec3 a = q[0] + (q[1] - q[0]) * u, b = q[3] + (q[2] - q[3]) * u;
+      return a + (b - a) * v;
+    };
+    const int pairs = 1 << 15;
+    for (int k = 0; k < pairs;) {
+      const auto& e = H.elements[size_t(rng() % H.elements.size())];
+      const auto& p = H.patches[size_t(rng() % H.patches.size())];
+      if (e.polygon == p.polygon || dot(p.normal, e.centroid - p.centroid) <= 0 ||
+          dot(e.normal, p.centroid - e.centroid) <= 0)
+        continue;
+      std::vector<Vec3> ev;
+      for (int v : e.vertices) ev.push_back(H.vertices[size_t(v)]);
+      for (int r = 0; r < 16; ++r) {
+        const Vec3 a = point_on(ev), b = point_on(p.corners);
+        const Vec3 d = b - a;
+        const double l = length(d);
+        org.insert(org.end(), {float(a.x), float(a.y), float(a.z)});
+        dir.insert(dir.end(), {float(d.x / l), float(d.y / l), float(d.z / l)});
+        len.push_back(float(l));
+      }
+      ++k;
+    }
+    count = len.size();
+  }
+  ~Raw() {
+    rtcReleaseScene(rtc);
+    rtcReleaseDevice(device);
+  }
+  // Traces every segment once; returns the number unoccluded.
+  uint64_t trace_all() const {
+    std::atomic<uint64_t> seen{0};
+    tbb::parallel_for(size_t(0), count / 16, [&](size_t b) {
+      alignas(64) RTCRay16 r;
+      alignas(64) int valid[16];
+      for (int i = 0; i < 16; ++i) {
+        const size_t k = 16 * b + size_t(i);
+        valid[i] = -1;
+        r.org_x[i] = org[3 * k];
+        r.org_y[i] = org[3 * k + 1];
+        r.org_z[i] = org[3 * k + 2];
+        r.dir_x[i] = dir[3 * k];
+        r.dir_y[i] = dir[3 * k + 1];
+        r.dir_z[i] = dir[3 * k + 2];
+        r.tnear[i] = 1e-4f * len[k];
+        r.tfar[i] = (1 - 1e-4f) * len[k];
+        r.time[i] = 0;
+        r.mask[i] = 0xffffffffu;
+        r.id[i] = unsigned(i);
+        r.flags[i] = 0;
+      }
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+      rtcOccluded16(valid, rtc, &ctx, &r);
+      uint64_t s = 0;
+      for (int i = 0; i < 16; ++i) s += r.tfar[i] >= 0;
+      seen.fetch_add(s, std::memory_order_relaxed);
+    });
+    return seen.load();
+  }
+};
+
+const Raw& raw() {
+  static const Raw r;
+  return r;
+}
+
+void BM_RawEmbreeOccluded(benchmark::State& state) {
+  const Raw& r = raw();
+  tbb::task_arena arena(int(state.range(0)));
+  uint64_t rays = 0;
+  for (auto _ : state) {
+    arena.execute([&] { benchmark::DoNotOptimize(r.trace_all()); });
+    rays += r.count;
+  }
+  state.counters["rays/s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
+}
+
+// Every patch's ray-cast row (16 rays per pair at most): rays/s counts the shadow rays,
+// but the time includes everything else in patch_row (culling, the receiver quadrature,
+// sampling, the coplanarity filter), which is the point of the comparison.
+void BM_RaycastRows(benchmark::State& state) {
+  const auto& H = scene().hierarchy;
+  solver::Visibility vis(H);
+  tbb::task_arena arena(int(state.range(0)));
+  uint64_t entries = 0;
+  for (auto _ : state) {
+    arena.execute([&] {
+      for (int p = 0; p < int(H.patches.size()); ++p) entries += solver::patch_row(H, vis, p, 16, 1).size();
+    });
+  }
+  const double pairs = double(H.elements.size()) * double(H.patches.size()) * double(state.iterations());
+  state.counters["rays/s"] = benchmark::Counter(double(vis.rays_cast()), benchmark::Counter::kIsRate);
+  state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
+  state.counters["rays/entry"] = double(vis.rays_cast()) / double(std::max<uint64_t>(entries, 1));
+  state.counters["entries"] = double(entries) / double(state.iterations());
+}
+
+// The unoccluded rows (no rays): the cost of culling and the receiver quadrature alone.
+void BM_RaycastRowsNoRays(benchmark::State& state) {
+  const auto& H = scene().hierarchy;
+  solver::Visibility vis(H);
+  tbb::task_arena arena(int(state.range(0)));
+  for (auto _ : state)
+    arena.execute([&] {
+      for (int p = 0; p < int(H.patches.size()); ++p) benchmark::DoNotOptimize(solver::patch_row(H, vis, p, 0, 1));
+    });
+  const double pairs = double(H.elements.size()) * double(H.patches.size()) * double(state.iterations());
+  state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
+}
+
+// Hemicube rows of every 16th patch (each: 64 placements x 3 res^2 rays).
+void BM_HemicubeRows(benchmark::State& state) {
+  const auto& H = scene().hierarchy;
+  solver::FormFactorSettings s;
+  s.method = solver::FormFactorMethod::hemicube;
+  s.hemicube_resolution = int(state.range(1));
+  const auto engine = solver::make_form_factor_engine(H, s);
+  tbb::task_arena arena(int(state.range(0)));
+  for (auto _ : state)
+    arena.execute([&] {
+      for (int p = 0; p < int(H.patches.size()); p += 16) benchmark::DoNotOptimize(engine->row(p));
+    });
+  state.counters["rays/s"] = benchmark::Counter(double(engine->rays_cast()), benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_RawEmbreeOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RaycastRows)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RaycastRowsNoRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_HemicubeRows)->Args({1, 64})->Args({2, 64})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();

@@ -1,0 +1,86 @@
+#include "rad/solver/view_factors.h"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <stdexcept>
+
+#include "rad/meshing/atomic_file.h"
+
+namespace rad::solver {
+
+ViewFactorMatrix compute_view_factors(const meshing::Scene& scene,
+                                      const meshing::Hierarchy& hierarchy,
+                                      const FormFactorSettings& settings) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const size_t ns = scene.surfaces.size();
+  ViewFactorMatrix m;
+  m.surfaces.reserve(ns);
+  for (const auto& s : scene.surfaces) m.surfaces.push_back(s.name);
+  m.area.assign(ns, 0.0);
+  m.F.assign(ns, std::vector<double>(ns, 0.0));
+  for (const auto& e : hierarchy.elements) {
+    if (e.surface < 0 || static_cast<size_t>(e.surface) >= ns)
+      throw std::invalid_argument("compute_view_factors: element surface out of range");
+    m.area[static_cast<size_t>(e.surface)] += e.area;
+  }
+  const auto engine = make_form_factor_engine(hierarchy, settings);
+  // A_p F_p(surface j) per patch, then summed per shooting surface under a lock (rows are
+  // the expensive part; the sums are a few adds per entry).
+  std::mutex lock;
+  tbb::parallel_for(0, static_cast<int>(hierarchy.patches.size()), [&](int p) {
+    const meshing::Patch& P = hierarchy.patches[static_cast<size_t>(p)];
+    std::vector<double> acc(ns, 0.0);
+    for (const FormFactorEntry& f : engine->row(p))
+      acc[static_cast<size_t>(hierarchy.elements[static_cast<size_t>(f.element)].surface)] +=
+          P.area * f.value;
+    std::lock_guard<std::mutex> g(lock);
+    auto& row = m.F[static_cast<size_t>(P.surface)];
+    for (size_t j = 0; j < ns; ++j) row[j] += acc[j];
+  });
+  for (size_t i = 0; i < ns; ++i)
+    for (double& v : m.F[i]) v = m.area[i] > 0 ? v / m.area[i] : 0.0;
+  m.rays_cast = engine->rays_cast();
+  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return m;
+}
+
+namespace {
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+void write_view_factors_csv(const ViewFactorMatrix& m, const std::filesystem::path& path) {
+  meshing::write_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    out << "surface";
+    for (const auto& s : m.surfaces) out << ',' << csv_field(s);
+    out << '\n';
+    char buf[32];
+    for (size_t i = 0; i < m.surfaces.size(); ++i) {
+      out << csv_field(m.surfaces[i]);
+      for (size_t j = 0; j < m.surfaces.size(); ++j) {
+        std::snprintf(buf, sizeof buf, ",%.9g", m.F[i][j]);
+        out << buf;
+      }
+      out << '\n';
+    }
+    out.flush();
+    if (!out) throw std::runtime_error("error writing " + tmp.string());
+  });
+}
+
+}  // namespace rad::solver
