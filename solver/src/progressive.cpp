@@ -93,6 +93,12 @@ class Progressive {
     r.rays_cast = pb_.engine.rays_cast();
     r.form_factor_seconds = ff_seconds_;
     r.solve_seconds = std::max(0.0, seconds_since(pb_.start) - ff_seconds_);
+    {
+      const std::vector<bool> stored(has_row_.begin(), has_row_.end());
+      r.form_factor_diagnostics = form_factor_diagnostics(pb_.h, rows_, stored);
+      r.form_factor_diagnostics.rays_cast = r.rays_cast;
+      r.form_factor_diagnostics.rays_per_second = ff_seconds_ > 0 ? double(r.rays_cast) / ff_seconds_ : 0.0;
+    }
     r.history = std::move(history_);
     progress_(pb_, iterations_, r.unshot_fraction, true);
 

@@ -187,6 +187,7 @@ GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who) {
                              " MiB (max_matrix_MiB; 8 bytes per entry); raise it or use the "
                              "progressive solver, which recomputes rows beyond its budget");
   G.complete = !stop.load();
+  G.diagnostics = form_factor_diagnostics(pb.h, rows);
 
   // Transpose to element rows: F_jp = A_p F_pj / A_j.
   G.row_ptr.assign(n + 1, 0);
@@ -313,6 +314,9 @@ Solution finish_matrix_solution(const Problem& pb, const GatherMatrix& G, std::v
   r.matrix_bytes = G.bytes();
   r.form_factor_seconds = G.ff_seconds;
   r.solve_seconds = std::max(0.0, seconds_since(pb.start) - G.ff_seconds);
+  r.form_factor_diagnostics = G.diagnostics;
+  r.form_factor_diagnostics.rays_cast = r.rays_cast;
+  r.form_factor_diagnostics.rays_per_second = G.ff_seconds > 0 ? double(r.rays_cast) / G.ff_seconds : 0.0;
   Solution sol;
   sol.radiosity = std::move(B);
   sol.irradiance = std::move(H);

@@ -92,6 +92,7 @@ struct GatherMatrix {
   std::vector<double> gather_sum;// per element: sum_p F_jp
   double ff_seconds = 0;         // wall time of the rows (parallel over patches)
   bool complete = false;         // false: stopped (cancel / time) before every row was in
+  FormFactorDiagnostics diagnostics;  // of the rows, before they were transposed
 
   uint64_t bytes() const {
     return row_ptr.size() * sizeof(int64_t) + col.size() * (sizeof(int) + sizeof(float));

@@ -8,6 +8,7 @@
 
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
+#include "rad/solver/diagnostics.h"
 #include "rad/solver/form_factors.h"
 
 namespace rad::solver {
@@ -137,6 +138,9 @@ struct SolveReport {
   double error_estimate = 0;        ///< estimated relative error of B at the end (see tolerance)
   uint64_t matrix_bytes = 0;        ///< bytes of stored rows / matrix at the end
   std::vector<HistoryRow> history;  ///< convergence, same columns for every solver
+  /// Row sums and reciprocity of the rows the solve stored (progressive: the cached ones;
+  /// matrix solvers: all), rays cast and rays per form-factor second.
+  FormFactorDiagnostics form_factor_diagnostics;
 };
 
 struct Solution {
