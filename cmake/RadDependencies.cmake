@@ -9,7 +9,8 @@ find_package(OpenMesh REQUIRED CONFIG)
 find_package(embree 3.13 REQUIRED CONFIG)
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel IOXML
-  RenderingCore RenderingOpenGL2 RenderingUI InteractionStyle)
+  RenderingCore RenderingOpenGL2 RenderingUI InteractionStyle
+  ChartsCore ViewsContext2D RenderingContextOpenGL2)
 find_package(OpenImageIO REQUIRED CONFIG)
 find_package(tomlplusplus REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)

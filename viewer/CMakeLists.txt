@@ -7,7 +7,8 @@ rad_module(viewer
   src/export_ply.cpp
   src/view.cpp
   src/vtk_support.cpp
-  src/x_display.cpp)
+  src/x_display.cpp
+  src/plot.cpp)
 # This VTK build renders through GLX only; x_display.cpp shares one X connection.
 find_package(X11 REQUIRED)
 target_link_libraries(rad_viewer PUBLIC rad::solver PRIVATE ${VTK_LIBRARIES} OpenImageIO::OpenImageIO X11::X11)

@@ -2,7 +2,9 @@
 // meshing, solver and viewer libraries, and turns their errors into messages and exit codes.
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,8 +24,10 @@
 #include "rad/meshing/input_error.h"
 #include "rad/meshing/scene.h"
 #include "rad/solver/solve.h"
+#include "rad/solver/view_factors.h"
 #include "rad/viewer/baked_solution.h"
 #include "rad/viewer/render.h"
+#include "bench_command.h"
 
 namespace fs = std::filesystem;
 using rad::meshing::Camera;
@@ -44,6 +48,13 @@ std::string fmt_double(double v, int precision = 6) {
 std::string fmt_g17(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// Report values: 10 significant digits, far finer than any error the bake reports.
+std::string fmt_g10(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
 }
 
@@ -88,10 +99,31 @@ struct BakeArgs {
   double tolerance = 0;
   int max_iterations = 0;
   int visibility_rays = 0;
+  double ff_tolerance = 1e-3;
+  std::string form_factors = "raycast";
+  int hemicube_res = 0;
+  bool hemicube_jitter = false;
   int threads = 0;
   uint64_t seed = 1;
   bool quiet = false;
+  std::string solver;        // empty: rad::solver::kDefaultSolver
+  std::string history_csv;   // --history: per-iteration convergence as CSV
+  double max_seconds = 0;    // --max-seconds: time budget of the solve
+  bool overshoot = false;    // --overshoot (progressive)
+  double max_matrix_MiB = 0; // --max-matrix-MiB: 0 keeps the solver's default
 };
+
+// Ctrl-C during a bake: the first stops the solve, which returns its current iterate
+// (written, marked not converged); a second one kills the process as usual.
+std::atomic<bool> g_cancel_bake{false};
+extern "C" void on_sigint(int) {
+  if (g_cancel_bake.load()) {
+    std::signal(SIGINT, SIG_DFL);
+    std::raise(SIGINT);
+    return;
+  }
+  g_cancel_bake.store(true);
+}
 
 void write_surfaces_csv(const fs::path& path, const std::vector<rad::solver::SurfaceSummary>& rows) {
   rad::meshing::write_atomically(path, [&](const fs::path& tmp) {
@@ -106,9 +138,9 @@ void write_surfaces_csv(const fs::path& path, const std::vector<rad::solver::Sur
         for (char c : name) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
         name = q + "\"";
       }
-      out << name << ',' << fmt_g17(r.area_m2);
+      out << name << ',' << fmt_g10(r.area_m2);
       for (const auto* c : {&r.rho, &r.emission, &r.radiosity}) {
-        out << ',' << fmt_g17(c->r) << ',' << fmt_g17(c->g) << ',' << fmt_g17(c->b);
+        out << ',' << fmt_g10(c->r) << ',' << fmt_g10(c->g) << ',' << fmt_g10(c->b);
       }
       out << '\n';
     }
@@ -135,11 +167,20 @@ int run_bake(const BakeArgs& a) {
   sopt.tolerance = a.tolerance > 0 ? a.tolerance : scene.settings.tolerance.value_or(sopt.tolerance);
   sopt.max_iterations =
       a.max_iterations > 0 ? a.max_iterations : scene.settings.max_iterations.value_or(sopt.max_iterations);
+  sopt.form_factors.method = rad::solver::parse_form_factor_method(a.form_factors);
+  if (a.hemicube_res > 0) sopt.form_factors.hemicube_resolution = a.hemicube_res;
+  sopt.form_factors.hemicube_jitter = a.hemicube_jitter;
+  sopt.form_factors.quadrature_tolerance = a.ff_tolerance;
   sopt.form_factors.visibility_rays = a.visibility_rays > 0
                                           ? a.visibility_rays
                                           : scene.settings.visibility_rays.value_or(sopt.form_factors.visibility_rays);
   sopt.threads = a.threads;
   sopt.form_factors.seed = a.seed;
+  if (!a.solver.empty()) sopt.solver = rad::solver::parse_solver_kind(a.solver);
+  sopt.max_seconds = a.max_seconds;
+  sopt.overshoot = a.overshoot;
+  if (a.max_matrix_MiB > 0) sopt.max_matrix_MiB = a.max_matrix_MiB;
+  sopt.cancel = &g_cancel_bake;
 
   const auto t1 = Clock::now();
   rad::meshing::Hierarchy hierarchy = rad::meshing::build_hierarchy(scene, mopt);
@@ -165,7 +206,8 @@ int run_bake(const BakeArgs& a) {
       if (rate > 0) eta = ", ~" + format_seconds(std::log(p.unshot_fraction / sopt.tolerance) / rate) + " left";
     }
     std::ostringstream line;
-    line << "  shot " << p.iteration << "  unshot " << fmt_double(p.unshot_fraction, 3) << "  rays "
+    line << (sopt.solver == rad::solver::SolverKind::progressive ? "  shot " : "  sweep ") << p.iteration
+         << "  unshot " << fmt_double(p.unshot_fraction, 3) << "  rays "
          << p.rays_cast << "  " << format_seconds(p.elapsed_seconds) << eta;
     if (tty) {
       std::cerr << "\r" << line.str() << "\033[K" << std::flush;
@@ -173,7 +215,10 @@ int run_bake(const BakeArgs& a) {
       std::cerr << line.str() << "\n";
     }
   };
+  g_cancel_bake.store(false);
+  auto previous_sigint = std::signal(SIGINT, on_sigint);
   rad::solver::Solution solution = rad::solver::solve(scene, hierarchy, sopt, progress);
+  std::signal(SIGINT, previous_sigint);
   if (tty && !a.quiet) std::cerr << "\n";
   const auto& r = solution.report;
 
@@ -185,9 +230,21 @@ int run_bake(const BakeArgs& a) {
       {"settings.tolerance", fmt_g17(sopt.tolerance)},
       {"settings.max_iterations", std::to_string(sopt.max_iterations)},
       {"settings.visibility_rays", std::to_string(sopt.form_factors.visibility_rays)},
+      {"settings.ff_tolerance", fmt_g17(sopt.form_factors.quadrature_tolerance)},
       {"settings.seed", std::to_string(sopt.form_factors.seed)},
-      {"settings.form_factors", "raycast"},
-      {"settings.solver", "progressive"},
+      {"settings.form_factors", rad::solver::to_string(sopt.form_factors.method)},
+      {"settings.hemicube_resolution", std::to_string(sopt.form_factors.hemicube_resolution)},
+      {"report.ff_max_row_sum", fmt_g17(r.form_factor_diagnostics.max_row_sum)},
+      {"report.ff_max_row_sum_deviation", fmt_g17(r.form_factor_diagnostics.max_row_sum_deviation)},
+      {"report.ff_mean_row_sum_deviation", fmt_g17(r.form_factor_diagnostics.mean_row_sum_deviation)},
+      {"report.ff_max_reciprocity_error", fmt_g17(r.form_factor_diagnostics.max_reciprocity_error)},
+      {"report.ff_rays_per_second", fmt_g17(r.form_factor_diagnostics.rays_per_second)},
+      {"settings.solver", rad::solver::to_string(sopt.solver)},
+      {"settings.overshoot", sopt.overshoot ? "true" : "false"},
+      {"settings.max_seconds", fmt_g17(sopt.max_seconds)},
+      {"report.stop_reason", r.stop_reason},
+      {"report.error_estimate", fmt_g17(r.error_estimate)},
+      {"history", rad::solver::history_csv(r.history)},
   };
   const auto t2 = Clock::now();
   rad::viewer::BakedSolution baked = rad::viewer::make_baked_solution(scene, hierarchy, solution, settings);
@@ -199,35 +256,61 @@ int run_bake(const BakeArgs& a) {
     if (!csv.parent_path().empty()) fs::create_directories(csv.parent_path());
     write_surfaces_csv(csv, rad::solver::summarize_surfaces(scene, hierarchy, solution));
   }
+  if (!a.history_csv.empty()) {
+    fs::path hist(a.history_csv);
+    if (!hist.parent_path().empty()) fs::create_directories(hist.parent_path());
+    rad::meshing::write_atomically(hist, [&](const fs::path& tmp) {
+      std::ofstream h(tmp);
+      h << rad::solver::history_csv(r.history);
+      h.close();
+      if (!h) throw std::runtime_error(hist.string() + ": write failed");
+    });
+  }
   const double write_seconds = std::chrono::duration<double>(Clock::now() - t2).count();
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
 
-  const double balance =
-      r.emitted_power > 0 ? std::abs(r.emitted_power - r.absorbed_power) / r.emitted_power : 0.0;
+  const double unshot_power = r.unshot_fraction * r.injected_power;
+  const double balance = r.emitted_power > 0
+                             ? (r.emitted_power - r.absorbed_power - r.escaped_power - unshot_power) / r.emitted_power
+                             : 0.0;
   std::cout << "bake summary: " << a.scene << "\n"
             << "  input polygons    " << r.input_polygons << "\n"
             << "  patches           " << r.patches << "\n"
             << "  elements          " << r.elements << "\n"
-            << "  form factors      " << r.form_factors_stored << " stored (patch -> element, float)\n"
-            << "  rays cast         " << r.rays_cast << "\n"
+            << "  form factors      " << r.form_factors_stored << " stored (patch -> element, "
+            << r.form_factor_diagnostics.bytes_per_form_factor << " bytes each), "
+            << rad::solver::to_string(sopt.form_factors.method) << "\n"
+            << "  rays cast         " << r.rays_cast << " ("
+            << fmt_double(r.form_factor_diagnostics.rays_per_second / 1e6, 3) << " M rays/s)\n"
+            << "  row sums          max " << fmt_double(r.form_factor_diagnostics.max_row_sum, 6)
+            << ", deviation from 1: max " << fmt_double(r.form_factor_diagnostics.max_row_sum_deviation, 3)
+            << " mean " << fmt_double(r.form_factor_diagnostics.mean_row_sum_deviation, 3)
+            << " (1 in a closed scene)\n"
+            << "  reciprocity       max |A_i F_ij - A_j F_ji| / max = "
+            << fmt_double(r.form_factor_diagnostics.max_reciprocity_error, 3) << " over "
+            << r.form_factor_diagnostics.reciprocity_pairs << " patch pairs\n"
             << "  load + mesh time  " << format_seconds(load_seconds + mesh_seconds) << "\n"
             << "  form-factor time  " << format_seconds(r.form_factor_seconds) << "\n"
             << "  solve time        " << format_seconds(r.solve_seconds) << "\n"
             << "  write time        " << format_seconds(write_seconds) << "\n"
             << "  total time        " << format_seconds(total) << "\n"
-            << "  iterations        " << r.iterations << " shots\n"
+            << "  solver            " << rad::solver::to_string(r.solver) << " (stopped: " << r.stop_reason
+            << ", estimated error " << fmt_double(r.error_estimate, 3) << ")\n"
+            << "  iterations        " << r.iterations
+            << (r.solver == rad::solver::SolverKind::progressive ? " shots\n" : " sweeps\n")
             << "  unshot fraction   " << fmt_double(r.unshot_fraction, 4) << " (tolerance "
             << fmt_double(r.tolerance, 3) << (r.converged ? ", converged)" : ", NOT converged)") << "\n"
             << "  residual          " << fmt_double(r.residual, 4) << " (||B - E - rho F B|| / ||B||)\n"
-            << "  energy            emitted " << fmt_double(r.emitted_power, 6) << " W, absorbed "
-            << fmt_double(r.absorbed_power, 6) << " W (difference " << fmt_double(balance * 100, 3)
-            << "% of emitted: unshot + escaped)\n"
+            << "  energy            emitted " << fmt_double(r.emitted_power, 6) << " W = absorbed "
+            << fmt_double(r.absorbed_power, 6) << " + escaped " << fmt_double(r.escaped_power, 6) << " + unshot "
+            << fmt_double(unshot_power, 6) << " W (imbalance " << fmt_double(balance, 3) << ")\n"
             << "  wrote             " << out.string();
   if (!a.surfaces_csv.empty()) std::cout << ", " << a.surfaces_csv;
   std::cout << "\n";
   if (!r.converged) {
     // The solution is still valid (and marked as not converged in its field data).
-    std::cerr << "warning: stopped before the tolerance was met; raise --max-iterations to go on\n";
+    std::cerr << "warning: stopped before the tolerance was met (" << r.stop_reason
+              << "); raise --max-iterations or --max-seconds to go on\n";
   }
   return 0;
 }
@@ -315,6 +398,53 @@ int run_render(const RenderArgs& a, int argc, char** argv) {
 
 }  // namespace
 
+namespace {
+
+// `radiosity viewfactors`: the surface-to-surface view-factor matrix as CSV.
+struct ViewFactorArgs {
+  std::string scene, output, unit = "m", method = "raycast";
+  double patch_size = 0, element_size = 0;
+  int visibility_rays = 0, hemicube_res = 0;
+  bool jitter = false;
+  uint64_t seed = 1;
+};
+
+int run_viewfactors(const ViewFactorArgs& a) {
+  rad::meshing::Scene scene = rad::meshing::load_scene(a.scene, a.unit);
+  rad::meshing::validate_scene(scene);
+  for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+  rad::meshing::MeshingOptions mopt;
+  mopt.patch_size = a.patch_size;
+  mopt.element_size = a.element_size;
+  mopt = rad::meshing::resolve_options(scene, mopt);
+  const rad::meshing::Hierarchy h = rad::meshing::build_hierarchy(scene, mopt);
+  rad::solver::FormFactorSettings ff;
+  ff.method = rad::solver::parse_form_factor_method(a.method);
+  ff.visibility_rays = a.visibility_rays > 0 ? a.visibility_rays
+                                             : scene.settings.visibility_rays.value_or(ff.visibility_rays);
+  if (a.hemicube_res > 0) ff.hemicube_resolution = a.hemicube_res;
+  ff.hemicube_jitter = a.jitter;
+  ff.seed = a.seed;
+  const rad::solver::ViewFactorMatrix m = rad::solver::compute_view_factors(scene, h, ff);
+  fs::path out(a.output);
+  if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
+  rad::solver::write_view_factors_csv(m, out);
+  double max_sum = 0;
+  for (const auto& row : m.F) {
+    double s = 0;
+    for (double v : row) s += v;
+    max_sum = std::max(max_sum, s);
+  }
+  std::cout << "view factors: " << m.surfaces.size() << " surfaces, " << h.patches.size() << " patches, "
+            << h.elements.size() << " elements, " << rad::solver::to_string(ff.method) << ", "
+            << m.rays_cast << " rays in " << fmt_double(m.seconds, 3) << " s; max row sum "
+            << fmt_double(max_sum, 7) << "\n"
+            << "wrote " << a.output << "\n";
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{
       "radiosity: view-independent diffuse global illumination.\n"
@@ -335,16 +465,37 @@ int main(int argc, char** argv) {
   bake_cmd->add_option("--element-size", bake.element_size,
                        "Largest element edge, scene units (default: scene file, else patch size / 4)")
       ->check(CLI::PositiveNumber);
-  bake_cmd->add_option("--tolerance", bake.tolerance, "Stop when the unshot fraction falls below this (default 1e-3)")
+  bake_cmd->add_option("--tolerance", bake.tolerance, "Stop when the estimated relative error of B falls below this (default 1e-3)")
       ->check(CLI::Range(1e-12, 1.0));
   bake_cmd->add_option("--max-iterations", bake.max_iterations, "Cap on patch shots (default 100000)")
       ->check(CLI::PositiveNumber);
+  bake_cmd->add_option("--form-factors", bake.form_factors, "Form-factor method: raycast or hemicube")
+      ->check(CLI::IsMember({"raycast", "hemicube"}))
+      ->capture_default_str();
+  bake_cmd->add_option("--hemicube-res", bake.hemicube_res, "Hemicube: pixels along the top face (default 256)")
+      ->check(CLI::Range(8, 4096));
+  bake_cmd->add_flag("--hemicube-jitter", bake.hemicube_jitter, "Hemicube: jitter each pixel's ray");
+  bake_cmd->add_option("--ff-tolerance", bake.ff_tolerance,
+                       "Ray cast: relative error budget of each form factor's quadrature")
+      ->check(CLI::Range(1e-9, 0.5))
+      ->capture_default_str();
   bake_cmd->add_option("--visibility-rays", bake.visibility_rays,
                        "Shadow rays per patch-element pair, at most (default 16)")
       ->check(CLI::Range(1, 4096));
   bake_cmd->add_option("--threads", bake.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   bake_cmd->add_option("--seed", bake.seed, "Seed of the sample patterns")->capture_default_str();
   bake_cmd->add_flag("-q,--quiet", bake.quiet, "No progress output");
+  bake_cmd->add_option("--solver", bake.solver,
+                       "progressive, gauss-seidel, jacobi or direct (default " +
+                           rad::solver::to_string(rad::solver::kDefaultSolver) + ")")
+      ->check(CLI::IsMember({"progressive", "gauss-seidel", "jacobi", "direct"}));
+  bake_cmd->add_option("--history", bake.history_csv, "Write the convergence history (CSV)");
+  bake_cmd->add_option("--max-seconds", bake.max_seconds, "Stop the solve after this many seconds (not converged)")
+      ->check(CLI::NonNegativeNumber);
+  bake_cmd->add_flag("--overshoot", bake.overshoot, "Progressive: overshoot by the ambient estimate");
+  bake_cmd->add_option("--max-matrix-MiB", bake.max_matrix_MiB,
+                       "Memory for stored form-factor rows (progressive recomputes rows beyond it)")
+      ->check(CLI::NonNegativeNumber);
 
   RenderArgs render;
   auto* render_cmd = app.add_subcommand("render", "Render a baked solution offscreen to .png or .exr");
@@ -369,10 +520,53 @@ int main(int argc, char** argv) {
   export_cmd->add_option("-o,--output", export_out, "Mesh to write (.ply)")->required();
   export_cmd->add_option("--exposure", export_exposure, "Exposure of the 8-bit colours, EV stops")->capture_default_str();
 
+  rad::app::BenchArgs bench;
+  auto* bench_cmd = app.add_subcommand("bench", "Sweep bake settings and report speed against error to a reference");
+  bench_cmd->add_option("scene", bench.scene, "Scene file (.toml or .obj)")->required();
+  bench_cmd->add_option("--out", bench.out, "Folder for results.csv, results.md, speed_vs_error.png, reference/")
+      ->capture_default_str();
+  bench_cmd->add_flag("--quick", bench.quick, "A tiny sweep (CI smoke test)");
+  bench_cmd->add_option("--repeats", bench.repeats, "Timed repeats per configuration, median (default 3, --quick 1)")
+      ->check(CLI::Range(1, 100));
+  bench_cmd->add_option("--threads", bench.threads, "Solver threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  bench_cmd->add_option("--unit", bench.unit, "Length unit of a bare .obj")->capture_default_str();
+  bench_cmd->add_option("--patch-size", bench.patch_size, "Patch size, scene units (default: the scene's)")
+      ->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--element-sizes", bench.element_sizes, "Element sizes to sweep, scene units, e.g. 80,40,20");
+  bench_cmd->add_option("--methods", bench.methods, "Form-factor methods, e.g. raycast:16,hemicube:256");
+  bench_cmd->add_option("--solvers", bench.solvers, "Solvers and tolerances, e.g. gauss-seidel:1e-3,direct");
+  bench_cmd->add_option("--reference-factor", bench.reference_factor,
+                        "Reference element size = finest swept / this")->check(CLI::Range(1.0, 64.0))
+      ->capture_default_str();
+  bench_cmd->add_option("--render-size", bench.render_size, "Side of the renders compared, pixels")
+      ->check(CLI::Range(16, 4096))->capture_default_str();
+  bench_cmd->add_flag("!--no-render", bench.render, "Skip the render metric and the plot (no X needed)");
+
   std::string view_in, view_camera;
   auto* view_cmd = app.add_subcommand("view", "Walk through a baked solution in a window");
   view_cmd->add_option("solution", view_in, "Solution file (.vtp)")->required();
   view_cmd->add_option("--camera", view_camera, "Start from this stored camera");
+
+  ViewFactorArgs vf;
+  auto* viewfactors_cmd = app.add_subcommand(
+      "viewfactors", "Surface-to-surface view factors F(i -> j) of a scene's named surfaces as CSV");
+  viewfactors_cmd->add_option("scene", vf.scene, "Scene file: .toml or .obj with .mtl")->required();
+  viewfactors_cmd->add_option("-o,--output", vf.output, "CSV to write")->required();
+  viewfactors_cmd->add_option("--unit", vf.unit, "Length unit of a bare .obj")->capture_default_str();
+  viewfactors_cmd->add_option("--form-factors", vf.method, "raycast or hemicube")
+      ->check(CLI::IsMember({"raycast", "hemicube"}))
+      ->capture_default_str();
+  viewfactors_cmd->add_option("--visibility-rays", vf.visibility_rays,
+                              "Raycast: shadow rays per patch-element pair, at most (default 16)")
+      ->check(CLI::Range(1, 4096));
+  viewfactors_cmd->add_option("--hemicube-res", vf.hemicube_res, "Hemicube: pixels along the top face (default 256)")
+      ->check(CLI::Range(2, 8192));
+  viewfactors_cmd->add_flag("--hemicube-jitter", vf.jitter, "Hemicube: jitter each pixel's ray");
+  viewfactors_cmd->add_option("--patch-size", vf.patch_size, "Largest patch edge, scene units")
+      ->check(CLI::PositiveNumber);
+  viewfactors_cmd->add_option("--element-size", vf.element_size, "Largest element edge, scene units")
+      ->check(CLI::PositiveNumber);
+  viewfactors_cmd->add_option("--seed", vf.seed, "Seed of the sample patterns")->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -383,6 +577,19 @@ int main(int argc, char** argv) {
   try {
     if (*bake_cmd) return run_bake(bake);
     if (*render_cmd) return run_render(render, argc, argv);
+    if (*bench_cmd) {
+      // The render metric and the plot need X: re-run under xvfb-run when there is no
+      // display; without xvfb-run the bench still runs and skips them with a note.
+      if (bench.render) {
+        try {
+          ensure_display(argc, argv);
+        } catch (const std::runtime_error& e) {
+          std::cerr << "note: " << e.what() << "\n";
+        }
+      }
+      return rad::app::run_bench(bench);
+    }
+    if (*viewfactors_cmd) return run_viewfactors(vf);
     if (*export_cmd) {
       if (fs::path(export_out).extension() != ".ply") {
         throw CLI::ValidationError("-o", "'" + export_out + "': export writes .ply");

@@ -1,0 +1,996 @@
+// `radiosity bench`: speed against error over a sweep of settings.
+//
+// Process layout, and why. Every bake (the reference, its convergence check and each timed
+// run) happens in a forked child:
+//  - peak memory: getrusage's ru_maxrss is a high-water mark of the whole process, so it
+//    cannot be reset between runs in one process; a fresh child per run has its own;
+//  - TBB is not fork-safe once its worker threads exist, so the parent never solves: it
+//    only loads the scene, forks, collects results through a pipe and, at the very end,
+//    renders (VTK, X) and writes the reports.
+#include "bench_command.h"
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "rad/meshing/atomic_file.h"
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/input_error.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/form_factors.h"
+#include "rad/solver/solve.h"
+#include "rad/viewer/baked_solution.h"
+#include "rad/viewer/plot.h"
+#include "rad/viewer/render.h"
+
+namespace fs = std::filesystem;
+
+namespace rad::app {
+namespace {
+
+using meshing::Hierarchy;
+using meshing::Rgb;
+using meshing::Scene;
+using meshing::Vec3;
+
+using Clock = std::chrono::steady_clock;
+
+// Bump when the reference, the sample points or the metrics change meaning: old caches
+// are then recomputed instead of silently reused.
+constexpr int kBenchVersion = 2;
+// Fixed points on the surfaces for the resampled metric (spread by area, at least
+// kMinPointsPerPolygon on every polygon so small faces are seen too).
+constexpr int kSamplePoints = 20000;
+constexpr int kMinPointsPerPolygon = 16;
+// The reference: tightly converged, generously sampled visibility.
+constexpr double kReferenceTolerance = 1e-6;
+constexpr int kReferenceRays = 64;
+
+std::string g17(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+std::string g3(double v) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+std::string trim_zeros(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+// ------------------------------------------------------------------------- sweep ----
+struct MethodConfig {
+  solver::FormFactorMethod method = solver::FormFactorMethod::raycast;
+  int parameter = 16;  // raycast: visibility rays; hemicube: resolution
+  std::string label() const {
+    return solver::to_string(method) + (method == solver::FormFactorMethod::raycast
+                                            ? " " + std::to_string(parameter) + " rays"
+                                            : " " + std::to_string(parameter) + "px");
+  }
+};
+struct SolverConfig {
+  solver::SolverKind kind = solver::kDefaultSolver;
+  double tolerance = 1e-3;
+  std::string label() const {
+    return solver::to_string(kind) + (kind == solver::SolverKind::direct ? "" : " " + trim_zeros(tolerance));
+  }
+};
+struct Config {
+  double element_size = 0;
+  double patch_size = 0;
+  MethodConfig method;
+  SolverConfig solver;
+};
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, sep)) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+double parse_positive(const std::string& flag, const std::string& text) {
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (used != text.size() || !(v > 0) || !std::isfinite(v))
+    throw meshing::InputError(flag, 0, "'" + text + "' is not a positive number");
+  return v;
+}
+
+std::vector<MethodConfig> parse_methods(const std::string& text) {
+  std::vector<MethodConfig> out;
+  for (const std::string& item : split(text, ',')) {
+    const auto parts = split(item, ':');
+    MethodConfig m;
+    try {
+      m.method = solver::parse_form_factor_method(parts.empty() ? item : parts[0]);
+    } catch (const std::invalid_argument& e) {
+      throw meshing::InputError("--methods", 0, e.what());
+    }
+    m.parameter = m.method == solver::FormFactorMethod::raycast ? 16 : 256;
+    if (parts.size() > 1) m.parameter = static_cast<int>(parse_positive("--methods", parts[1]));
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::vector<SolverConfig> parse_solvers(const std::string& text) {
+  std::vector<SolverConfig> out;
+  for (const std::string& item : split(text, ',')) {
+    const auto parts = split(item, ':');
+    SolverConfig s;
+    try {
+      s.kind = solver::parse_solver_kind(parts.empty() ? item : parts[0]);
+    } catch (const std::invalid_argument& e) {
+      throw meshing::InputError("--solvers", 0, e.what());
+    }
+    if (parts.size() > 1) s.tolerance = parse_positive("--solvers", parts[1]);
+    out.push_back(s);
+  }
+  return out;
+}
+
+// ------------------------------------------------------------- sample points ----
+// Fixed points on the input polygons, from the input triangulation (which does not depend
+// on the element size), so every bake of the scene is evaluated at the same places.
+struct SamplePoints {
+  std::vector<Vec3> position;
+  std::vector<int> polygon;
+  std::vector<double> weight;  // polygon area / points on it: the metric is area-weighted
+};
+
+double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 * length(cross(b - a, c - a)); }
+
+SamplePoints make_sample_points(const Scene& scene, const Hierarchy& h) {
+  const std::size_t n_poly = scene.polygons.size();
+  std::vector<std::vector<int>> tris(n_poly);
+  std::vector<double> area(n_poly, 0.0);
+  for (std::size_t t = 0; t < h.triangle_polygon.size(); ++t) {
+    const int p = h.triangle_polygon[t];
+    tris[static_cast<std::size_t>(p)].push_back(static_cast<int>(t));
+    area[static_cast<std::size_t>(p)] +=
+        triangle_area(h.triangle_vertices[3 * t], h.triangle_vertices[3 * t + 1], h.triangle_vertices[3 * t + 2]);
+  }
+  double total = 0;
+  for (double a : area) total += a;
+  SamplePoints s;
+  for (std::size_t p = 0; p < n_poly; ++p) {
+    if (!(area[p] > 0) || tris[p].empty()) continue;
+    const int n = std::max(kMinPointsPerPolygon, static_cast<int>(std::lround(kSamplePoints * area[p] / total)));
+    // Cumulative triangle areas: point k picks its triangle by its stratum (k + 0.5) / n.
+    std::vector<double> cum;
+    double acc = 0;
+    for (int t : tris[p]) {
+      const auto ut = static_cast<std::size_t>(t);
+      acc += triangle_area(h.triangle_vertices[3 * ut], h.triangle_vertices[3 * ut + 1], h.triangle_vertices[3 * ut + 2]);
+      cum.push_back(acc);
+    }
+    for (int k = 0; k < n; ++k) {
+      const double u = (k + 0.5) / n * acc;
+      const std::size_t ti = static_cast<std::size_t>(std::lower_bound(cum.begin(), cum.end(), u) - cum.begin());
+      const auto t = static_cast<std::size_t>(tris[p][std::min(ti, tris[p].size() - 1)]);
+      // R2 low-discrepancy pair (Roberts 2018), folded into the triangle.
+      double r1 = std::fmod(0.5 + 0.7548776662466927 * (k + 1), 1.0);
+      double r2 = std::fmod(0.5 + 0.5698402909980532 * (k + 1), 1.0);
+      if (r1 + r2 > 1) {
+        r1 = 1 - r1;
+        r2 = 1 - r2;
+      }
+      const Vec3& a = h.triangle_vertices[3 * t];
+      const Vec3& b = h.triangle_vertices[3 * t + 1];
+      const Vec3& c = h.triangle_vertices[3 * t + 2];
+      s.position.push_back(a + (b - a) * r1 + (c - a) * r2);
+      s.polygon.push_back(static_cast<int>(p));
+      s.weight.push_back(area[p] / n);
+    }
+  }
+  return s;
+}
+
+// The element of each sample point's own polygon that contains it, found through a 2-D
+// grid in the polygon's plane; the nearest centroid when rounding puts the point just
+// outside every element.
+std::vector<int> locate_samples(const Hierarchy& h, const SamplePoints& s) {
+  std::map<int, std::vector<int>> by_polygon;
+  for (std::size_t e = 0; e < h.elements.size(); ++e) by_polygon[h.elements[e].polygon].push_back(static_cast<int>(e));
+  std::map<int, std::vector<int>> points_of;
+  for (std::size_t i = 0; i < s.position.size(); ++i) points_of[s.polygon[i]].push_back(static_cast<int>(i));
+  std::vector<int> found(s.position.size(), -1);
+  for (const auto& [poly, pts] : points_of) {
+    auto it = by_polygon.find(poly);
+    if (it == by_polygon.end()) continue;
+    const std::vector<int>& els = it->second;
+    const Vec3 n = h.elements[static_cast<std::size_t>(els.front())].normal;
+    const Vec3 axis = std::fabs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    const Vec3 u = normalized(cross(n, axis)), v = cross(n, u);
+    auto to2 = [&](const Vec3& p) { return std::pair<double, double>{dot(p, u), dot(p, v)}; };
+    double lo_u = 1e300, lo_v = 1e300, hi_u = -1e300, hi_v = -1e300;
+    for (int e : els)
+      for (int vi : h.elements[static_cast<std::size_t>(e)].vertices) {
+        auto [pu, pv] = to2(h.vertices[static_cast<std::size_t>(vi)]);
+        lo_u = std::min(lo_u, pu), hi_u = std::max(hi_u, pu), lo_v = std::min(lo_v, pv), hi_v = std::max(hi_v, pv);
+      }
+    const int g = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(els.size()))));
+    const double du = std::max(hi_u - lo_u, 1e-300) / g, dv = std::max(hi_v - lo_v, 1e-300) / g;
+    auto cell = [&](double x, double lo, double d) { return std::clamp(static_cast<int>((x - lo) / d), 0, g - 1); };
+    std::vector<std::vector<int>> grid(static_cast<std::size_t>(g) * static_cast<std::size_t>(g));
+    for (int e : els) {
+      double a0 = 1e300, b0 = 1e300, a1 = -1e300, b1 = -1e300;
+      for (int vi : h.elements[static_cast<std::size_t>(e)].vertices) {
+        auto [pu, pv] = to2(h.vertices[static_cast<std::size_t>(vi)]);
+        a0 = std::min(a0, pu), a1 = std::max(a1, pu), b0 = std::min(b0, pv), b1 = std::max(b1, pv);
+      }
+      for (int i = cell(a0, lo_u, du); i <= cell(a1, lo_u, du); ++i)
+        for (int j = cell(b0, lo_v, dv); j <= cell(b1, lo_v, dv); ++j)
+          grid[static_cast<std::size_t>(i * g + j)].push_back(e);
+    }
+    const double eps = 1e-9 * std::max(hi_u - lo_u, hi_v - lo_v);
+    for (int pi : pts) {
+      auto [pu, pv] = to2(s.position[static_cast<std::size_t>(pi)]);
+      const auto& cand = grid[static_cast<std::size_t>(cell(pu, lo_u, du) * g + cell(pv, lo_v, dv))];
+      for (int e : cand) {
+        const auto& vs = h.elements[static_cast<std::size_t>(e)].vertices;
+        bool inside = true;
+        for (std::size_t k = 0; k < vs.size() && inside; ++k) {
+          auto [au, av] = to2(h.vertices[static_cast<std::size_t>(vs[k])]);
+          auto [bu, bv] = to2(h.vertices[static_cast<std::size_t>(vs[(k + 1) % vs.size()])]);
+          const double edge = std::hypot(bu - au, bv - av);
+          // CCW about the normal, and (u, v, n) is right-handed: inside is to the left.
+          if ((bu - au) * (pv - av) - (bv - av) * (pu - au) < -eps * edge) inside = false;
+        }
+        if (inside) {
+          found[static_cast<std::size_t>(pi)] = e;
+          break;
+        }
+      }
+      if (found[static_cast<std::size_t>(pi)] < 0) {
+        double best = 1e300;
+        for (int e : els) {
+          const double d = length(h.elements[static_cast<std::size_t>(e)].centroid - s.position[static_cast<std::size_t>(pi)]);
+          if (d < best) best = d, found[static_cast<std::size_t>(pi)] = e;
+        }
+      }
+    }
+  }
+  return found;
+}
+
+// Reflected radiosity B - E: the part the solver computes. Emission is input, exact in
+// every bake, and would only dilute the errors (the Cornell box's lamp is bright).
+Rgb reflected(const Scene& scene, const Hierarchy& h, const solver::Solution& sol, std::size_t e) {
+  return sol.radiosity[e] - scene.materials[static_cast<std::size_t>(h.elements[e].material)].emission;
+}
+
+// Linear interpolation of vertex values at p over the fan triangles (v0, vk, vk+1) of
+// element e: the triangle that contains p, else the nearest one with p clamped into it.
+Rgb interpolate(const Hierarchy& h, std::size_t e, const Vec3& p, const std::vector<Rgb>& vertex_value) {
+  const auto& vs = h.elements[e].vertices;
+  double best_min = -1e300;
+  Rgb best{};
+  for (std::size_t k = 1; k + 1 < vs.size(); ++k) {
+    const auto ia = static_cast<std::size_t>(vs[0]), ib = static_cast<std::size_t>(vs[k]),
+               ic = static_cast<std::size_t>(vs[k + 1]);
+    const Vec3 a = h.vertices[ia], b = h.vertices[ib], c = h.vertices[ic];
+    const Vec3 v0 = b - a, v1 = c - a, v2 = p - a;
+    const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
+    const double den = d00 * d11 - d01 * d01;
+    if (!(den > 0)) continue;
+    double wb = (d11 * d20 - d01 * d21) / den, wc = (d00 * d21 - d01 * d20) / den, wa = 1 - wb - wc;
+    const double lowest = std::min({wa, wb, wc});
+    if (lowest <= best_min) continue;
+    best_min = lowest;
+    wa = std::max(wa, 0.0), wb = std::max(wb, 0.0), wc = std::max(wc, 0.0);
+    const double sum = wa + wb + wc;
+    best = (vertex_value[ia] * wa + vertex_value[ib] * wb + vertex_value[ic] * wc) / sum;
+    if (lowest >= 0) break;
+  }
+  return best;
+}
+
+struct Measures {
+  std::vector<Rgb> surface_mean;   // per Scene::surfaces, area-weighted mean of B - E
+  std::vector<double> surface_area;
+  std::vector<Rgb> point_value;    // per sample point, B - E interpolated from the vertices
+};
+
+Measures measure(const Scene& scene, const Hierarchy& h, const solver::Solution& sol, const SamplePoints& pts) {
+  Measures m;
+  m.surface_mean.assign(scene.surfaces.size(), Rgb{});
+  m.surface_area.assign(scene.surfaces.size(), 0.0);
+  for (std::size_t e = 0; e < h.elements.size(); ++e) {
+    const auto s = static_cast<std::size_t>(h.elements[e].surface);
+    m.surface_mean[s] += reflected(scene, h, sol, e) * h.elements[e].area;
+    m.surface_area[s] += h.elements[e].area;
+  }
+  for (std::size_t s = 0; s < m.surface_mean.size(); ++s)
+    if (m.surface_area[s] > 0) m.surface_mean[s] = m.surface_mean[s] / m.surface_area[s];
+  // Vertex values as the .vtp and the renderer have them: the area-weighted mean of the
+  // elements around the vertex (vertices are welded within a surface), interpolated
+  // linearly over the element's fan triangles -- what a viewer shows, and second-order
+  // accurate where the piecewise-constant element value is only first-order.
+  std::vector<Rgb> vertex_sum(h.vertices.size());
+  std::vector<double> vertex_area(h.vertices.size(), 0.0);
+  for (std::size_t e = 0; e < h.elements.size(); ++e) {
+    const Rgb r = reflected(scene, h, sol, e) * h.elements[e].area;
+    for (int v : h.elements[e].vertices) {
+      vertex_sum[static_cast<std::size_t>(v)] += r;
+      vertex_area[static_cast<std::size_t>(v)] += h.elements[e].area;
+    }
+  }
+  for (std::size_t v = 0; v < vertex_sum.size(); ++v)
+    if (vertex_area[v] > 0) vertex_sum[v] = vertex_sum[v] / vertex_area[v];
+  const std::vector<int> where = locate_samples(h, pts);
+  m.point_value.assign(pts.position.size(), Rgb{});
+  for (std::size_t i = 0; i < where.size(); ++i)
+    if (where[i] >= 0) m.point_value[i] = interpolate(h, static_cast<std::size_t>(where[i]), pts.position[i], vertex_sum);
+  return m;
+}
+
+// Weighted relative L2 over the three channels: sqrt(sum w |a - ref|^2) / sqrt(sum w |ref|^2).
+double relative_l2(const std::vector<Rgb>& a, const std::vector<Rgb>& ref, const std::vector<double>& w) {
+  if (a.size() != ref.size() || ref.size() != w.size()) return std::nan("");
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double d = a[i][c] - ref[i][c];
+      num += w[i] * d * d;
+      den += w[i] * ref[i][c] * ref[i][c];
+    }
+  }
+  return den > 0 ? std::sqrt(num / den) : (num > 0 ? std::nan("") : 0.0);
+}
+
+// ---------------------------------------------------------------- child runs ----
+// What a child sends back through its pipe: plain bytes, no pointers.
+struct RunResult {
+  int ok = 0;       // 1: ran; 0: skipped or failed (message says why)
+  int skipped = 0;  // 1: configuration not available (e.g. method not implemented yet)
+  char message[400] = {};
+  int elements = 0, patches = 0, iterations = 0, converged = 0;
+  std::uint64_t rays = 0;
+  double seconds = 0, form_factor_seconds = 0, solve_seconds = 0;
+  double cpu_seconds = 0;  // user + system CPU time of the bake, all threads: robust to load
+  double peak_mib = 0;
+  double surface_error = std::nan(""), point_error = std::nan("");
+  char solver_used[32] = {};
+};
+
+long rss_kib_now() {
+  std::ifstream statm("/proc/self/statm");
+  long size = 0, resident = 0;
+  statm >> size >> resident;
+  return resident * (::sysconf(_SC_PAGESIZE) / 1024);
+}
+
+void set_message(RunResult& r, const std::string& text) {
+  std::snprintf(r.message, sizeof r.message, "%s", text.c_str());
+}
+
+// Runs `body` in a forked child and returns what it produced. The peak memory of the child
+// above its resident size at fork is filled in here, so every caller gets it.
+RunResult run_in_child(const std::function<void(RunResult&)>& body) {
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("bench: pipe() failed");
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("bench: fork() failed");
+  if (pid == 0) {
+    ::close(fds[0]);
+    RunResult r;
+    const long rss0 = rss_kib_now();
+    try {
+      body(r);
+    } catch (const std::invalid_argument& e) {
+      // The solver's word for "this configuration is not available" (a method not
+      // implemented yet, too many patches for the direct solver).
+      r.ok = 0;
+      r.skipped = 1;
+      set_message(r, e.what());
+    } catch (const std::exception& e) {
+      r.ok = 0;
+      set_message(r, e.what());
+    }
+    struct rusage ru {};
+    ::getrusage(RUSAGE_SELF, &ru);
+    r.peak_mib = static_cast<double>(ru.ru_maxrss - rss0) / 1024.0;
+    const char* p = reinterpret_cast<const char*>(&r);
+    std::size_t left = sizeof r;
+    while (left > 0) {
+      const ssize_t n = ::write(fds[1], p, left);
+      if (n <= 0) break;
+      p += n, left -= static_cast<std::size_t>(n);
+    }
+    std::fflush(nullptr);
+    ::_exit(0);  // no atexit handlers, no destructors of the parent's state
+  }
+  ::close(fds[1]);
+  RunResult r;
+  char* p = reinterpret_cast<char*>(&r);
+  std::size_t got = 0;
+  while (got < sizeof r) {
+    const ssize_t n = ::read(fds[0], p + got, sizeof r - got);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (got != sizeof r) {
+    RunResult failed;
+    set_message(failed, WIFSIGNALED(status) ? "bake crashed (signal " + std::to_string(WTERMSIG(status)) + ")"
+                                            : std::string("bake exited without a result"));
+    return failed;
+  }
+  return r;
+}
+
+solver::SolverSettings make_settings(const Config& c, int threads) {
+  solver::SolverSettings s;
+  s.solver = c.solver.kind;
+  s.tolerance = c.solver.tolerance;
+  s.threads = threads;
+  s.form_factors.method = c.method.method;
+  if (c.method.method == solver::FormFactorMethod::raycast) {
+    s.form_factors.visibility_rays = c.method.parameter;
+  } else {
+    s.form_factors.hemicube_resolution = c.method.parameter;
+  }
+  // The residual costs extra rows and is not part of what a user waits for.
+  s.compute_residual = false;
+  return s;
+}
+
+struct Baked {
+  Scene scene;
+  Hierarchy hierarchy;
+  solver::Solution solution;
+  double seconds = 0;
+  double cpu_seconds = 0;
+};
+
+double cpu_seconds_now() {
+  struct rusage ru {};
+  ::getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+// One timed bake as a user runs it: load, mesh, solve (writing is not timed).
+Baked bake(const std::string& scene_path, const std::string& unit, const Config& c, int threads) {
+  Baked b;
+  const double cpu0 = cpu_seconds_now();
+  const auto t0 = Clock::now();
+  b.scene = meshing::load_scene(scene_path, unit);
+  meshing::validate_scene(b.scene);
+  meshing::MeshingOptions mo;
+  mo.patch_size = c.patch_size;
+  mo.element_size = c.element_size;
+  b.hierarchy = meshing::build_hierarchy(b.scene, mo);
+  b.solution = solver::solve(b.scene, b.hierarchy, make_settings(c, threads));
+  b.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  b.cpu_seconds = cpu_seconds_now() - cpu0;
+  return b;
+}
+
+void fill_stats(RunResult& r, const Baked& b) {
+  const auto& rep = b.solution.report;
+  r.ok = 1;
+  r.elements = rep.elements;
+  r.patches = rep.patches;
+  r.iterations = rep.iterations;
+  r.converged = rep.converged ? 1 : 0;
+  r.rays = rep.rays_cast;
+  r.seconds = b.seconds;
+  r.cpu_seconds = b.cpu_seconds;
+  r.form_factor_seconds = rep.form_factor_seconds;
+  r.solve_seconds = rep.solve_seconds;
+  std::snprintf(r.solver_used, sizeof r.solver_used, "%s", solver::to_string(rep.solver).c_str());
+}
+
+void write_vtp(const Baked& b, const Config& c, const fs::path& path) {
+  std::map<std::string, std::string> meta = {
+      {"settings.patch_size", g17(b.hierarchy.options.patch_size)},
+      {"settings.element_size", g17(b.hierarchy.options.element_size)},
+      {"settings.form_factors", c.method.label()},
+      {"settings.solver", c.solver.label()},
+  };
+  viewer::write_solution(viewer::make_baked_solution(b.scene, b.hierarchy, b.solution, meta), path);
+}
+
+// ------------------------------------------------------------------ reference ----
+struct Reference {
+  Measures measures;
+  std::vector<double> point_weight;
+  std::string summary;          // for results.md
+  double check_surface = std::nan(""), check_point = std::nan("");
+  double check_element_size = 0;
+};
+
+std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+// Identifies the scene's content (geometry, materials, lights), so an edited scene file
+// never reuses a stale reference.
+std::string scene_hash(const Scene& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const auto& p : s.polygons) {
+    for (const Vec3& v : p.vertices) h = fnv(h, &v, sizeof v);
+    h = fnv(h, &p.material, sizeof p.material);
+    h = fnv(h, &p.surface, sizeof p.surface);
+  }
+  for (const auto& m : s.materials) {
+    h = fnv(h, &m.rho, sizeof m.rho);
+    h = fnv(h, &m.emission, sizeof m.emission);
+  }
+  for (const auto& l : s.lights) {
+    h = fnv(h, &l.position, sizeof l.position);
+    h = fnv(h, &l.power_W, sizeof l.power_W);
+    h = fnv(h, &l.color, sizeof l.color);
+  }
+  h = fnv(h, &s.meters_per_unit, sizeof s.meters_per_unit);
+  char b[32];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  meshing::write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw std::runtime_error(path.string() + ": write failed");
+  });
+}
+
+std::string measures_csv(const Measures& m, const std::vector<double>& point_weight) {
+  std::ostringstream out;
+  out << "kind,index,weight,r,g,b\n";
+  for (std::size_t s = 0; s < m.surface_mean.size(); ++s)
+    out << "surface," << s << ',' << g17(m.surface_area[s]) << ',' << g17(m.surface_mean[s].r) << ','
+        << g17(m.surface_mean[s].g) << ',' << g17(m.surface_mean[s].b) << '\n';
+  for (std::size_t i = 0; i < m.point_value.size(); ++i)
+    out << "point," << i << ',' << g17(point_weight[i]) << ',' << g17(m.point_value[i].r) << ','
+        << g17(m.point_value[i].g) << ',' << g17(m.point_value[i].b) << '\n';
+  return out.str();
+}
+
+bool read_measures(const fs::path& path, Measures& m, std::vector<double>& point_weight) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    const auto f = split(line, ',');
+    if (f.size() != 6) return false;
+    const Rgb v{std::stod(f[3]), std::stod(f[4]), std::stod(f[5])};
+    if (f[0] == "surface") {
+      m.surface_area.push_back(std::stod(f[2]));
+      m.surface_mean.push_back(v);
+    } else {
+      point_weight.push_back(std::stod(f[2]));
+      m.point_value.push_back(v);
+    }
+  }
+  return true;
+}
+
+std::map<std::string, std::string> read_key_values(const fs::path& path) {
+  std::map<std::string, std::string> kv;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto eq = line.find('=');
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return kv;
+}
+
+Reference get_reference(const BenchArgs& a, const Scene& scene, const Config& ref_config, const Config& check_config,
+                        const fs::path& dir) {
+  // The cache key: everything that changes the reference's numbers.
+  std::ostringstream key;
+  key << "version=" << kBenchVersion << "\n"
+      << "scene=" << fs::absolute(a.scene).lexically_normal().string() << "\n"
+      << "scene_hash=" << scene_hash(scene) << "\n"
+      << "unit=" << scene.unit << "\n"
+      << "patch_size=" << g17(ref_config.patch_size) << "\n"
+      << "element_size=" << g17(ref_config.element_size) << "\n"
+      << "check_element_size=" << g17(check_config.element_size) << "\n"
+      << "form_factors=raycast\n"
+      << "visibility_rays=" << ref_config.method.parameter << "\n"
+      << "solver=" << solver::to_string(ref_config.solver.kind) << " (progressive if the matrix does not fit)\n"
+      << "tolerance=" << g17(ref_config.solver.tolerance) << "\n"
+      << "seed=1\n"
+      << "sample_points=" << kSamplePoints << " (at least " << kMinPointsPerPolygon << " per polygon)\n";
+  const fs::path settings = dir / "settings.txt", vtp = dir / "reference.vtp", samples = dir / "samples.csv",
+                 report = dir / "reference.txt";
+  Reference ref;
+  const bool cached = fs::exists(settings) && slurp(settings) == key.str() && fs::exists(vtp) &&
+                      fs::exists(samples) && fs::exists(report);
+  if (cached) {
+    std::cerr << "bench: reusing the reference in " << dir.string() << " (same settings)\n";
+  } else {
+    fs::create_directories(dir);
+    fs::remove(settings);  // a half-made cache must never look valid
+    std::cerr << "bench: computing the reference (element size " << trim_zeros(ref_config.element_size) << " "
+              << scene.unit << ", tolerance " << ref_config.solver.tolerance << ", " << ref_config.method.parameter
+              << " rays) and its check at element size " << trim_zeros(check_config.element_size) << " ...\n";
+    RunResult rr = run_in_child([&](RunResult& r) {
+      Config c = ref_config;
+      Baked b;
+      try {
+        b = bake(a.scene, a.unit, c, a.threads);
+      } catch (const std::runtime_error& e) {
+        // Gauss-Seidel refuses when the whole matrix does not fit: progressive streams rows.
+        std::cerr << "bench: reference with " << solver::to_string(c.solver.kind) << " failed (" << e.what()
+                  << "); using progressive\n";
+        c.solver.kind = solver::SolverKind::progressive;
+        b = bake(a.scene, a.unit, c, a.threads);
+      }
+      fill_stats(r, b);
+      const SamplePoints pts = make_sample_points(b.scene, b.hierarchy);
+      const Measures m = measure(b.scene, b.hierarchy, b.solution, pts);
+      write_vtp(b, c, vtp);
+      write_text(samples, measures_csv(m, pts.weight));
+      // The convergence check: the same bake at twice the element size, measured like a run.
+      Baked chk = bake(a.scene, a.unit, check_config, a.threads);
+      const Measures mc = measure(chk.scene, chk.hierarchy, chk.solution, pts);
+      std::ostringstream rep;
+      rep << "elements=" << r.elements << "\npatches=" << r.patches << "\nsolver_used=" << r.solver_used
+          << "\nconverged=" << (r.converged ? "true" : "false") << "\nstop_reason=" << b.solution.report.stop_reason
+          << "\nseconds=" << g17(r.seconds) << "\nrays=" << r.rays << "\ncheck_elements=" << chk.solution.report.elements
+          << "\ncheck_seconds=" << g17(chk.seconds)
+          << "\ncheck_surface_error=" << g17(relative_l2(mc.surface_mean, m.surface_mean, m.surface_area))
+          << "\ncheck_point_error=" << g17(relative_l2(mc.point_value, m.point_value, pts.weight)) << "\n";
+      write_text(report, rep.str());
+    });
+    if (!rr.ok) throw std::runtime_error(std::string("bench: the reference bake failed: ") + rr.message);
+    write_text(settings, key.str());  // last: marks the cache complete
+  }
+  if (!read_measures(samples, ref.measures, ref.point_weight))
+    throw std::runtime_error(samples.string() + ": cannot read the reference samples");
+  auto kv = read_key_values(report);
+  ref.check_surface = std::stod(kv["check_surface_error"]);
+  ref.check_point = std::stod(kv["check_point_error"]);
+  ref.check_element_size = check_config.element_size;
+  std::ostringstream sum;
+  sum << "Reference: element size " << trim_zeros(ref_config.element_size) << " " << scene.unit << " (patch "
+      << trim_zeros(ref_config.patch_size) << "), " << kv["elements"] << " elements, " << kv["solver_used"]
+      << " to tolerance " << ref_config.solver.tolerance << " (converged: " << kv["converged"] << ", "
+      << kv["stop_reason"] << "), raycast " << ref_config.method.parameter << " rays, " << g3(std::stod(kv["seconds"]))
+      << " s. Convergence check: the same bake at element size " << trim_zeros(check_config.element_size) << " ("
+      << kv["check_elements"] << " elements) differs from it by " << g3(ref.check_surface) << " (surface means) and "
+      << g3(ref.check_point) << " (points).";
+  ref.summary = sum.str();
+  std::cerr << "bench: " << ref.summary << "\n";
+  return ref;
+}
+
+// --------------------------------------------------------------------- output ----
+struct Row {
+  Config config;
+  RunResult result;              // of the median run
+  std::vector<double> seconds;   // every repeat
+  double median = std::nan("");
+  double render_error = std::nan("");
+  std::string status;            // "ok", "skipped: ...", "failed: ..."
+  fs::path vtp;
+};
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string csv_quote(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+double image_error(const viewer::Image& a, const viewer::Image& ref) {
+  if (a.rgb.size() != ref.rgb.size()) return std::nan("");
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < ref.rgb.size(); ++i) {
+    const double d = double(a.rgb[i]) - double(ref.rgb[i]);
+    num += d * d;
+    den += double(ref.rgb[i]) * double(ref.rgb[i]);
+  }
+  return den > 0 ? std::sqrt(num / den) : std::nan("");
+}
+
+std::string machine_line(int threads) {
+  std::ostringstream m;
+  m << "nproc " << ::sysconf(_SC_NPROCESSORS_ONLN) << ", solver threads " << (threads > 0 ? std::to_string(threads) : "all");
+  double load[3] = {0, 0, 0};
+  if (::getloadavg(load, 3) == 3) m << ", load average " << g3(load[0]) << " " << g3(load[1]) << " " << g3(load[2]);
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpu, line))
+    if (line.rfind("model name", 0) == 0) {
+      m << ", " << line.substr(line.find(':') + 2);
+      break;
+    }
+  return m.str();
+}
+
+}  // namespace
+
+int run_bench(const BenchArgs& a) {
+  const int repeats = a.repeats > 0 ? a.repeats : (a.quick ? 1 : 3);
+  const fs::path out(a.out);
+
+  // The parent only reads the scene (no TBB here, see the top of the file).
+  Scene scene = meshing::load_scene(a.scene, a.unit);
+  meshing::validate_scene(scene);
+  const meshing::MeshingOptions base = meshing::resolve_options(scene, {});
+  // Form-factor cost goes as patches x elements: --quick takes patches four times the scene's
+  // size so the whole sweep, reference included, takes seconds (a smoke test, not figures).
+  const double patch_size =
+      a.patch_size > 0 ? a.patch_size : base.patch_size * (a.quick && a.element_sizes.empty() ? 4 : 1);
+
+  // The sweep (defaults: what docs/performance.md's figures used; hemicube at 256 px and
+  // Jacobi were dropped for time, add them with --methods / --solvers). Element sizes: multiples of the scene's own, coarse to fine; the patch size
+  // stays the scene's so the shooters are the same in every run (sizes above it are clamped).
+  std::vector<double> sizes;
+  if (!a.element_sizes.empty()) {
+    for (const auto& s : split(a.element_sizes, ',')) sizes.push_back(parse_positive("--element-sizes", s));
+  } else if (a.quick) {
+    sizes = {patch_size, patch_size / 2};
+  } else {
+    sizes = {base.element_size * 4, base.element_size * 2, base.element_size};
+  }
+  for (double& s : sizes) s = std::min(s, patch_size);
+  std::sort(sizes.begin(), sizes.end(), std::greater<>());
+  sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+  const std::vector<MethodConfig> methods = parse_methods(
+      !a.methods.empty() ? a.methods : a.quick ? "raycast:16" : "raycast:4,raycast:16,hemicube:64");
+  const std::vector<SolverConfig> solvers = parse_solvers(
+      !a.solvers.empty() ? a.solvers
+      : a.quick          ? "gauss-seidel:1e-3"
+                         : "progressive:1e-3,gauss-seidel:1e-2,gauss-seidel:1e-3,direct");
+  if (sizes.empty() || methods.empty() || solvers.empty())
+    throw meshing::InputError("bench", 0, "empty sweep (check --element-sizes, --methods, --solvers)");
+  if (!(a.reference_factor >= 1)) throw meshing::InputError("--reference-factor", 0, "must be >= 1");
+
+  fs::create_directories(out);  // only once the scene and the flags are known to be good
+
+  Config ref_config;
+  ref_config.patch_size = patch_size;
+  ref_config.element_size = sizes.back() / a.reference_factor;
+  ref_config.method = {solver::FormFactorMethod::raycast, kReferenceRays};
+  ref_config.solver = {solver::SolverKind::gauss_seidel, kReferenceTolerance};
+  Config check_config = ref_config;
+  check_config.element_size = ref_config.element_size * 2;
+  const Reference ref = get_reference(a, scene, ref_config, check_config, out / "reference");
+
+  std::vector<Row> rows;
+  for (double size : sizes)
+    for (const auto& m : methods)
+      for (const auto& s : solvers) rows.push_back({Config{size, patch_size, m, s}, {}, {}, std::nan(""), std::nan(""), "", {}});
+
+  const fs::path runs_dir = out / "runs";
+  fs::create_directories(runs_dir);
+  std::set<std::string> unavailable;  // "method" or "solver" labels that said invalid_argument
+  const bool want_render = a.render && std::getenv("DISPLAY") && *std::getenv("DISPLAY");
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    Row& row = rows[i];
+    const Config& c = row.config;
+    std::ostringstream what;
+    what << "[" << (i + 1) << "/" << rows.size() << "] element " << trim_zeros(c.element_size) << " " << scene.unit
+         << ", " << c.method.label() << ", " << c.solver.label();
+    const std::string method_key = "method " + solver::to_string(c.method.method);
+    if (unavailable.count(method_key)) {
+      row.status = "skipped: " + solver::to_string(c.method.method) + " not available";
+      std::cerr << what.str() << ": " << row.status << "\n";
+      continue;
+    }
+    std::vector<RunResult> results;
+    for (int rep = 0; rep < repeats; ++rep) {
+      const bool keep = rep == repeats - 1 && want_render;
+      row.vtp = runs_dir / ("run_" + std::to_string(i) + ".vtp");
+      RunResult r = run_in_child([&](RunResult& rr) {
+        Baked b = bake(a.scene, a.unit, c, a.threads);
+        fill_stats(rr, b);
+        const SamplePoints pts = make_sample_points(b.scene, b.hierarchy);
+        const Measures m = measure(b.scene, b.hierarchy, b.solution, pts);
+        rr.surface_error = relative_l2(m.surface_mean, ref.measures.surface_mean, ref.measures.surface_area);
+        rr.point_error = relative_l2(m.point_value, ref.measures.point_value, ref.point_weight);
+        if (keep) write_vtp(b, c, row.vtp);
+      });
+      if (!r.ok) {
+        row.result = r;
+        row.status = std::string(r.skipped ? "skipped: " : "failed: ") + r.message;
+        // A method the engine refuses is refused at every size: don't fork for it again.
+        const std::string msg = r.message;
+        if (r.skipped && msg.find(solver::to_string(c.method.method)) != std::string::npos &&
+            c.method.method != solver::FormFactorMethod::raycast)
+          unavailable.insert(method_key);
+        break;
+      }
+      results.push_back(r);
+      row.seconds.push_back(r.seconds);
+    }
+    if (results.size() == static_cast<std::size_t>(repeats)) {
+      row.median = median_of(row.seconds);
+      // Report the counters of the run whose time is the median (they barely differ).
+      std::size_t best = 0;
+      for (std::size_t k = 0; k < results.size(); ++k)
+        if (std::fabs(results[k].seconds - row.median) < std::fabs(results[best].seconds - row.median)) best = k;
+      row.result = results[best];
+      row.result.peak_mib = 0;
+      for (const auto& r : results) row.result.peak_mib = std::max(row.result.peak_mib, r.peak_mib);
+      row.status = "ok";
+      std::cerr << what.str() << ": " << g3(row.median) << " s (median of " << repeats << "), "
+                << row.result.elements << " elements, " << row.result.rays << " rays, peak " << g3(row.result.peak_mib)
+                << " MiB, error surfaces " << g3(row.result.surface_error) << ", points " << g3(row.result.point_error)
+                << (row.result.converged ? "" : " (NOT converged)") << "\n";
+    } else {
+      std::cerr << what.str() << ": " << row.status << "\n";
+    }
+  }
+
+  // Renders last: the parent opens its X connection (and VTK its threads) only after the
+  // last fork.
+  std::string render_note;
+  if (!a.render) {
+    render_note = "render metric off (--no-render)";
+  } else if (!want_render) {
+    render_note = "render metric skipped: no X display (DISPLAY unset and xvfb-run not available)";
+  } else {
+    try {
+      viewer::BakedSolution rs = viewer::read_solution(out / "reference" / "reference.vtp");
+      viewer::RenderOptions ro;
+      ro.width = ro.height = a.render_size;
+      ro.camera = !scene.cameras.empty() ? scene.cameras.front() : viewer::default_camera(rs, 1.0);
+      const viewer::Image ref_image = viewer::render(rs, ro);
+      for (Row& row : rows) {
+        if (row.status != "ok" || !fs::exists(row.vtp)) continue;
+        row.render_error = image_error(viewer::render(viewer::read_solution(row.vtp), ro), ref_image);
+      }
+      render_note = "render metric: camera '" + ro.camera.name + "', " + std::to_string(a.render_size) + "x" +
+                    std::to_string(a.render_size);
+    } catch (const std::exception& e) {
+      render_note = std::string("render metric skipped: ") + e.what();
+    }
+  }
+  std::cerr << "bench: " << render_note << "\n";
+  fs::remove_all(runs_dir);
+
+  // results.csv
+  std::ostringstream csv;
+  csv << "scene,element_size,patch_size,method,method_parameter,solver,tolerance,status,elements,patches,rays,"
+         "seconds_median,seconds_min,seconds_max,repeats,cpu_seconds,form_factor_seconds,solve_seconds,iterations,converged,"
+         "peak_MiB,surface_error,point_error,render_error\n";
+  for (const Row& r : rows) {
+    const auto& c = r.config;
+    const bool ok = r.status == "ok";
+    auto num = [&](double v) { return ok && std::isfinite(v) ? g17(v) : std::string(); };
+    csv << csv_quote(a.scene) << ',' << g17(c.element_size) << ',' << g17(c.patch_size) << ','
+        << solver::to_string(c.method.method) << ',' << c.method.parameter << ',' << solver::to_string(c.solver.kind)
+        << ',' << (c.solver.kind == solver::SolverKind::direct ? "" : g17(c.solver.tolerance)) << ','
+        << csv_quote(r.status) << ',' << (ok ? std::to_string(r.result.elements) : "") << ','
+        << (ok ? std::to_string(r.result.patches) : "") << ',' << (ok ? std::to_string(r.result.rays) : "") << ','
+        << num(r.median) << ',' << num(r.seconds.empty() ? NAN : *std::min_element(r.seconds.begin(), r.seconds.end()))
+        << ',' << num(r.seconds.empty() ? NAN : *std::max_element(r.seconds.begin(), r.seconds.end())) << ','
+        << r.seconds.size() << ',' << num(r.result.cpu_seconds) << ',' << num(r.result.form_factor_seconds) << ',' << num(r.result.solve_seconds) << ','
+        << (ok ? std::to_string(r.result.iterations) : "") << ',' << (ok ? (r.result.converged ? "true" : "false") : "")
+        << ',' << num(r.result.peak_mib) << ',' << num(r.result.surface_error) << ',' << num(r.result.point_error)
+        << ',' << num(r.render_error) << '\n';
+  }
+  write_text(out / "results.csv", csv.str());
+
+  // results.md
+  std::ostringstream md;
+  md << "# Speed against error: " << a.scene << "\n\n"
+     << "Machine: " << machine_line(a.threads) << ". Times: load + mesh + solve, median of " << repeats
+     << " (wall); CPU: user + system seconds of that run, all threads; peak MiB: the run's own process (forked), above what it inherited.\n\n"
+     << ref.summary << "\n\n"
+     << "Errors (docs/performance.md, \"Speed against error\"): relative L2 of B - E, per-surface means and at "
+     << kSamplePoints << " fixed points; render: relative L2 of the picture. " << render_note << ".\n\n"
+     << "| element (" << scene.unit << ") | form factors | solver | elements | rays | time (s) | CPU (s) | peak MiB | "
+        "surface err | point err | render err | status |\n"
+     << "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  for (const Row& r : rows) {
+    const bool ok = r.status == "ok";
+    md << "| " << trim_zeros(r.config.element_size) << " | " << r.config.method.label() << " | "
+       << r.config.solver.label() << " | " << (ok ? std::to_string(r.result.elements) : "") << " | "
+       << (ok ? std::to_string(r.result.rays) : "") << " | " << (ok ? g3(r.median) : "") << " | "
+       << (ok ? g3(r.result.cpu_seconds) : "") << " | " << (ok ? g3(r.result.peak_mib) : "") << " | " << (ok ? g3(r.result.surface_error) : "") << " | "
+       << (ok ? g3(r.result.point_error) : "") << " | " << (ok ? g3(r.render_error) : "") << " | "
+       << (ok ? (r.result.converged ? "ok" : "not converged") : r.status) << " |\n";
+  }
+
+  // speed_vs_error.png: per form-factor method, the Pareto front (the lowest point error
+  // reached in at most that time) over all its runs -- what the method can do at its best.
+  bool plotted = false;
+  if (want_render) {
+    std::map<std::string, std::vector<std::pair<double, double>>> by_method;
+    for (const Row& r : rows)
+      if (r.status == "ok" && std::isfinite(r.result.point_error) && r.result.point_error > 0)
+        by_method[solver::to_string(r.config.method.method)].push_back({r.median, r.result.point_error});
+    std::vector<viewer::PlotSeries> series;
+    for (auto& [name, pts] : by_method) {
+      std::sort(pts.begin(), pts.end());
+      viewer::PlotSeries ps;
+      ps.name = name;
+      double best = 1e300;
+      for (const auto& [t, e] : pts)
+        if (e < best) {
+          best = e;
+          ps.x.push_back(t);
+          ps.y.push_back(e);
+        }
+      series.push_back(ps);
+    }
+    viewer::PlotOptions po;
+    po.title = "Speed against error: " + fs::path(a.scene).filename().string() + " (Pareto front per method)";
+    po.x_label = "time (s)";
+    po.y_label = "relative L2 error at fixed points";
+    po.log_x = po.log_y = true;
+    try {
+      viewer::write_line_plot(series, po, out / "speed_vs_error.png");
+      plotted = true;
+    } catch (const std::exception& e) {
+      std::cerr << "bench: plot not written: " << e.what() << "\n";
+    }
+  } else {
+    std::cerr << "bench: speed_vs_error.png not written (--no-render, or no display)\n";
+  }
+  if (plotted) md << "\n![speed against error](speed_vs_error.png)\n";
+  write_text(out / "results.md", md.str());
+  std::cout << "bench: " << rows.size() << " configurations, wrote " << (out / "results.csv").string() << ", "
+            << (out / "results.md").string() << (plotted ? ", " + (out / "speed_vs_error.png").string() : "")
+            << "\n";
+  return 0;
+}
+
+}  // namespace rad::app

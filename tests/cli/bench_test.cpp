@@ -1,0 +1,158 @@
+// Smoke test of `radiosity bench --quick`: it runs, writes its files, its numbers are finite,
+// the error falls as the mesh is refined, and a rerun reuses the cached reference. Never
+// timed: the figures themselves are recorded in docs/performance.md, not checked here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs the built binary with `args` (the same helper as cli_test.cpp's).
+Result run(const fs::path& dir, const std::string& args) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string("'") + RAD_BINARY + "' " + args + " >'" + out.string() + "' 2>'" +
+                          err.string() + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+// RFC 4180 fields of one CSV line (quoted fields may hold commas and doubled quotes).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> f(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        f.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        f.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      f.emplace_back();
+    } else {
+      f.back() += c;
+    }
+  }
+  return f;
+}
+
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  const auto header = csv_fields(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto f = csv_fields(line);
+    EXPECT_EQ(f.size(), header.size()) << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < header.size() && i < f.size(); ++i) row[header[i]] = f[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+double number(const std::map<std::string, std::string>& row, const std::string& key) {
+  const auto it = row.find(key);
+  if (it == row.end() || it->second.empty()) return std::nan("");
+  return std::stod(it->second);
+}
+
+TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
+  const fs::path dir = fs::temp_directory_path() / "rad_cli_bench_quick";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "bench";
+  const std::string scene = std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml";
+
+  const Result r = run(dir, "bench '" + scene + "' --quick --out '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("[1/"), std::string::npos) << "a progress line per run: " << r.err;
+
+  for (const char* f : {"results.csv", "results.md", "reference/reference.vtp", "reference/settings.txt",
+                        "reference/samples.csv", "reference/reference.txt"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(out / "runs")) << "per-run solutions are temporary";
+  const std::string md = slurp(out / "results.md");
+  EXPECT_NE(md.find("| element"), std::string::npos) << md;
+  // The plot and the render metric need X (xvfb-run); without it the bench says so.
+  const bool rendered = md.find("render metric skipped") == std::string::npos;
+  if (rendered) {
+    EXPECT_TRUE(fs::exists(out / "speed_vs_error.png"));
+    EXPECT_GT(fs::file_size(out / "speed_vs_error.png"), 1000u);
+  }
+
+  const auto rows = read_csv(out / "results.csv");
+  ASSERT_GE(rows.size(), 2u);
+  double last_size = 1e300, last_point = 1e300, last_render = 1e300, first_surface = std::nan(""), last_surface = std::nan("");
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.at("status"), "ok");
+    EXPECT_GT(number(row, "elements"), 0);
+    EXPECT_GT(number(row, "rays"), 0);
+    EXPECT_TRUE(std::isfinite(number(row, "seconds_median")) && number(row, "seconds_median") > 0);
+    EXPECT_TRUE(std::isfinite(number(row, "peak_MiB")));
+    const double surface = number(row, "surface_error"), point = number(row, "point_error");
+    EXPECT_TRUE(std::isfinite(surface) && surface >= 0) << surface;
+    EXPECT_TRUE(std::isfinite(point) && point >= 0) << point;
+    if (rendered) {
+      const double render = number(row, "render_error");
+      EXPECT_TRUE(std::isfinite(render));
+      EXPECT_LT(render, last_render) << "element size " << number(row, "element_size");
+      last_render = render;
+    }
+    // Rows come coarse to fine: the resampled error must fall with every refinement.
+    const double size = number(row, "element_size");
+    EXPECT_LT(size, last_size);
+    EXPECT_LT(point, last_point) << "element size " << size;
+    last_size = size;
+    last_point = point;
+    if (std::isnan(first_surface)) first_surface = surface;
+    last_surface = surface;
+  }
+  // The surface means are not checked for monotony: at these coarse sizes they are within
+  // ~2% and move either way with the solver's quadrature (docs/performance.md, the room).
+  EXPECT_LT(last_surface, 0.1);
+  EXPECT_LT(first_surface, 0.1);
+
+  // Same settings again: the reference comes from the cache.
+  const Result again = run(dir, "bench '" + scene + "' --quick --no-render --out '" + out.string() + "'");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find("reusing the reference"), std::string::npos) << again.err;
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+}  // namespace

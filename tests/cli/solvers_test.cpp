@@ -1,0 +1,151 @@
+// End-to-end: `radiosity bake --solver ... --history ... --max-iterations ...` on the
+// Cornell box at a coarse mesh (patch 140 mm, element 70 mm, quick under the sanitizer).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "rad/solver/solve.h"
+#include "rad/viewer/baked_solution.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Output {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class SolverCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    // The process id too: several builds of the project may run this test at once.
+    dir_ = fs::temp_directory_path() /
+           (std::string("rad_solvers_") + info->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  Output bake(const std::string& name, const std::string& flags) {
+    const std::string scene = std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml";
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string("'") + RAD_BINARY + "' bake '" + scene + "' -o '" +
+                            (dir_ / (name + ".vtp")).string() + "' --surfaces '" +
+                            (dir_ / (name + ".csv")).string() +
+                            "' --patch-size 140 --element-size 70 -q " + flags + " >'" + out.string() +
+                            "' 2>'" + err.string() + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    Output r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_all(out);
+    r.err = read_all(err);
+    return r;
+  }
+
+  // surface -> (area, B_r, B_g, B_b) from a --surfaces CSV.
+  std::map<std::string, std::vector<double>> surfaces(const std::string& name) {
+    std::ifstream in(dir_ / (name + ".csv"));
+    std::string line;
+    std::getline(in, line);  // header: surface,area,rho_*,E_*,B_r,B_g,B_b
+    std::map<std::string, std::vector<double>> out;
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string cell, surface;
+      std::getline(ss, surface, ',');
+      std::vector<double> v;
+      while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+      out[surface] = {v.at(0), v.at(7), v.at(8), v.at(9)};
+    }
+    return out;
+  }
+
+  fs::path dir_;
+};
+
+// The default solver and the direct reference on the same mesh agree within the
+// tolerance (1e-3) in the power norm of the stopping rule: sum over surfaces of area x
+// |B difference| over the sum of area x B. The surface means are what the CSV has.
+TEST_F(SolverCli, DirectAndDefaultAgreeOnTheCornellBox) {
+  Output d = bake("direct", "--solver direct");
+  ASSERT_EQ(d.exit_code, 0) << d.err << d.out;
+  Output g = bake("default", "");
+  ASSERT_EQ(g.exit_code, 0) << g.err << g.out;
+  EXPECT_NE(d.out.find("solver            direct"), std::string::npos) << d.out;
+  const auto a = surfaces("direct"), b = surfaces("default");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  double num = 0, den = 0;
+  for (const auto& [name, va] : a) {
+    const auto& vb = b.at(name);
+    for (int c = 1; c <= 3; ++c) {
+      num += va[0] * std::abs(va[c] - vb[c]);
+      den += va[0] * va[c];
+    }
+  }
+  EXPECT_LT(num / den, 1e-3);
+  const auto meta_d = rad::viewer::read_solution(dir_ / "direct.vtp").metadata;
+  const auto meta_g = rad::viewer::read_solution(dir_ / "default.vtp").metadata;
+  EXPECT_EQ(meta_d.at("settings.solver"), "direct");
+  EXPECT_EQ(meta_g.at("settings.solver"), rad::solver::to_string(rad::solver::kDefaultSolver));
+  EXPECT_EQ(meta_g.at("report.converged"), "true");
+}
+
+// --history writes the CSV, the same text is in the solution's metadata, and its last row
+// is the final iteration.
+TEST_F(SolverCli, HistoryIsWrittenAsCsvAndStoredInTheSolution) {
+  const fs::path hist = dir_ / "h.csv";
+  Output r = bake("h", "--solver progressive --history '" + hist.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const std::string text = read_all(hist);
+  std::stringstream ss(text);
+  std::string line, last;
+  std::getline(ss, line);
+  EXPECT_EQ(line, "iteration,unshot_fraction,residual,error_estimate,elapsed_seconds");
+  int rows = 0;
+  while (std::getline(ss, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_GE(rows, 2);
+  const auto meta = rad::viewer::read_solution(dir_ / "h.vtp").metadata;
+  EXPECT_EQ(meta.at("history"), text);
+  EXPECT_EQ(meta.at("settings.solver"), "progressive");
+  EXPECT_EQ(last.substr(0, last.find(',')), meta.at("report.iterations"));
+}
+
+// An iteration cap: a valid solution is still written, marked as not converged.
+TEST_F(SolverCli, IterationCapWritesAnUnconvergedSolution) {
+  for (const std::string solver : {"progressive", "gauss-seidel"}) {
+    Output r = bake(solver, "--solver " + solver + " --max-iterations 3");
+    ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+    EXPECT_NE(r.out.find("NOT converged"), std::string::npos) << r.out;
+    EXPECT_NE(r.err.find("max_iterations"), std::string::npos) << r.err;
+    const rad::viewer::BakedSolution s = rad::viewer::read_solution(dir_ / (solver + ".vtp"));
+    EXPECT_EQ(s.metadata.at("report.converged"), "false");
+    EXPECT_EQ(s.metadata.at("report.iterations"), "3");
+    EXPECT_EQ(s.metadata.at("report.stop_reason"), "max_iterations");
+    for (const auto& [name, v] : surfaces(solver))
+      for (int c = 1; c <= 3; ++c) EXPECT_TRUE(std::isfinite(v[c]) && v[c] >= 0) << name;
+  }
+}
+
+}  // namespace
