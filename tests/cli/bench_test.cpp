@@ -3,6 +3,8 @@
 // timed: the figures themselves are recorded in docs/performance.md, not checked here.
 #include <gtest/gtest.h>
 
+#include "cli_support.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -16,32 +18,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs the built binary with `args` (the same helper as cli_test.cpp's).
-Result run(const fs::path& dir, const std::string& args) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + RAD_BINARY + "' " + args + " >'" + out.string() + "' 2>'" +
-                          err.string() + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+using rad::test::slurp;
+using Result = rad::test::CliResult;
+Result run(const fs::path& dir, const std::string& args) { return rad::test::run_radiosity(dir, args); }
 
 // RFC 4180 fields of one CSV line (quoted fields may hold commas and doubled quotes).
 std::vector<std::string> csv_fields(const std::string& line) {

@@ -1,6 +1,8 @@
 // End-to-end: `radiosity bake --solver ... --history ... --max-iterations ...` on the
 // Cornell box at a coarse mesh (patch 140 mm, element 70 mm, quick under the sanitizer).
 #include <gtest/gtest.h>
+
+#include "cli_support.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -19,46 +21,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Output {
-  int exit_code = -1;
-  std::string out, err;
-};
+using Output = rad::test::CliResult;
+using rad::test::slurp;
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class SolverCli : public ::testing::Test {
+class SolverCli : public rad::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    // The process id too: several builds of the project may run this test at once.
-    dir_ = fs::temp_directory_path() /
-           (std::string("rad_solvers_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-
   Output bake(const std::string& name, const std::string& flags) {
     const std::string scene = std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml";
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string("'") + RAD_BINARY + "' bake '" + scene + "' -o '" +
-                            (dir_ / (name + ".vtp")).string() + "' --surfaces '" +
-                            (dir_ / (name + ".csv")).string() +
-                            "' --patch-size 140 --element-size 70 -q " + flags + " >'" + out.string() +
-                            "' 2>'" + err.string() + "' </dev/null";
-    const int status = std::system(cmd.c_str());
-    Output r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_all(out);
-    r.err = read_all(err);
-    return r;
+    return run("bake '" + scene + "' -o '" + (dir_ / (name + ".vtp")).string() + "' --surfaces '" +
+               (dir_ / (name + ".csv")).string() + "' --patch-size 140 --element-size 70 -q " + flags);
   }
 
   // surface -> (area, B_r, B_g, B_b) from a --surfaces CSV.
@@ -77,8 +48,6 @@ class SolverCli : public ::testing::Test {
     }
     return out;
   }
-
-  fs::path dir_;
 };
 
 // The default solver and the direct reference on the same mesh agree within the
@@ -115,7 +84,7 @@ TEST_F(SolverCli, HistoryIsWrittenAsCsvAndStoredInTheSolution) {
   const fs::path hist = dir_ / "h.csv";
   Output r = bake("h", "--solver progressive --history '" + hist.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
-  const std::string text = read_all(hist);
+  const std::string text = slurp(hist);
   std::stringstream ss(text);
   std::string line, last;
   std::getline(ss, line);

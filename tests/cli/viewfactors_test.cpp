@@ -1,6 +1,8 @@
 // End-to-end: `radiosity viewfactors` on OBJ scenes whose view factors are known exactly.
 #include <gtest/gtest.h>
 
+#include "cli_support.h"
+
 #include <sys/wait.h>
 
 #include <cmath>
@@ -19,12 +21,7 @@ namespace {
 // Howell C-11 for opposed unit squares at distance 1.
 constexpr double kC11 = 0.19982445;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using rad::test::slurp;
 
 struct Matrix {
   std::vector<std::string> names;
@@ -53,24 +50,13 @@ Matrix parse_csv(const std::string& text) {
   return m;
 }
 
-class ViewFactors : public ::testing::Test {
+class ViewFactors : public rad::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("rad_vf_") + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  int run(const std::string& args, std::string* out = nullptr) {
-    const fs::path o = dir_ / "stdout.txt", e = dir_ / "stderr.txt";
-    const std::string cmd = std::string("'") + RAD_BINARY + "' " + args + " >'" + o.string() +
-                            "' 2>'" + e.string() + "' </dev/null";
-    const int status = std::system(cmd.c_str());
-    if (out) *out = slurp(o) + slurp(e);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  // Exit code of `radiosity ARGS`; stdout and stderr together in *out.
+  int run_vf(const std::string& args, std::string* out = nullptr) {
+    const rad::test::CliResult r = run(args);
+    if (out) *out = r.out + r.err;
+    return r.exit_code;
   }
   // The inward-facing unit cube, one OBJ group per face, plus `extra` OBJ text.
   fs::path write_box(const std::string& extra) {
@@ -87,7 +73,6 @@ class ViewFactors : public ::testing::Test {
         << extra;
     return dir_ / "box.obj";
   }
-  fs::path dir_;
 };
 
 // Closed box: every row sums to 1, opposite faces see each other by C-11. The default
@@ -97,7 +82,7 @@ class ViewFactors : public ::testing::Test {
 TEST_F(ViewFactors, ClosedBoxRowsSumToOneAndMatchHowell) {
   const fs::path scene = write_box("");
   std::string out;
-  ASSERT_EQ(run("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() + "'", &out), 0)
+  ASSERT_EQ(run_vf("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() + "'", &out), 0)
       << out;
   const Matrix m = parse_csv(slurp(dir_ / "F.csv"));
   ASSERT_EQ(m.names.size(), 6u);
@@ -137,7 +122,7 @@ TEST_F(ViewFactors, PartlyHiddenBoxHidesExactlyHalf) {
     const std::string extra =
         method == "hemicube" ? " --form-factors hemicube --element-size 0.125 --hemicube-res 64"
                              : " --element-size 0.1";
-    ASSERT_EQ(run("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() + "'" + extra, &out), 0)
+    ASSERT_EQ(run_vf("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() + "'" + extra, &out), 0)
         << out;
     const Matrix m = parse_csv(slurp(dir_ / "F.csv"));
     ASSERT_EQ(m.names.size(), 8u);
@@ -163,7 +148,7 @@ TEST_F(ViewFactors, PartlyHiddenBoxHidesExactlyHalf) {
 
 TEST_F(ViewFactors, BadMethodIsAnInputError) {
   const fs::path scene = write_box("");
-  EXPECT_NE(run("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() +
+  EXPECT_NE(run_vf("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() +
                 "' --form-factors radiance"),
             0);
   EXPECT_FALSE(fs::exists(dir_ / "F.csv"));
