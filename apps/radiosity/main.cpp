@@ -217,7 +217,19 @@ int run_bake(const BakeArgs& a) {
   };
   g_cancel_bake.store(false);
   auto previous_sigint = std::signal(SIGINT, on_sigint);
-  rad::solver::Solution solution = rad::solver::solve(scene, hierarchy, sopt, progress);
+  rad::solver::Solution solution;
+  try {
+    solution = rad::solver::solve(scene, hierarchy, sopt, progress);
+  } catch (const rad::solver::MatrixBudgetExceeded& e) {
+    // The default solver needs the whole matrix; a scene too big for it is still bakeable
+    // by progressive refinement, which recomputes the rows it cannot keep. An explicit
+    // --solver is the user's choice: respect it and report.
+    if (!a.solver.empty()) throw;
+    if (tty && !a.quiet) std::cerr << "\n";
+    std::cerr << "warning: " << e.what() << "\nwarning: falling back to --solver progressive\n";
+    sopt.solver = rad::solver::SolverKind::progressive;
+    solution = rad::solver::solve(scene, hierarchy, sopt, progress);
+  }
   std::signal(SIGINT, previous_sigint);
   if (tty && !a.quiet) std::cerr << "\n";
   const auto& r = solution.report;

@@ -181,11 +181,13 @@ GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who) {
     }
   });
   G.ff_seconds = seconds_since(t0);
-  if (static_cast<double>(entries.load()) * 8.0 > budget)
-    throw std::runtime_error(who + ": the form-factor matrix needs more than " +
-                             std::to_string(static_cast<long long>(pb.settings.max_matrix_MiB)) +
-                             " MiB (max_matrix_MiB; 8 bytes per entry); raise it or use the "
-                             "progressive solver, which recomputes rows beyond its budget");
+  if (static_cast<double>(entries.load()) * 8.0 > budget) {
+    char mib[32];
+    std::snprintf(mib, sizeof mib, "%.4g", pb.settings.max_matrix_MiB);
+    throw MatrixBudgetExceeded(who + ": the form-factor matrix needs more than " + mib +
+                               " MiB (--max-matrix-MiB; 8 bytes per entry); raise it or use the "
+                               "progressive solver, which recomputes rows beyond its budget");
+  }
   G.complete = !stop.load();
   G.diagnostics = form_factor_diagnostics(pb.h, rows);
 

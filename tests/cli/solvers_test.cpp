@@ -118,3 +118,20 @@ TEST_F(SolverCli, IterationCapWritesAnUnconvergedSolution) {
 }
 
 }  // namespace
+
+// A matrix over the memory budget: the default solver falls back to progressive (which
+// recomputes what it cannot keep) and still bakes; an explicit matrix solver is an error
+// and writes nothing.
+TEST_F(SolverCli, MatrixOverBudgetFallsBackToProgressiveUnlessASolverWasNamed) {
+  Output r = bake("fallback", "--max-matrix-MiB 0.1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("falling back to --solver progressive"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("solver            progressive"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir_ / "fallback.vtp"));
+
+  r = bake("named", "--max-matrix-MiB 0.1 --solver gauss-seidel");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("needs more than 0.1 MiB"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "named.vtp"));
+  EXPECT_FALSE(fs::exists(dir_ / "named.csv"));
+}

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,14 @@ struct SolverSettings {
   /// nonzero radiosity, including rows never shot (their cost is counted in
   /// form_factor_seconds); turn off for large bakes where that matters.
   bool compute_residual = true;
+};
+
+/// Thrown by the matrix solvers (Gauss-Seidel, Jacobi, direct) when the stored matrix
+/// would exceed SolverSettings::max_matrix_MiB: the progressive solver, which recomputes
+/// rows beyond its budget, can still do the bake.
+class MatrixBudgetExceeded : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// One row of the convergence history, the same columns for every solver.
