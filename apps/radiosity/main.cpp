@@ -194,18 +194,37 @@ int run_bake(const BakeArgs& a) {
 
   const bool tty = stderr_is_tty();
   double last_print = -1e9;
+  double iteration_start = -1;
   auto progress = [&](const rad::solver::Progress& p) {
     if (a.quiet) return;
     // On a terminal one line is rewritten in place; in a log, a line every 2 s at most.
     if (!tty && p.elapsed_seconds - last_print < 2.0) return;
     last_print = p.elapsed_seconds;
-    // Unshot energy falls roughly geometrically; extrapolate the time to the tolerance.
+    // Unshot energy falls roughly geometrically from the start of the iteration (after a
+    // matrix solver's rows); extrapolate the time to the tolerance from there.
+    if (p.rows_total == 0 && iteration_start < 0) iteration_start = p.elapsed_seconds;
+    const double iterating = p.elapsed_seconds - std::max(0.0, iteration_start);
     std::string eta;
-    if (p.unshot_fraction > sopt.tolerance && p.unshot_fraction < 1 && p.elapsed_seconds > 0.5) {
-      const double rate = -std::log(p.unshot_fraction) / p.elapsed_seconds;
+    if (p.rows_total == 0 && p.unshot_fraction > sopt.tolerance && p.unshot_fraction < 1 && iterating > 0.5) {
+      const double rate = -std::log(p.unshot_fraction) / iterating;
       if (rate > 0) eta = ", ~" + format_seconds(std::log(p.unshot_fraction / sopt.tolerance) / rate) + " left";
     }
     std::ostringstream line;
+    if (p.rows_total > 0) {
+      // Computing the matrix: the rows take about equally long, so the rest is linear.
+      line << "  form factors  row " << p.rows_done << "/" << p.rows_total << "  rays " << p.rays_cast << "  "
+           << format_seconds(p.elapsed_seconds);
+      if (p.rows_done > 0) {
+        line << ", ~" << format_seconds(p.elapsed_seconds * (p.rows_total - p.rows_done) / p.rows_done)
+             << " left";
+      }
+      if (tty) {
+        std::cerr << "\r" << line.str() << "\033[K" << std::flush;
+      } else {
+        std::cerr << line.str() << "\n";
+      }
+      return;
+    }
     line << (sopt.solver == rad::solver::SolverKind::progressive ? "  shot " : "  sweep ") << p.iteration
          << "  unshot " << fmt_double(p.unshot_fraction, 3) << "  rays "
          << p.rays_cast << "  " << format_seconds(p.elapsed_seconds) << eta;

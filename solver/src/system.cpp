@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
+#include <thread>
 
 #include "rad/solver/form_factor.h"
 
@@ -165,6 +166,9 @@ GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who) {
   std::atomic<uint64_t> entries{0};
   const double budget = pb.settings.max_matrix_MiB * 1024.0 * 1024.0;
   const auto t0 = Clock::now();
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int> rows_done{0};
+  Clock::time_point last_progress = t0;
   // One task per patch: rows are independent and the engine is thread-safe. The early
   // stops are polled per row, so a cancel waits for at most the rows in flight.
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& r) {
@@ -175,6 +179,21 @@ GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who) {
         return;
       }
       rows[p] = pb.engine.row(static_cast<int>(p));
+      const int done = ++rows_done;
+      // Progress from the solving thread only (it works in the arena too): the callback
+      // is not required to be thread-safe.
+      if (pb.progress && std::this_thread::get_id() == caller) {
+        const auto now = Clock::now();
+        if (std::chrono::duration<double>(now - last_progress).count() >= 0.25) {
+          last_progress = now;
+          Progress pr;
+          pr.rows_done = done;
+          pr.rows_total = static_cast<int>(np);
+          pr.rays_cast = pb.engine.rays_cast();
+          pr.elapsed_seconds = std::chrono::duration<double>(now - pb.start).count();
+          pb.progress(pr);
+        }
+      }
       const uint64_t total = entries += rows[p].size();
       // 8 bytes per stored entry; the temporary rows cost as much again while transposing.
       if (static_cast<double>(total) * 8.0 > budget) stop = true;

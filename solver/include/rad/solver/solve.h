@@ -167,6 +167,10 @@ struct Progress {
   double unshot_fraction = 1;
   uint64_t rays_cast = 0;
   double elapsed_seconds = 0;
+  /// Matrix solvers, while their form-factor rows are computed (the long part of such a
+  /// bake): rows done out of rows_total. rows_total = 0 once iterating.
+  int rows_done = 0;
+  int rows_total = 0;
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 
