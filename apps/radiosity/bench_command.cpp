@@ -8,6 +8,7 @@
 //    only loads the scene, forks, collects results through a pipe and, at the very end,
 //    renders (VTK, X) and writes the reports.
 #include "bench_command.h"
+#include "format.h"
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -64,22 +65,9 @@ constexpr int kMinPointsPerPolygon = 16;
 constexpr double kReferenceTolerance = 1e-6;
 constexpr int kReferenceRays = 64;
 
-std::string g17(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-std::string g3(double v) {
-  if (!std::isfinite(v)) return "n/a";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
-std::string trim_zeros(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+std::string g17(double v) { return format_g(v, 17); }
+std::string g3(double v) { return std::isfinite(v) ? format_g(v, 3) : "n/a"; }
+std::string trim_zeros(double v) { return format_g(v, 6); }
 
 // ------------------------------------------------------------------------- sweep ----
 struct MethodConfig {

@@ -19,6 +19,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "format.h"
 #include "rad/meshing/atomic_file.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/input_error.h"
@@ -45,18 +46,10 @@ std::string fmt_double(double v, int precision = 6) {
   return s.str();
 }
 
-std::string fmt_g17(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string fmt_g17(double v) { return rad::app::format_g(v, 17); }
 
 // Report values: 10 significant digits, far finer than any error the bake reports.
-std::string fmt_g10(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+std::string fmt_g10(double v) { return rad::app::format_g(v, 10); }
 
 // "1,2,3" -> Vec3, for --eye/--look-at/--up.
 Vec3 parse_vec3(const std::string& flag, const std::string& text) {
