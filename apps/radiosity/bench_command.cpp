@@ -106,16 +106,9 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 
 double parse_positive(const std::string& flag, const std::string& text) {
-  size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (used != text.size() || !(v > 0) || !std::isfinite(v))
-    throw meshing::InputError(flag, 0, "'" + text + "' is not a positive number");
-  return v;
+  const std::optional<double> v = parse_finite(text);
+  if (!v || !(*v > 0)) throw meshing::InputError(flag, 0, "'" + text + "' is not a positive number");
+  return *v;
 }
 
 std::vector<MethodConfig> parse_methods(const std::string& text) {

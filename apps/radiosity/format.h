@@ -1,6 +1,8 @@
 #pragma once
-// Number formatting shared by the CLI's reports and files.
+// Number formatting and parsing shared by the CLI's flags, reports and files.
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 namespace rad::app {
@@ -10,6 +12,19 @@ inline std::string format_g(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
+}
+
+/// The whole of `text` as a finite number; nullopt for anything else ("", "1e", "nan", "2x").
+inline std::optional<double> parse_finite(const std::string& text) {
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (...) {
+    return std::nullopt;
+  }
+  if (used != text.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
 }
 
 }  // namespace rad::app

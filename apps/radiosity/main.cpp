@@ -57,17 +57,9 @@ Vec3 parse_vec3(const std::string& flag, const std::string& text) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    double d = 0;
-    try {
-      d = std::stod(item, &used);
-    } catch (...) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(d)) {
-      throw CLI::ValidationError(flag, "'" + text + "' is not three finite numbers X,Y,Z");
-    }
-    v.push_back(d);
+    const std::optional<double> d = rad::app::parse_finite(item);
+    if (!d) throw CLI::ValidationError(flag, "'" + text + "' is not three finite numbers X,Y,Z");
+    v.push_back(*d);
   }
   if (v.size() != 3) throw CLI::ValidationError(flag, "'" + text + "' needs exactly three numbers X,Y,Z");
   return {v[0], v[1], v[2]};
