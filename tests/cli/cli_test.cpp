@@ -285,3 +285,19 @@ TEST_F(Cli, RenderRejectsUnknownFormatAndMissingSolution) {
   EXPECT_NE(r.err.find("unsupported image format"), std::string::npos) << r.err;
   EXPECT_EQ(files_except({}), std::vector<std::string>{});
 }
+
+TEST_F(Cli, MalformedNumbersInFlagsAreInputErrors) {
+  write("s.mtl", kMtl);
+  const fs::path obj = write("s.obj", kTwoSquares);
+  Result r = run("bake '" + obj.string() + "' -o '" + (dir_ / "s.vtp").string() + "' --patch-size 0.5 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run("render '" + (dir_ / "s.vtp").string() + "' -o '" + (dir_ / "x.png").string() +
+          "' --eye 1,2,x --look-at 0,0,0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("'1,2,x' is not three finite numbers"), std::string::npos) << r.err;
+  const std::string scene = std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml";
+  r = run("bench '" + scene + "' --element-sizes 40,abc --out '" + (dir_ / "b").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("'abc' is not a positive number"), std::string::npos) << r.err;
+  EXPECT_EQ(files_except({"s.mtl", "s.obj", "s.vtp"}), std::vector<std::string>{});
+}
