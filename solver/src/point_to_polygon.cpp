@@ -36,15 +36,14 @@ int clip_to_half_space(const Vec3* in, int count, const Vec3& p, const Vec3& n, 
 namespace {
 
 // Lambert's sum over the edges of a closed contour, fed one vertex at a time (already
-// clipped), so that clipping and integration share one pass and no vertex buffer.
+// clipped), so that clipping and integration share one pass and no vertex buffer. The
+// vertices come relative to p and unnormalised: the edge's angle atan2(|a x b|, a . b)
+// and its weight n . (a x b) / |a x b| are both independent of the lengths of a and b.
 class ContourSum {
  public:
-  ContourSum(const Vec3& p, const Vec3& n) : p_(p), n_(n) {}
+  explicit ContourSum(const Vec3& n) : n_(n) {}
 
-  void add(const Vec3& v) {
-    // Unit directions: the angle (atan2: accurate for tiny and near-pi angles) and the
-    // cross product then share one scale.
-    const Vec3 b = normalized(v - p_);
+  void add(const Vec3& b) {
     if (count_ == 0)
       first_ = b;
     else
@@ -62,13 +61,16 @@ class ContourSum {
  private:
   void edge(const Vec3& a, const Vec3& b) {
     const Vec3 c = cross(a, b);
-    const double s = length(c);
-    // s == 0 with a == b is a repeated vertex (no contribution); a == -b cannot occur
-    // because both lie strictly in front of the clip plane.
-    if (s > 1e-300) sum_ += dot(n_, c) * (std::atan2(s, dot(a, b)) / s);
+    const double s2 = dot(c, c);
+    // s == 0 is a repeated vertex or a collinear pair (no contribution); a and b opposite
+    // cannot occur because both lie strictly in front of the clip plane.
+    if (s2 > 0) {
+      const double s = std::sqrt(s2);
+      sum_ += dot(n_, c) * (atan2_nonneg(s, dot(a, b)) / s);
+    }
   }
 
-  Vec3 p_, n_, first_, prev_;
+  Vec3 n_, first_, prev_;
   double sum_ = 0;
   int count_ = 0;
 };
@@ -77,19 +79,19 @@ class ContourSum {
 
 double point_to_polygon(const Vec3& p, const Vec3& n_in, const Vec3* poly, int count) {
   if (count < 3) return 0.0;
-  // Callers pass unit normals; renormalising costs one sqrt and makes F independent of
-  // the length of n (and a zero normal yields 0 rather than garbage).
-  // (Unit already, as from every caller in the solver: skip the sqrt, the kernel runs
-  // several times per pair.)
+  // Callers pass unit normals (skip the sqrt then: the kernel runs several times per
+  // pair); anything else is renormalised, so F does not depend on the length of n and a
+  // zero normal yields 0 rather than garbage.
   const double n2 = dot(n_in, n_in);
   const Vec3 n = std::abs(n2 - 1.0) < 1e-12 ? n_in : normalized(n_in);
   if (!(dot(n, n) > 0.5)) return 0.0;
   // Scale of the problem seen from p: the clip offset is relative to it so that the
   // kernel is unit-free (a scene in mm or km gives the same F).
-  double scale2 = 0;
+  double scale2 = 0, lowest = 1e300;
   for (int k = 0; k < count; ++k) {
     const Vec3 d = poly[k] - p;
     scale2 = std::max(scale2, dot(d, d));
+    lowest = std::min(lowest, dot(n, d));
   }
   const double scale = std::sqrt(scale2);
   if (!(scale > 0) || !std::isfinite(scale)) return 0.0;
@@ -104,23 +106,28 @@ double point_to_polygon(const Vec3& p, const Vec3& n_in, const Vec3* poly, int c
   const double offset =
       1e-9 * std::max(scale, std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}));
 
-  // Sutherland-Hodgman against one plane, streamed into the contour sum.
-  ContourSum contour(p, n);
-  Vec3 prev = poly[count - 1];
-  double d_prev = dot(n, prev - p) - offset;
-  for (int k = 0; k < count; ++k) {
-    const Vec3& cur = poly[k];
-    const double d_cur = dot(n, cur - p) - offset;
-    if ((d_prev >= 0) != (d_cur >= 0))
-      contour.add(prev + (cur - prev) * (d_prev / (d_prev - d_cur)));
-    if (d_cur >= 0) contour.add(cur);
-    prev = cur;
-    d_prev = d_cur;
+  ContourSum contour(n);
+  if (lowest >= offset) {
+    // Wholly in front (the common case): no clipping.
+    for (int k = 0; k < count; ++k) contour.add(poly[k] - p);
+  } else {
+    // Sutherland-Hodgman against one plane, streamed into the contour sum.
+    Vec3 prev = poly[count - 1] - p;
+    double d_prev = dot(n, prev) - offset;
+    for (int k = 0; k < count; ++k) {
+      const Vec3 cur = poly[k] - p;
+      const double d_cur = dot(n, cur) - offset;
+      if ((d_prev >= 0) != (d_cur >= 0)) contour.add(prev + (cur - prev) * (d_prev / (d_prev - d_cur)));
+      if (d_cur >= 0) contour.add(cur);
+      prev = cur;
+      d_prev = d_cur;
+    }
   }
   // A planar polygon wholly in front of p projects to one simple region of the
   // hemisphere, so the sum has one sign, set by the winding seen from p. Taking its
   // magnitude accepts either winding; rounding can only push it out of [0,1] by ulps.
-  const double f = std::abs(contour.finish()) / (2.0 * M_PI);
+  constexpr double kInv2Pi = 0.15915494309189533577;
+  const double f = std::abs(contour.finish()) * kInv2Pi;
   if (!std::isfinite(f)) return 0.0;
   return std::min(f, 1.0);
 }
@@ -141,9 +148,10 @@ double distance_to_convex_polygon(const Vec3& p, const Vec3* poly, int count, co
     const Vec3 ab = b - a;
     const double len2 = dot(ab, ab);
     const double t = len2 > 0 ? std::min(1.0, std::max(0.0, dot(p - a, ab) / len2)) : 0.0;
-    best = std::min(best, length(p - (a + ab * t)));
+    const Vec3 to = p - (a + ab * t);
+    best = std::min(best, dot(to, to));
   }
-  return (pos && neg) ? best : std::abs(h);
+  return (pos && neg) ? std::sqrt(best) : std::abs(h);
 }
 
 namespace {
@@ -226,9 +234,13 @@ struct Integrator {
     Vec3 c{0, 0, 0};
     for (int k = 0; k < n; ++k) c += v[k];
     c = c / n;
-    double h = 0;
+    double h2 = 0;
     for (int k = 0; k < n; ++k)
-      for (int l = k + 1; l < n; ++l) h = std::max(h, length(v[k] - v[l]));
+      for (int l = k + 1; l < n; ++l) {
+        const Vec3 e = v[k] - v[l];
+        h2 = std::max(h2, dot(e, e));
+      }
+    const double h = std::sqrt(h2);
     const double d = distance_to_convex_polygon(c, s.poly, s.np, s.normal);
     return d > 0 ? h / d : 1e300;
   }
@@ -359,7 +371,7 @@ struct Integrator {
 
   // Integral of f over a quad (n = 4) or triangle (n = 3) cell.
   double cell(const Vec3* v, int n, int depth) const {
-    int sd = side(v, n);
+    const int sd = side(v, n);
     if (sd == 0) return 0.0;
     if (sd == 2 && !in_clip) {
       // Straddling the shooter's plane: the integrand has a kink along the plane, which
@@ -378,22 +390,22 @@ struct Integrator {
       in_clip = false;
       return sum;
     }
-    if (sd == 2) sd = 1;
+    // Here the cell is in front, or a piece of the cut (treated as in front).
     ++cells;
     if (stats) ++stats->cells;
-    if (depth < kMaxDepth && cells < kMaxCells) {
+    const double r = ratio(v, n);  // h/d
+    // A forced split needs a shooter edge within half the cell's width of its plane and
+    // over it, i.e. d <= 1.25 h: impossible below r = 0.8, so far cells skip the test.
+    if (r >= 0.5 && depth < kMaxDepth && cells < kMaxCells) {
       const int axis = forced_split(v, n);
       if (axis >= 0 && n == 4) return halve(v, axis, depth);
       if (axis >= 0) return split_triangle(v, depth);
     }
     double area;
     auto rule = [&](int o) { return n == 4 ? quad_rule(v, o, area) : tri_rule(v, o, area); };
-    if (sd == 1) {
-      const double r = ratio(v, n);
-      if (r < th.one_point) return rule(1);
-      if (r < th.two_point) return rule(2);
-      if (r < th.three_point) return rule(3);
-    }
+    if (r < th.one_point) return rule(1);
+    if (r < th.two_point) return rule(2);
+    if (r < th.three_point) return rule(3);
     const double q2 = rule(2), q3 = rule(3);
     // The first estimate (the whole element, or its first clipped piece) sets the error
     // budget per unit area, so a
@@ -450,7 +462,14 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
                           int np, const Vec3& poly_normal, double plane_eps,
                           QuadratureStats* stats, double tolerance) {
   if (nr < 3 || np < 3) return 0.0;
-  Integrator in{{poly, np, poly_normal, poly[0], plane_eps}, recv_normal, stats, Thresholds(tolerance)};
+  // The thresholds cost two pow()s: computed once per tolerance and thread, not per pair.
+  thread_local double cached_tolerance = -1;
+  thread_local Thresholds cached(1e-5);
+  if (tolerance != cached_tolerance) {
+    cached = Thresholds(tolerance);
+    cached_tolerance = tolerance;
+  }
+  Integrator in{{poly, np, poly_normal, poly[0], plane_eps}, recv_normal, stats, cached};
   double integral = 0, area = 0;
   if (nr == 4) {
     integral = in.cell(recv, 4, 0);

@@ -8,6 +8,7 @@
 
 #include "analytic.h"
 #include "rad/solver/form_factor.h"
+#include "kernels.h"
 
 namespace {
 
@@ -198,3 +199,25 @@ TEST(SolverPointToPolygon, ScaleInvariant) {
 }
 
 }  // namespace
+
+// The kernel's own atan2 (kernels.h) against libm over every octant and across scales:
+// relative error within 1e-14 (its polynomial is good to 4e-16; 1e-14 leaves room for the
+// reduction's rounding), exact at the axes.
+TEST(Atan2NonNeg, MatchesLibmEverywhere) {
+  using rad::solver::detail::atan2_nonneg;
+  double worst = 0;
+  for (int i = 0; i <= 20000; ++i) {
+    const double a = M_PI * i / 20000.0;
+    for (double r : {1e-12, 1e-3, 1.0, 7.5e4}) {
+      const double y = std::abs(r * std::sin(a)), x = r * std::cos(a);
+      const double ref = std::atan2(y, x);
+      if (ref > 0) worst = std::max(worst, std::abs(atan2_nonneg(y, x) - ref) / ref);
+    }
+  }
+  EXPECT_LT(worst, 1e-14);
+  for (double t : {1e-300, 1e-12, 1e-6, 0.1, 0.41421356, 0.4142136, 0.9, 1.0, 1.1, 2.4, 1e6})
+    EXPECT_NEAR(atan2_nonneg(t, 1.0), std::atan(t), 2e-15 * std::atan(t)) << t;
+  EXPECT_EQ(atan2_nonneg(0.0, 1.0), 0.0);
+  EXPECT_DOUBLE_EQ(atan2_nonneg(0.0, -1.0), M_PI);
+  EXPECT_DOUBLE_EQ(atan2_nonneg(1.0, 0.0), M_PI / 2);
+}
