@@ -22,20 +22,21 @@ namespace atan_detail {
 // atan on |u| <= tan(pi/8): u + u^3 P(u^2), P of degree 9, a Chebyshev interpolant of
 // (atan(sqrt z)/sqrt z - 1)/z on [0, tan^2(pi/8)] (fitted for this file; relative error
 // 3.5e-16 on a 60,000-point grid spanning 1e-8..tan(pi/8), i.e. a few ulp).
-inline double atan_reduced(double u) {
-  const double z = u * u;
-  double p = 0.022987950621608962;
-  p = p * z - 0.04505566549994189;
-  p = p * z + 0.05745042036427552;
-  p = p * z - 0.06651462329342546;
-  p = p * z + 0.07691284968985518;
-  p = p * z - 0.09090869407245138;
-  p = p * z + 0.11111110328939416;
-  p = p * z - 0.14285714279877373;
-  p = p * z + 0.19999999999984147;
-  p = p * z - 0.333333333333333;
-  return u + u * z * p;
+// atan(u) / u as a function of z = u^2, for z <= tan^2(pi/8): 1 + z P(z).
+inline double atan_over_u(double z) {
+  // Estrin's scheme: the same polynomial as Horner's rule in a quarter of the dependent
+  // multiply-adds (the edges' terms are latency-bound, not throughput-bound).
+  const double z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+  const double p01 = -0.333333333333333 + 0.19999999999984147 * z;
+  const double p23 = -0.14285714279877373 + 0.11111110328939416 * z;
+  const double p45 = -0.09090869407245138 + 0.07691284968985518 * z;
+  const double p67 = -0.06651462329342546 + 0.05745042036427552 * z;
+  const double p89 = -0.04505566549994189 + 0.022987950621608962 * z;
+  const double p = (p01 + p23 * z2) + (p45 + p67 * z2) * z4 + p89 * z8;
+  return 1.0 + z * p;
 }
+
+inline double atan_reduced(double u) { return u * atan_over_u(u * u); }
 
 }  // namespace atan_detail
 

@@ -39,61 +39,55 @@ double elem_radius(const meshing::Hierarchy& h, const meshing::Element& e) {
   return r;
 }
 
-struct Scratch {
-  std::vector<Vec3> from, to;
-  std::vector<uint8_t> hit;
+// A pair that passed the culling and has an unoccluded F > 0, waiting for its shadow rays.
+struct Pair {
+  int element;
+  double f;        // (A_j / A_p) F(A_j -> patch), unoccluded
+  uint64_t hash;   // of (seed, patch, element): the pair's sample scrambles
+  bool close;      // takes the full ray count whatever the first rays say
+  bool sampled;    // has rays (false: a sliver overlap, V = 1)
+  int elem_first, elem_count;    // its sampling polygon on the element, in Scratch::poly
+  int patch_first, patch_count;  // on the patch (patch_count 0: the whole patch)
+  SurfacePlane elem_plane;
+  int ray_first, ray_count;      // first-round rays in Scratch::from/to/hit
+  int more_first;                // second-round rays in Scratch::from2/to2/hit2 (-1: none)
+  double v;                      // visibility once decided
 };
 
-// Visibility of the pair as it enters F: the kernel-weighted mean of the ray visibilities,
-//   V = sum_i K_i v_i / sum_i K_i,  K_i = cos_e cos_p / r^4 of ray i,
-// not the plain fraction of rays. F = F_unoccluded * V is exact only with the weighted
-// mean (V is the fraction of the pair's *energy* that gets through); the plain fraction
-// weights the ray ends uniformly, which biases partly hidden pairs whose kernel varies
-// across them. 4 rays first (one per quadrant of both surfaces); when they agree and the
-// pair is not close, V is 0 or 1, otherwise the same stratified sequence continues to
-// `rays` in total.
-double visibility_fraction(const Visibility& vis, const ConvexSampler& elem,
-                           const SurfacePlane& elem_plane, const ConvexSampler& patch,
-                           const SurfacePlane& patch_plane, int rays, uint64_t pair_hash,
-                           bool close, Scratch& s) {
+// Per worker thread, reused across blocks and rows: no allocation per pair.
+struct Scratch {
+  std::vector<Pair> pairs;
+  std::vector<Vec3> poly;
+  std::vector<Vec3> from, to, from2, to2;
+  std::vector<uint8_t> hit, hit2;
+  std::vector<const SurfacePlane*> planes, planes2;
+};
+
+// Kernel-weighted visibility sums over n rays: w = cos_e cos_p / r^4 of each ray.
+void add_weights(const Vec3* from, const Vec3* to, const uint8_t* hit, int n,
+                 const Vec3& elem_normal, const Vec3& patch_normal, double& wsum, double& vsum) {
+  for (int i = 0; i < n; ++i) {
+    const Vec3 d = to[i] - from[i];
+    const double r2 = dot(d, d);
+    const double ce = dot(elem_normal, d), cp = -dot(patch_normal, d);
+    const double w = (r2 > 0 && ce > 0 && cp > 0) ? ce * cp / (r2 * r2) : 0.0;
+    wsum += w;
+    if (hit[i]) vsum += w;
+  }
+}
+
+// Ray ends i in [first, last) of a pair's stratified sequence, appended to from/to.
+void sample_rays(const ConvexSampler& elem, const ConvexSampler& patch, uint64_t pair_hash, int m,
+                 int first, int last, std::vector<Vec3>& from, std::vector<Vec3>& to) {
   const detail::Scramble2 se = detail::make_scramble(pair_hash);
   const detail::Scramble2 sp = detail::make_scramble(detail::mix64(pair_hash ^ 0x5bd1e995u));
-  const int m = detail::net_digits(rays);
-  auto fill = [&](int first, int last) {
-    for (int i = first; i < last; ++i) {
-      double u, v;
-      detail::sample_2d(static_cast<uint32_t>(i), se, m, false, u, v);
-      s.from[i] = elem.sample(u, v);
-      detail::sample_2d(static_cast<uint32_t>(i), sp, m, true, u, v);
-      s.to[i] = patch.sample(u, v);
-    }
-  };
-  auto weighted = [&](int count, int seen) {
-    double wsum = 0, vsum = 0;
-    for (int i = 0; i < count; ++i) {
-      const Vec3 d = s.to[i] - s.from[i];
-      const double r2 = dot(d, d);
-      const double ce = dot(elem_plane.normal, d), cp = -dot(patch_plane.normal, d);
-      const double w = (r2 > 0 && ce > 0 && cp > 0) ? ce * cp / (r2 * r2) : 0.0;
-      wsum += w;
-      if (s.hit[i]) vsum += w;
-    }
-    // All weights 0 (ray ends at rounding level of the planes): the plain fraction.
-    if (!(wsum > 0) || !std::isfinite(wsum)) return static_cast<double>(seen) / count;
-    return std::min(1.0, vsum / wsum);
-  };
-  const int first = std::min(rays, 4);
-  fill(0, first);
-  const int seen = vis.count_visible_between(s.from.data(), s.to.data(), first, &elem_plane,
-                                             &patch_plane, s.hit.data());
-  if (seen == 0 && !close) return 0.0;
-  if (seen == first && !close) return 1.0;
-  if (rays <= 4) return weighted(first, seen);
-  fill(first, rays);
-  const int more =
-      vis.count_visible_between(s.from.data() + first, s.to.data() + first, rays - first,
-                                &elem_plane, &patch_plane, s.hit.data() + first);
-  return weighted(rays, seen + more);
+  for (int i = first; i < last; ++i) {
+    double u, v;
+    detail::sample_2d(static_cast<uint32_t>(i), se, m, false, u, v);
+    from.push_back(elem.sample(u, v));
+    detail::sample_2d(static_cast<uint32_t>(i), sp, m, true, u, v);
+    to.push_back(patch.sample(u, v));
+  }
 }
 
 }  // namespace
@@ -127,21 +121,29 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   const int blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<FormFactorEntry>> parts(static_cast<size_t>(blocks));
 
+  const int first_rays = std::min(rays, 4);
+  const int m = rays > 0 ? detail::net_digits(rays) : 2;
+
   tbb::parallel_for(tbb::blocked_range<int>(0, blocks), [&](const tbb::blocked_range<int>& r) {
-    // Reused across rows by each worker thread: no allocation per pair.
     thread_local Scratch scratch;
-    if (rays > 0 && static_cast<int>(scratch.from.size()) < rays) {
-      scratch.from.resize(static_cast<size_t>(rays));
-      scratch.to.resize(static_cast<size_t>(rays));
-      scratch.hit.resize(static_cast<size_t>(rays));
-    }
+    Scratch& S = scratch;
     Vec3 elem_pts[kMaxCorners];
     Vec3 clipped[2 * kMaxCorners];
     ConvexSampler elem_sampler, clipped_patch;
 
     for (int b = r.begin(); b != r.end(); ++b) {
-      auto& out = parts[static_cast<size_t>(b)];
+      S.pairs.clear();
+      S.poly.clear();
+      S.from.clear();
+      S.to.clear();
+      S.planes.clear();
       const int end = std::min(n, (b + 1) * kBlock);
+
+      // Round 1, per element of the block: culling, the unoccluded F by quadrature, and
+      // the first rays (4, one per quadrant of both surfaces; the full count for a close
+      // pair). The rays of the whole block are traced together afterwards, in full
+      // 16-wide packets of neighbouring elements' rays: one pair's 4 rays alone would
+      // leave three quarters of a packet empty.
       for (int j = b * kBlock; j < end; ++j) {
         const meshing::Element& e = hierarchy.elements[static_cast<size_t>(j)];
         // Same input polygon: coplanar, F = 0 (for a non-convex polygon, split into
@@ -154,7 +156,8 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         // Cheap reject first (most pairs of a big scene): the element's bounding sphere
         // wholly behind the patch's plane.
         const double side_c = dot(P.normal, e.centroid - P.centroid);
-        if (side_c <= eps_p && side_c + elem_radius(hierarchy, e) <= eps_p) continue;
+        const double e_radius = elem_radius(hierarchy, e);
+        if (side_c <= eps_p && side_c + e_radius <= eps_p) continue;
         bool elem_front = true, elem_any_front = false;
         for (int k = 0; k < ne; ++k) {
           elem_pts[k] = hierarchy.vertices[static_cast<size_t>(e.vertices[k])];
@@ -182,43 +185,140 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
                                                     P.normal, eps_p, nullptr, quadrature_tolerance);
         if (!(f > 0)) continue;
 
-        double v = 1.0;
+        Pair pr{};
+        pr.element = j;
+        pr.f = e.area * inv_area * f;
+        pr.v = 1.0;
+        pr.more_first = -1;
         if (rays > 0) {
           // Ray ends only on the parts of each surface that face the other: a ray from
           // behind the patch's plane (or to behind the element's) carries no energy, and
           // counting it would bias V (it may pass through the surface it starts on).
           bool ok;
+          pr.elem_first = static_cast<int>(S.poly.size());
           if (elem_front) {
             ok = elem_sampler.init(elem_pts, ne);
+            S.poly.insert(S.poly.end(), elem_pts, elem_pts + ne);
           } else {
-            const int m = detail::clip_to_half_space(elem_pts, ne, P.centroid, P.normal, eps_p,
-                                                     clipped);
-            ok = m >= 3 && elem_sampler.init(clipped, m);
+            const int mc = detail::clip_to_half_space(elem_pts, ne, P.centroid, P.normal, eps_p,
+                                                      clipped);
+            ok = mc >= 3 && elem_sampler.init(clipped, mc);
+            if (ok) S.poly.insert(S.poly.end(), clipped, clipped + mc);
           }
+          pr.elem_count = static_cast<int>(S.poly.size()) - pr.elem_first;
           const ConvexSampler* patch_sampler = &full_patch;
+          pr.patch_first = static_cast<int>(S.poly.size());
+          pr.patch_count = 0;
           if (ok && !all_front) {
-            const int m = detail::clip_to_half_space(corners, nc, e.centroid, e.normal, eps_e,
-                                                     clipped);
-            ok = m >= 3 && clipped_patch.init(clipped, m);
+            const int mc = detail::clip_to_half_space(corners, nc, e.centroid, e.normal, eps_e,
+                                                      clipped);
+            ok = mc >= 3 && clipped_patch.init(clipped, mc);
+            if (ok) {
+              S.poly.insert(S.poly.end(), clipped, clipped + mc);
+              pr.patch_count = mc;
+            }
             patch_sampler = &clipped_patch;
           }
-          // A pair that is close next to its size (either surface's diameter above the
-          // distance between them) subtends a wide cone: 4 agreeing rays can miss an
-          // occluder that hides part of it, so it always takes the full count.
-          const double d = detail::distance_to_convex_polygon(e.centroid, corners, nc, P.normal);
-          const bool close = 2 * std::max(patch_radius, elem_radius(hierarchy, e)) > d;
           // Degenerate overlap (a sliver at rounding level): its F is negligible; keep the
           // unoccluded value rather than inventing a visibility.
+          pr.sampled = ok;
           if (ok) {
-            const uint64_t h = detail::hash3(seed, static_cast<uint64_t>(patch),
-                                             static_cast<uint64_t>(j));
-            v = visibility_fraction(vis, elem_sampler, {e.centroid, e.normal}, *patch_sampler,
-                                    patch_plane, rays, h, close, scratch);
+            // A pair that is close next to its size (either surface's diameter above the
+            // distance between them) subtends a wide cone: 4 agreeing rays can miss an
+            // occluder that hides part of it, so it always takes the full count.
+            const double d = detail::distance_to_convex_polygon(e.centroid, corners, nc, P.normal);
+            pr.close = 2 * std::max(patch_radius, e_radius) > d;
+            pr.hash = detail::hash3(seed, static_cast<uint64_t>(patch), static_cast<uint64_t>(j));
+            pr.elem_plane = {e.centroid, e.normal};
+            pr.ray_first = static_cast<int>(S.from.size());
+            pr.ray_count = pr.close ? rays : first_rays;
+            sample_rays(elem_sampler, *patch_sampler, pr.hash, m, 0, pr.ray_count, S.from, S.to);
           }
         }
-        if (!(v > 0)) continue;
-        const float value = static_cast<float>(e.area * inv_area * f * v);
-        if (value > 0) out.push_back({j, value});
+        S.pairs.push_back(pr);
+      }
+      if (S.pairs.empty()) continue;
+      auto& out = parts[static_cast<size_t>(b)];
+      if (rays <= 0) {
+        for (const Pair& pr : S.pairs) {
+          const float value = static_cast<float>(pr.f);
+          if (value > 0) out.push_back({pr.element, value});
+        }
+        continue;
+      }
+
+      // The start plane of each ray, for the coplanarity filter (pointers into S.pairs,
+      // which no longer grows).
+      for (const Pair& pr : S.pairs)
+        if (pr.sampled) S.planes.insert(S.planes.end(), static_cast<size_t>(pr.ray_count), &pr.elem_plane);
+      S.hit.resize(S.from.size());
+      vis.count_visible_batch(S.from.data(), S.to.data(), static_cast<int>(S.from.size()),
+                              S.planes.data(), &patch_plane, S.hit.data());
+
+      // Round 2: pairs whose first rays disagree (or that are close) continue the same
+      // stratified sequence to `rays`, again traced together.
+      S.from2.clear();
+      S.to2.clear();
+      S.planes2.clear();
+      for (Pair& pr : S.pairs) {
+        if (!pr.sampled) continue;
+        int seen = 0;
+        for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
+        if (!pr.close && seen == 0) {
+          pr.v = 0.0;
+          continue;
+        }
+        if (!pr.close && seen == pr.ray_count) continue;  // v = 1
+        if (pr.ray_count >= rays) continue;               // weighted below
+        // Re-create the pair's samplers from the polygons kept in round 1.
+        ConvexSampler es, ps;
+        es.init(&S.poly[static_cast<size_t>(pr.elem_first)], pr.elem_count);
+        const ConvexSampler* psp = &full_patch;
+        if (pr.patch_count > 0) {
+          ps.init(&S.poly[static_cast<size_t>(pr.patch_first)], pr.patch_count);
+          psp = &ps;
+        }
+        pr.more_first = static_cast<int>(S.from2.size());
+        sample_rays(es, *psp, pr.hash, m, pr.ray_count, rays, S.from2, S.to2);
+        S.planes2.insert(S.planes2.end(), static_cast<size_t>(rays - pr.ray_count), &pr.elem_plane);
+      }
+      if (!S.from2.empty()) {
+        S.hit2.resize(S.from2.size());
+        vis.count_visible_batch(S.from2.data(), S.to2.data(), static_cast<int>(S.from2.size()),
+                                S.planes2.data(), &patch_plane, S.hit2.data());
+      }
+
+      // Visibility of an undecided pair as it enters F: the kernel-weighted mean of its
+      // ray visibilities, V = sum_i K_i v_i / sum_i K_i, K_i = cos_e cos_p / r^4 of ray i,
+      // not the plain fraction of rays. F = F_unoccluded * V is exact only with the
+      // weighted mean (V is the fraction of the pair's *energy* that gets through); the
+      // plain fraction weights the ray ends uniformly, which biases partly hidden pairs
+      // whose kernel varies across them.
+      for (Pair& pr : S.pairs) {
+        if (!pr.sampled || pr.v == 0.0) continue;
+        int seen = 0;
+        for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
+        if (!pr.close && seen == pr.ray_count && pr.more_first < 0) continue;  // v = 1
+        const Vec3& en = pr.elem_plane.normal;
+        double wsum = 0, vsum = 0;
+        const size_t f1 = static_cast<size_t>(pr.ray_first);
+        add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], pr.ray_count, en, P.normal, wsum, vsum);
+        int total = pr.ray_count;
+        if (pr.more_first >= 0) {
+          const size_t f2 = static_cast<size_t>(pr.more_first);
+          const int more = rays - pr.ray_count;
+          add_weights(&S.from2[f2], &S.to2[f2], &S.hit2[f2], more, en, P.normal, wsum, vsum);
+          for (int i = 0; i < more; ++i) seen += S.hit2[f2 + static_cast<size_t>(i)];
+          total += more;
+        }
+        // All weights 0 (ray ends at rounding level of the planes): the plain fraction.
+        pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / total
+                                                     : std::min(1.0, vsum / wsum);
+      }
+      for (const Pair& pr : S.pairs) {
+        if (!(pr.v > 0)) continue;
+        const float value = static_cast<float>(pr.f * pr.v);
+        if (value > 0) out.push_back({pr.element, value});
       }
     }
   });

@@ -61,12 +61,22 @@ class ContourSum {
  private:
   void edge(const Vec3& a, const Vec3& b) {
     const Vec3 c = cross(a, b);
-    const double s2 = dot(c, c);
+    const double s2 = dot(c, c), d = dot(a, b);
+    // The edge's term is (n . c) * angle / |c| with angle = atan2(|c|, d). An edge that
+    // subtends less than pi/8 (every edge of a polygon that is not close): with t = |c|/d,
+    // angle / |c| = atan(t) / (t d) = (1 + t^2 P(t^2)) / d -- one division, no sqrt, no
+    // atan2. (s2 == 0 there gives 0: a repeated vertex.)
+    constexpr double kTan2Pi8 = 0.17157287525381;  // tan^2(pi/8)
+    if (d > 0 && s2 <= kTan2Pi8 * (d * d)) {
+      const double inv = 1.0 / d;
+      sum_ += dot(n_, c) * inv * atan_detail::atan_over_u(s2 * inv * inv);
+      return;
+    }
     // s == 0 is a repeated vertex or a collinear pair (no contribution); a and b opposite
     // cannot occur because both lie strictly in front of the clip plane.
     if (s2 > 0) {
       const double s = std::sqrt(s2);
-      sum_ += dot(n_, c) * (atan2_nonneg(s, dot(a, b)) / s);
+      sum_ += dot(n_, c) * (atan2_nonneg(s, d) / s);
     }
   }
 
@@ -265,7 +275,8 @@ struct Integrator {
         const Vec3 p = a * ((1 - u) * (1 - t)) + b * (u * (1 - t)) + c * (u * t) + d * ((1 - u) * t);
         const Vec3 du = (b - a) * (1 - t) + (c - d) * t;
         const Vec3 dv = (d - a) * (1 - u) + (c - b) * u;
-        const double jw = w[i] * w[j] * length(cross(du, dv));
+        // |du x dv| = |n . (du x dv)| for a planar cell: no sqrt per point.
+        const double jw = w[i] * w[j] * std::abs(dot(recv_normal, cross(du, dv)));
         area += jw;
         sum += jw * f(p);
       }

@@ -47,7 +47,7 @@ void error_callback(void* user, RTCError code, const char* message) {
 // Fills lane `i` of an Embree SoA packet (RTCRay4/8/16 share the layout) with segment a->b.
 // Returns false for a zero-length segment, which is visible by definition.
 template <class Packet>
-bool set_lane(Packet& ray, int i, const Vec3& a, const Vec3& b) {
+bool set_lane(Packet& ray, int i, const Vec3& a, const Vec3& b, unsigned id) {
   const Vec3 d = b - a;
   const double len = length(d);
   if (!(len > 0) || !std::isfinite(len)) return false;
@@ -62,7 +62,7 @@ bool set_lane(Packet& ray, int i, const Vec3& a, const Vec3& b) {
   ray.tfar[i] = static_cast<float>((1.0 - kTrim) * len);
   ray.time[i] = 0.0f;
   ray.mask[i] = 0xffffffffu;
-  ray.id[i] = static_cast<unsigned>(i);
+  ray.id[i] = id;
   ray.flags[i] = 0;
   return true;
 }
@@ -81,6 +81,10 @@ struct PlaneFilterContext {
   double d[2];
   double offset_tolerance = 0;
   const TrianglePlane* triangles = nullptr;
+  // Per segment, a start plane of its own (nx, ny, nz, d, indexed by the ray's id; a zero
+  // normal is none), tested besides the planes above: one batch then holds the segments
+  // of many element/patch pairs.
+  const double* segment_planes = nullptr;
 };
 
 // Two planes are "the same" when their normals agree to 1e-6 (1.4 mrad) and offsets to
@@ -88,21 +92,27 @@ struct PlaneFilterContext {
 // or a mesher produces them, not surfaces that merely nearly touch.
 constexpr double kCoplanarCos = 1.0 - 1e-6;
 
+bool same_plane(const TrianglePlane& t, const double* n, double d, double tolerance) {
+  const double c = t.nx * n[0] + t.ny * n[1] + t.nz * n[2];
+  return std::abs(c) >= kCoplanarCos && std::abs(t.d - (c > 0 ? d : -d)) <= tolerance;
+}
+
 void coplanar_filter(const RTCFilterFunctionNArguments* args) {
   const auto* ctx = reinterpret_cast<const PlaneFilterContext*>(args->context);
-  if (!ctx || ctx->planes == 0) return;
+  if (!ctx || (ctx->planes == 0 && !ctx->segment_planes)) return;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] != -1) continue;
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
     const TrianglePlane& t = ctx->triangles[prim];
-    for (int k = 0; k < ctx->planes; ++k) {
-      const double c = t.nx * ctx->n[k][0] + t.ny * ctx->n[k][1] + t.nz * ctx->n[k][2];
-      if (std::abs(c) >= kCoplanarCos &&
-          std::abs(t.d - (c > 0 ? ctx->d[k] : -ctx->d[k])) <= ctx->offset_tolerance) {
-        args->valid[i] = 0;  // a segment meets the plane it starts or ends on only there
-        break;
-      }
+    // A segment meets the plane it starts or ends on only there: not an occluder.
+    bool skip = false;
+    for (int k = 0; k < ctx->planes && !skip; ++k)
+      skip = same_plane(t, ctx->n[k], ctx->d[k], ctx->offset_tolerance);
+    if (!skip && ctx->segment_planes) {
+      const double* sp = ctx->segment_planes + 4 * size_t(RTCRayN_id(args->ray, args->N, i));
+      skip = same_plane(t, sp, sp[3], ctx->offset_tolerance);
     }
+    if (skip) args->valid[i] = 0;
   }
 }
 
@@ -130,13 +140,15 @@ struct Visibility::Impl {
   }
 
   // One packet of up to N segments; returns the number unoccluded.
+  // Lane i is segment first + i; its ray id is that index (for segment_planes).
   template <int N, class Packet, class Fn>
-  int trace_packet(const Vec3* from, const Vec3* to, int count, uint8_t* out,
+  int trace_packet(const Vec3* from, const Vec3* to, int first, int count, uint8_t* out,
                    PlaneFilterContext& context, Fn occluded) const {
     alignas(64) Packet ray;
     alignas(64) int valid[N];
     for (int i = 0; i < N; ++i) {
-      valid[i] = (i < count && set_lane(ray, i, from[i], to[i])) ? -1 : 0;
+      const int k = first + i;
+      valid[i] = (i < count && set_lane(ray, i, from[k], to[k], static_cast<unsigned>(k))) ? -1 : 0;
       if (!valid[i]) {  // inactive lanes must still hold sane values for some ISAs
         ray.org_x[i] = ray.org_y[i] = ray.org_z[i] = 0.0f;
         ray.dir_x[i] = 1.0f;
@@ -155,7 +167,49 @@ struct Visibility::Impl {
       // Embree sets tfar to -inf on a hit; a degenerate (invalid) lane counts as visible.
       const bool vis = !valid[i] || ray.tfar[i] >= 0.0f;
       visible += vis;
-      if (out) out[i] = vis;
+      if (out) out[first + i] = vis;
+    }
+    return visible;
+  }
+
+  // Traces count segments in packets of up to 16; returns the number unoccluded.
+  int trace(const Vec3* from, const Vec3* to, int count, PlaneFilterContext& context,
+            uint8_t* out) const {
+    this->count(static_cast<uint64_t>(count));
+    rtcInitIntersectContext(&context.embree);
+    // The segments of one batch (neighbouring elements to one patch) are nearly parallel.
+    context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    context.triangles = planes.data();
+    context.offset_tolerance = offset_tolerance;
+
+    RTCScene scene = this->scene;
+    int visible = 0;
+    for (int start = 0; start < count;) {
+      const int left = count - start;
+      int used;
+      if (left <= 4) {
+        used = left;
+        visible += trace_packet<4, RTCRay4>(
+            from, to, start, used, out, context,
+            [scene](const int* v, RTCIntersectContext* c, RTCRay4* r) {
+              rtcOccluded4(v, scene, c, r);
+            });
+      } else if (left <= 8) {
+        used = left;
+        visible += trace_packet<8, RTCRay8>(
+            from, to, start, used, out, context,
+            [scene](const int* v, RTCIntersectContext* c, RTCRay8* r) {
+              rtcOccluded8(v, scene, c, r);
+            });
+      } else {
+        used = std::min(left, 16);
+        visible += trace_packet<16, RTCRay16>(
+            from, to, start, used, out, context,
+            [scene](const int* v, RTCIntersectContext* c, RTCRay16* r) {
+              rtcOccluded16(v, scene, c, r);
+            });
+      }
+      start += used;
     }
     return visible;
   }
@@ -247,59 +301,57 @@ int Visibility::count_visible(const Vec3* from, const Vec3* to, int count, uint8
   return count_visible_between(from, to, count, nullptr, nullptr, out);
 }
 
+namespace {
+
+// Unit normal and offset of a surface plane for the filter; false when it has no normal.
+bool filter_plane(const SurfacePlane& sp, double* n, double& d) {
+  const double len2 = dot(sp.normal, sp.normal);
+  const Vec3 u = std::abs(len2 - 1.0) < 1e-12 ? sp.normal : normalized(sp.normal);
+  if (!(dot(u, u) > 0.5)) return false;
+  n[0] = u.x;
+  n[1] = u.y;
+  n[2] = u.z;
+  d = dot(u, sp.point);
+  return true;
+}
+
+}  // namespace
+
 int Visibility::count_visible_between(const Vec3* from, const Vec3* to, int count,
                                       const SurfacePlane* from_plane,
                                       const SurfacePlane* to_plane, uint8_t* out) const {
   if (count <= 0) return 0;
-  impl_->count(static_cast<uint64_t>(count));
   PlaneFilterContext context;
-  rtcInitIntersectContext(&context.embree);
-  // The segments of one batch (one element/patch pair) are nearly parallel.
-  context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  context.triangles = impl_->planes.data();
-  context.offset_tolerance = impl_->offset_tolerance;
   for (const SurfacePlane* sp : {from_plane, to_plane}) {
-    if (!sp) continue;
-    const Vec3 n = normalized(sp->normal);
-    if (!(dot(n, n) > 0.5)) continue;
-    const int k = context.planes++;
-    context.n[k][0] = n.x;
-    context.n[k][1] = n.y;
-    context.n[k][2] = n.z;
-    context.d[k] = dot(n, sp->point);
+    if (sp && filter_plane(*sp, context.n[context.planes], context.d[context.planes]))
+      ++context.planes;
   }
+  return impl_->trace(from, to, count, context, out);
+}
 
-  RTCScene scene = impl_->scene;
-  int visible = 0;
-  for (int start = 0; start < count;) {
-    const int left = count - start;
-    uint8_t* o = out ? out + start : nullptr;
-    int used;
-    if (left <= 4) {
-      used = left;
-      visible += impl_->trace_packet<4, RTCRay4>(
-          from + start, to + start, used, o, context,
-          [scene](const int* v, RTCIntersectContext* c, RTCRay4* r) {
-            rtcOccluded4(v, scene, c, r);
-          });
-    } else if (left <= 8) {
-      used = left;
-      visible += impl_->trace_packet<8, RTCRay8>(
-          from + start, to + start, used, o, context,
-          [scene](const int* v, RTCIntersectContext* c, RTCRay8* r) {
-            rtcOccluded8(v, scene, c, r);
-          });
-    } else {
-      used = std::min(left, 16);
-      visible += impl_->trace_packet<16, RTCRay16>(
-          from + start, to + start, used, o, context,
-          [scene](const int* v, RTCIntersectContext* c, RTCRay16* r) {
-            rtcOccluded16(v, scene, c, r);
-          });
+int Visibility::count_visible_batch(const Vec3* from, const Vec3* to, int count,
+                                    const SurfacePlane* const* from_planes,
+                                    const SurfacePlane* to_plane, uint8_t* out) const {
+  if (count <= 0) return 0;
+  PlaneFilterContext context;
+  if (to_plane && filter_plane(*to_plane, context.n[0], context.d[0])) context.planes = 1;
+  // Consecutive segments usually share their start plane (one pair's rays): convert each
+  // distinct plane once.
+  thread_local std::vector<double> planes;
+  planes.resize(4 * static_cast<size_t>(count));
+  const SurfacePlane* last = nullptr;
+  for (int i = 0; i < count; ++i) {
+    double* p = &planes[4 * static_cast<size_t>(i)];
+    const SurfacePlane* sp = from_planes ? from_planes[i] : nullptr;
+    if (sp && sp == last) {
+      std::copy(p - 4, p, p);
+      continue;
     }
-    start += used;
+    last = sp;
+    if (!sp || !filter_plane(*sp, p, p[3])) p[0] = p[1] = p[2] = p[3] = 0.0;
   }
-  return visible;
+  context.segment_planes = planes.data();
+  return impl_->trace(from, to, count, context, out);
 }
 
 uint64_t Visibility::rays_cast() const {

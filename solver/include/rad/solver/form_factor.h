@@ -55,6 +55,13 @@ class Visibility {
                             const SurfacePlane* from_plane, const SurfacePlane* to_plane,
                             uint8_t* out = nullptr) const;
 
+  /// count_visible_between() for a batch whose segments start on planes of their own:
+  /// segment i on *from_planes[i] (null: none), all ending on `to_plane` (may be null).
+  /// What lets one packet carry the rays of several element/patch pairs. Thread-safe.
+  int count_visible_batch(const Vec3* from, const Vec3* to, int count,
+                          const SurfacePlane* const* from_planes, const SurfacePlane* to_plane,
+                          uint8_t* out = nullptr) const;
+
   /// Segments tested so far by all the queries above, all threads together.
   uint64_t rays_cast() const;
 
