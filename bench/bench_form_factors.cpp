@@ -1,5 +1,6 @@
 // Form-factor throughput against raw Embree on the same scene, in the same run. Run:
 //   build-ff/bench/bench_form_factors --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+// Rows are timed at the bake's quadrature tolerance (/3: 1e-3) and at viewfactors' (/5).
 // The scene: a closed box of 6 x 32 x 32 elements in 6 x 4 x 4 patches with six floating
 // plates (about a third of the pairs partly occluded). The /1 and /2 arguments are the
 // number of TBB threads (a task_arena of that size).
@@ -150,15 +151,19 @@ void BM_RawEmbreeOccluded(benchmark::State& state) {
 
 // Every patch's ray-cast row (16 rays per pair at most): rays/s counts the shadow rays,
 // but the time includes everything else in patch_row (culling, the receiver quadrature,
-// sampling, the coplanarity filter), which is the point of the comparison.
+// sampling, the coplanarity filter), which is the point of the comparison. Second
+// argument: the quadrature tolerance as -log10 (3: the bake's default --ff-tolerance,
+// 5: patch_row's and viewfactors' default).
 void BM_RaycastRows(benchmark::State& state) {
   const auto& H = scene().hierarchy;
   solver::Visibility vis(H);
   tbb::task_arena arena(int(state.range(0)));
+  const double tol = std::pow(10.0, -double(state.range(1)));
   uint64_t entries = 0;
   for (auto _ : state) {
     arena.execute([&] {
-      for (int p = 0; p < int(H.patches.size()); ++p) entries += solver::patch_row(H, vis, p, 16, 1).size();
+      for (int p = 0; p < int(H.patches.size()); ++p)
+        entries += solver::patch_row(H, vis, p, 16, 1, tol).size();
     });
   }
   const double pairs = double(H.elements.size()) * double(H.patches.size()) * double(state.iterations());
@@ -173,9 +178,11 @@ void BM_RaycastRowsNoRays(benchmark::State& state) {
   const auto& H = scene().hierarchy;
   solver::Visibility vis(H);
   tbb::task_arena arena(int(state.range(0)));
+  const double tol = std::pow(10.0, -double(state.range(1)));
   for (auto _ : state)
     arena.execute([&] {
-      for (int p = 0; p < int(H.patches.size()); ++p) benchmark::DoNotOptimize(solver::patch_row(H, vis, p, 0, 1));
+      for (int p = 0; p < int(H.patches.size()); ++p)
+        benchmark::DoNotOptimize(solver::patch_row(H, vis, p, 0, 1, tol));
     });
   const double pairs = double(H.elements.size()) * double(H.patches.size()) * double(state.iterations());
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
@@ -199,8 +206,10 @@ void BM_HemicubeRows(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_RawEmbreeOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RaycastRows)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RaycastRowsNoRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RaycastRows)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RaycastRowsNoRays)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_HemicubeRows)->Args({1, 64})->Args({2, 64})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 

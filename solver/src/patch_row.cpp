@@ -34,9 +34,12 @@ constexpr double kPlaneEps = 1e-7;
 
 // Largest distance from an element's centroid to its vertices.
 double elem_radius(const meshing::Hierarchy& h, const meshing::Element& e) {
-  double r = 0;
-  for (int v : e.vertices) r = std::max(r, length(h.vertices[static_cast<size_t>(v)] - e.centroid));
-  return r;
+  double r2 = 0;
+  for (int v : e.vertices) {
+    const Vec3 d = h.vertices[static_cast<size_t>(v)] - e.centroid;
+    r2 = std::max(r2, dot(d, d));
+  }
+  return std::sqrt(r2);
 }
 
 // A pair that passed the culling and has an unoccluded F > 0, waiting for its shadow rays.
@@ -226,8 +229,11 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
             // A pair that is close next to its size (either surface's diameter above the
             // distance between them) subtends a wide cone: 4 agreeing rays can miss an
             // occluder that hides part of it, so it always takes the full count.
-            const double d = detail::distance_to_convex_polygon(e.centroid, corners, nc, P.normal);
-            pr.close = 2 * std::max(patch_radius, e_radius) > d;
+            // (The distance to the patch is at least |c_e - c_p| - patch_radius: most pairs
+            // are decided by that bound alone.)
+            const double reach = 2 * std::max(patch_radius, e_radius);
+            pr.close = length(e.centroid - P.centroid) - patch_radius <= reach &&
+                       reach > detail::distance_to_convex_polygon(e.centroid, corners, nc, P.normal);
             pr.hash = detail::hash3(seed, static_cast<uint64_t>(patch), static_cast<uint64_t>(j));
             pr.elem_plane = {e.centroid, e.normal};
             pr.ray_first = static_cast<int>(S.from.size());

@@ -206,6 +206,8 @@ struct Shooter {
   Vec3 normal;
   Vec3 point;
   double plane_eps;
+  Vec3 centroid;  // of the corners, with the largest corner distance: bounds on the
+  double radius;  // distance from a cell to the shooter without computing it
 };
 
 struct Integrator {
@@ -240,7 +242,12 @@ struct Integrator {
 
   double dist(const Vec3& x) const { return distance_to_convex_polygon(x, s.poly, s.np, s.normal); }
 
-  double ratio(const Vec3* v, int n) const {
+  // The rule for a cell from r = h / d (its diameter over its centroid's distance to the
+  // shooter): 1..3 for the Gauss rules, 0 for the error-controlled path. The distance d
+  // lies between |c - centroid| - radius and |c - centroid|; when those bounds already
+  // decide the rule (far cells, most of them) the exact distance is not computed. `r`:
+  // an upper bound on h/d (exact when the bounds did not decide).
+  int pick_rule(const Vec3* v, int n, double& r) const {
     Vec3 c{0, 0, 0};
     for (int k = 0; k < n; ++k) c += v[k];
     c = c / n;
@@ -251,8 +258,23 @@ struct Integrator {
         h2 = std::max(h2, dot(e, e));
       }
     const double h = std::sqrt(h2);
+    const double dcc = length(c - s.centroid), lower = dcc - s.radius;
+    if (lower > 0) {
+      const double r_up = h / lower, r_lo = h / dcc;
+      r = r_up;
+      // Only well clear of the forced-split range (r >= 0.8), so skipping it stays exact.
+      if (r_up < 0.5) {
+        if (r_up < th.one_point) return 1;
+        if (r_lo >= th.one_point && r_up < th.two_point) return 2;
+        if (r_lo >= th.two_point && r_up < th.three_point) return 3;
+      }
+    }
     const double d = distance_to_convex_polygon(c, s.poly, s.np, s.normal);
-    return d > 0 ? h / d : 1e300;
+    r = d > 0 ? h / d : 1e300;
+    if (r < th.one_point) return 1;
+    if (r < th.two_point) return 2;
+    if (r < th.three_point) return 3;
+    return 0;
   }
 
   // Gauss-Legendre product rule of order o (1..3) over the planar quad a b c d (bilinear
@@ -404,7 +426,8 @@ struct Integrator {
     // Here the cell is in front, or a piece of the cut (treated as in front).
     ++cells;
     if (stats) ++stats->cells;
-    const double r = ratio(v, n);  // h/d
+    double r;  // h/d, or an upper bound below 0.5
+    const int o = pick_rule(v, n, r);
     // A forced split needs a shooter edge within half the cell's width of its plane and
     // over it, i.e. d <= 1.25 h: impossible below r = 0.8, so far cells skip the test.
     if (r >= 0.5 && depth < kMaxDepth && cells < kMaxCells) {
@@ -414,9 +437,7 @@ struct Integrator {
     }
     double area;
     auto rule = [&](int o) { return n == 4 ? quad_rule(v, o, area) : tri_rule(v, o, area); };
-    if (r < th.one_point) return rule(1);
-    if (r < th.two_point) return rule(2);
-    if (r < th.three_point) return rule(3);
+    if (o > 0) return rule(o);
     const double q2 = rule(2), q3 = rule(3);
     // The first estimate (the whole element, or its first clipped piece) sets the error
     // budget per unit area, so a
@@ -480,7 +501,16 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
     cached = Thresholds(tolerance);
     cached_tolerance = tolerance;
   }
-  Integrator in{{poly, np, poly_normal, poly[0], plane_eps}, recv_normal, stats, cached};
+  Vec3 centroid{0, 0, 0};
+  for (int k = 0; k < np; ++k) centroid += poly[k];
+  centroid = centroid / np;
+  double radius2 = 0;
+  for (int k = 0; k < np; ++k) {
+    const Vec3 e = poly[k] - centroid;
+    radius2 = std::max(radius2, dot(e, e));
+  }
+  Integrator in{{poly, np, poly_normal, poly[0], plane_eps, centroid, std::sqrt(radius2)},
+                recv_normal, stats, cached};
   double integral = 0, area = 0;
   if (nr == 4) {
     integral = in.cell(recv, 4, 0);

@@ -46,20 +46,21 @@ void error_callback(void* user, RTCError code, const char* message) {
 
 // Fills lane `i` of an Embree SoA packet (RTCRay4/8/16 share the layout) with segment a->b.
 // Returns false for a zero-length segment, which is visible by definition.
+// The direction is b - a itself, unnormalised: t is then the fraction of the segment and
+// the relative trim needs no length (no sqrt or division per ray).
 template <class Packet>
 bool set_lane(Packet& ray, int i, const Vec3& a, const Vec3& b, unsigned id) {
   const Vec3 d = b - a;
-  const double len = length(d);
-  if (!(len > 0) || !std::isfinite(len)) return false;
-  const Vec3 dir = d / len;
+  const double len2 = dot(d, d);
+  if (!(len2 > 0) || !std::isfinite(len2)) return false;
   ray.org_x[i] = static_cast<float>(a.x);
   ray.org_y[i] = static_cast<float>(a.y);
   ray.org_z[i] = static_cast<float>(a.z);
-  ray.dir_x[i] = static_cast<float>(dir.x);
-  ray.dir_y[i] = static_cast<float>(dir.y);
-  ray.dir_z[i] = static_cast<float>(dir.z);
-  ray.tnear[i] = static_cast<float>(kTrim * len);
-  ray.tfar[i] = static_cast<float>((1.0 - kTrim) * len);
+  ray.dir_x[i] = static_cast<float>(d.x);
+  ray.dir_y[i] = static_cast<float>(d.y);
+  ray.dir_z[i] = static_cast<float>(d.z);
+  ray.tnear[i] = static_cast<float>(kTrim);
+  ray.tfar[i] = static_cast<float>(1.0 - kTrim);
   ray.time[i] = 0.0f;
   ray.mask[i] = 0xffffffffu;
   ray.id[i] = id;

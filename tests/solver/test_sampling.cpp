@@ -108,4 +108,27 @@ TEST(SolverSampling, ConvexSamplerStaysInsideAndIsUniform) {
   EXPECT_FALSE(degenerate.init(line, 3));
 }
 
+// sample_2d's byte-table path for short streams (m <= 8) gives bit for bit the points of
+// the general definition (Sobol' digits by reverse_bits / sobol_dim1, the shuffle by
+// nested_uniform_scramble), for both streams and many scrambles.
+TEST(SolverSampling, ShortStreamTablesMatchTheDefinition) {
+  for (uint64_t h = 1; h < 200; ++h) {
+    const Scramble2 s = make_scramble(mix64(h));
+    for (int m = 2; m <= 8; ++m)
+      for (uint32_t i = 0; i < (1u << m); ++i)
+        for (bool shuffled : {false, true}) {
+          const uint32_t low = (1u << m) - 1u;
+          const uint32_t j = shuffled ? (nested_uniform_scramble(i, s.shuffle) & low) : i;
+          const uint32_t top = ~(0xffffffffu >> m);
+          const uint32_t ju = hash32(j ^ s.jitter), jv = hash32(ju ^ s.y);
+          const uint32_t bu = ((sobol_dim0(j) ^ s.x) & top) | (ju & ~top);
+          const uint32_t bv = ((sobol_dim1(j) ^ s.y) & top) | (jv & ~top);
+          double u, v;
+          sample_2d(i, s, m, shuffled, u, v);
+          ASSERT_EQ(u, (bu + 0.5) / 4294967296.0) << h << " " << m << " " << i;
+          ASSERT_EQ(v, (bv + 0.5) / 4294967296.0) << h << " " << m << " " << i;
+        }
+  }
+}
+
 }  // namespace
