@@ -84,12 +84,17 @@ void sample_rays(const ConvexSampler& elem, const ConvexSampler& patch, uint64_t
                  int first, int last, std::vector<Vec3>& from, std::vector<Vec3>& to) {
   const detail::Scramble2 se = detail::make_scramble(pair_hash);
   const detail::Scramble2 sp = detail::make_scramble(detail::mix64(pair_hash ^ 0x5bd1e995u));
+  const size_t base = from.size();
+  from.resize(base + static_cast<size_t>(last - first));
+  to.resize(from.size());
+  Vec3* f = &from[base];
+  Vec3* t = &to[base];
   for (int i = first; i < last; ++i) {
     double u, v;
     detail::sample_2d(static_cast<uint32_t>(i), se, m, false, u, v);
-    from.push_back(elem.sample(u, v));
+    *f++ = elem.sample(u, v);
     detail::sample_2d(static_cast<uint32_t>(i), sp, m, true, u, v);
-    to.push_back(patch.sample(u, v));
+    *t++ = patch.sample(u, v);
   }
 }
 

@@ -133,7 +133,8 @@ inline const Reverse8Table& reverse8() {
   return table;
 }
 
-inline void sample_2d(uint32_t i, const Scramble2& s, int m, bool shuffled, double& u, double& v) {
+[[gnu::always_inline]] inline void sample_2d(uint32_t i, const Scramble2& s, int m, bool shuffled,
+                                             double& u, double& v) {
   const uint32_t low = (1u << m) - 1u;
   uint32_t j = i;
   uint32_t d0, d1;  // the Sobol' digits of point j
