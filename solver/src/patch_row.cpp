@@ -54,6 +54,7 @@ struct Pair {
   SurfacePlane elem_plane;
   int ray_first, ray_count;      // first-round rays in Scratch::from/to/hit
   int more_first;                // second-round rays in Scratch::from2/to2/hit2 (-1: none)
+  int seen;                      // first-round rays unoccluded
   double v;                      // visibility once decided
 };
 
@@ -275,6 +276,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         if (!pr.sampled) continue;
         int seen = 0;
         for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
+        pr.seen = seen;
         if (!pr.close && seen == 0) {
           pr.v = 0.0;
           continue;
@@ -307,8 +309,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       // whose kernel varies across them.
       for (Pair& pr : S.pairs) {
         if (!pr.sampled || pr.v == 0.0) continue;
-        int seen = 0;
-        for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
+        int seen = pr.seen;
         if (!pr.close && seen == pr.ray_count && pr.more_first < 0) continue;  // v = 1
         const Vec3& en = pr.elem_plane.normal;
         double wsum = 0, vsum = 0;

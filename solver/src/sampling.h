@@ -171,7 +171,13 @@ class ConvexSampler {
   bool init(const Vec3* pts, int count) {
     n_ = count;
     for (int k = 0; k < count; ++k) v_[k] = pts[k];
-    if (count == 4) return length(cross(v_[2] - v_[0], v_[3] - v_[1])) > 0;
+    if (count == 4) {
+      // Bilinear map as v0 + e1 u + e3 v + c u v (fewer operations per sample).
+      e1_ = v_[1] - v_[0];
+      e3_ = v_[3] - v_[0];
+      c_ = v_[2] - v_[3] - v_[1] + v_[0];
+      return length(cross(v_[2] - v_[0], v_[3] - v_[1])) > 0;
+    }
     double total = 0;
     for (int k = 1; k + 1 < count; ++k) {
       total += length(cross(v_[k] - v_[0], v_[k + 1] - v_[0]));
@@ -184,11 +190,7 @@ class ConvexSampler {
   }
 
   Vec3 sample(double u, double v) const {
-    if (n_ == 4) {
-      const Vec3 a = v_[0] + (v_[1] - v_[0]) * u;
-      const Vec3 b = v_[3] + (v_[2] - v_[3]) * u;
-      return a + (b - a) * v;
-    }
+    if (n_ == 4) return v_[0] + e1_ * u + e3_ * v + c_ * (u * v);
     int k = 1;
     double lo = 0;
     while (k < n_ - 2 && u >= cdf_[k]) lo = cdf_[k++];
@@ -200,6 +202,7 @@ class ConvexSampler {
   }
 
  private:
+  Vec3 e1_, e3_, c_;
   Vec3 v_[2 * kMaxCorners];
   double cdf_[2 * kMaxCorners] = {};
   int n_ = 0;
