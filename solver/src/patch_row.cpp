@@ -153,11 +153,34 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       // pair). The rays of the whole block are traced together afterwards, in full
       // 16-wide packets of neighbouring elements' rays: one pair's 4 rays alone would
       // leave three quarters of a packet empty.
+      int verdict_patch = -1;
       for (int j = b * kBlock; j < end; ++j) {
         const meshing::Element& e = hierarchy.elements[static_cast<size_t>(j)];
         // Same input polygon: coplanar, F = 0 (for a non-convex polygon, split into
         // patches, this is what keeps its pieces from "seeing" each other).
         if (e.polygon == P.polygon) continue;
+        // Whole receiving patches first (elements come patch by patch, each inside its
+        // patch's convex outline, in its plane): one that lies wholly behind the shooter's
+        // plane, or with the shooter wholly behind its own, is skipped with all its
+        // elements -- the tests below would reject each of them.
+        if (e.patch != verdict_patch && e.patch >= 0 &&
+            e.patch < static_cast<int>(hierarchy.patches.size())) {
+          verdict_patch = e.patch;
+          const meshing::Patch& Q = hierarchy.patches[static_cast<size_t>(e.patch)];
+          const int last = std::min(end, Q.first_element + Q.element_count);
+          if (Q.first_element <= j && last > j + 1) {
+            bool q_in_front = false, p_in_front = false;
+            for (const Vec3& c : Q.corners) q_in_front |= dot(P.normal, c - P.centroid) > eps_p;
+            // The shooter against the receiving patch's plane, with a margin far above
+            // rounding and below every element's own eps_e test.
+            const double eps_q = -kPlaneEps * std::sqrt(Q.area);
+            for (int k = 0; k < nc; ++k) p_in_front |= dot(Q.normal, corners[k] - Q.centroid) > eps_q;
+            if (!q_in_front || !p_in_front) {
+              j = last - 1;
+              continue;
+            }
+          }
+        }
         const int ne = static_cast<int>(e.vertices.size());
         if (ne < 3 || ne > kMaxCorners)
           throw std::invalid_argument("patch_row: element " + std::to_string(j) + " has " +
