@@ -2,6 +2,7 @@ rad_module(solver
   src/point_to_polygon.cpp
   src/visibility.cpp
   src/patch_row.cpp
+  src/sampling.cpp
   src/form_factor_engine.cpp
   src/hemicube.cpp
   src/diagnostics.cpp

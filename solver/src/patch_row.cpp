@@ -90,6 +90,19 @@ void sample_rays(const ConvexSampler& elem, const ConvexSampler& patch, uint64_t
   to.resize(from.size());
   Vec3* f = &from[base];
   Vec3* t = &to[base];
+  if (m <= 8) {
+    // The common case (<= 256 rays per pair): the points in batches of 8.
+    alignas(64) double eu[8], ev[8], pu[8], pv[8];
+    for (int i = first; i < last; i += 8) {
+      const int c = std::min(8, last - i);
+      detail::sample_2d_pairs8(static_cast<uint32_t>(i), se, sp, m, eu, ev, pu, pv);
+      for (int l = 0; l < c; ++l) {
+        *f++ = elem.sample(eu[l], ev[l]);
+        *t++ = patch.sample(pu[l], pv[l]);
+      }
+    }
+    return;
+  }
   for (int i = first; i < last; ++i) {
     double u, v;
     detail::sample_2d(static_cast<uint32_t>(i), se, m, false, u, v);

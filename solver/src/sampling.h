@@ -76,8 +76,13 @@ struct SobolDim1Table {
   }
 };
 
-inline uint32_t sobol_dim1(uint32_t i) {
+inline const SobolDim1Table& sobol_dim1_table() {
   static const SobolDim1Table table;
+  return table;
+}
+
+inline uint32_t sobol_dim1(uint32_t i) {
+  const SobolDim1Table& table = sobol_dim1_table();
   return table.t[0][i & 0xffu] ^ table.t[1][(i >> 8) & 0xffu] ^ table.t[2][(i >> 16) & 0xffu] ^
          table.t[3][i >> 24];
 }
@@ -110,16 +115,6 @@ inline int net_digits(int n) {
   return m;
 }
 
-/// Point i of a randomised (0,2)-sequence, in [0,1)^2, for streams of at most 2^m points.
-/// The leading m digits of each coordinate are Sobol's with a random digital shift (an
-/// xor), which keeps every aligned block of 2^k points a stratified (0,k,2)-net; the
-/// digits below get independent random bits per point, i.e. a uniform position inside its
-/// elementary cell. That is Owen scrambling below level m and a digital shift above, at a
-/// fraction of the cost of full Owen scrambling. With `shuffled`, point shuffle(i) is used
-/// instead: a random permutation of [0, 2^m) that maps aligned blocks onto aligned blocks
-/// (so prefixes stay stratified); one stream plain, the other shuffled pairs the two
-/// surfaces' strata at random, so the ray ends cover cell pairs evenly rather than along
-/// a fixed diagonal.
 /// Bit reversal of bytes, for the short streams (m <= 8) of sample_2d.
 struct Reverse8Table {
   uint8_t t[256];
@@ -133,6 +128,16 @@ inline const Reverse8Table& reverse8() {
   return table;
 }
 
+/// Point i of a randomised (0,2)-sequence, in [0,1)^2, for streams of at most 2^m points.
+/// The leading m digits of each coordinate are Sobol's with a random digital shift (an
+/// xor), which keeps every aligned block of 2^k points a stratified (0,k,2)-net; the
+/// digits below get independent random bits per point, i.e. a uniform position inside its
+/// elementary cell. That is Owen scrambling below level m and a digital shift above, at a
+/// fraction of the cost of full Owen scrambling. With `shuffled`, point shuffle(i) is used
+/// instead: a random permutation of [0, 2^m) that maps aligned blocks onto aligned blocks
+/// (so prefixes stay stratified); one stream plain, the other shuffled pairs the two
+/// surfaces' strata at random, so the ray ends cover cell pairs evenly rather than along
+/// a fixed diagonal.
 [[gnu::always_inline]] inline void sample_2d(uint32_t i, const Scramble2& s, int m, bool shuffled,
                                              double& u, double& v) {
   const uint32_t low = (1u << m) - 1u;
@@ -161,6 +166,15 @@ inline const Reverse8Table& reverse8() {
   u = (bu + 0.5) * k;
   v = (bv + 0.5) * k;
 }
+
+/// sample_2d for the 8 points first .. first + 7 of the two streams of one ray batch at
+/// once -- `se` plain (the element's ends), `sp` shuffled (the patch's) -- into eu/ev and
+/// pu/pv: the same values bit for bit (tested), for m <= 8 (sample_2d's byte-table case).
+/// Points past the stream's 2^m are computed but meaningless (callers drop them). A
+/// fixed 8 lanes, so that the whole call is one pass of the vector units.
+void sample_2d_pairs8(uint32_t first, const Scramble2& se, const Scramble2& sp, int m,
+                      double* __restrict eu, double* __restrict ev, double* __restrict pu,
+                      double* __restrict pv);
 
 /// Maps the unit square onto a planar convex polygon: bilinearly for quads (uniform in
 /// area for parallelograms, which is what the meshing produces), area-weighted triangle

@@ -131,4 +131,26 @@ TEST(SolverSampling, ShortStreamTablesMatchTheDefinition) {
   }
 }
 
+// The 8-wide form used by patch_row (sample_2d_pairs8, vectorised) against sample_2d,
+// bit for bit, for every point of every short stream (m <= 8) and many scrambles.
+TEST(SolverSampling, EightWideBatchMatchesSample2d) {
+  for (uint64_t h = 1; h < 100; ++h) {
+    const Scramble2 se = make_scramble(mix64(h)), sp = make_scramble(mix64(h ^ 0x5bd1e995u));
+    for (int m = 2; m <= 8; ++m)
+      for (uint32_t first = 0; first < (1u << m); first += 8) {
+        double eu[8], ev[8], pu[8], pv[8];
+        sample_2d_pairs8(first, se, sp, m, eu, ev, pu, pv);
+        for (uint32_t l = 0; l < 8 && first + l < (1u << m); ++l) {
+          double u, v;
+          sample_2d(first + l, se, m, false, u, v);
+          ASSERT_EQ(eu[l], u) << h << " " << m << " " << first + l;
+          ASSERT_EQ(ev[l], v) << h << " " << m << " " << first + l;
+          sample_2d(first + l, sp, m, true, u, v);
+          ASSERT_EQ(pu[l], u) << h << " " << m << " " << first + l;
+          ASSERT_EQ(pv[l], v) << h << " " << m << " " << first + l;
+        }
+      }
+  }
+}
+
 }  // namespace
