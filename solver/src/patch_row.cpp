@@ -308,6 +308,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       S.from2.clear();
       S.to2.clear();
       S.planes2.clear();
+      ConvexSampler es, ps;
       for (Pair& pr : S.pairs) {
         if (!pr.sampled) continue;
         int seen = 0;
@@ -320,7 +321,6 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         if (!pr.close && seen == pr.ray_count) continue;  // v = 1
         if (pr.ray_count >= rays) continue;               // weighted below
         // Re-create the pair's samplers from the polygons kept in round 1.
-        ConvexSampler es, ps;
         es.init(&S.poly[static_cast<size_t>(pr.elem_first)], pr.elem_count);
         const ConvexSampler* psp = &full_patch;
         if (pr.patch_count > 0) {

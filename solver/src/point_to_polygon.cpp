@@ -289,6 +289,17 @@ struct Integrator {
     const double* x = o == 1 ? x1 : (o == 2 ? x2 : x3);
     const double* w = o == 1 ? w1 : (o == 2 ? w2 : w3);
     const Vec3 &a = q[0], &b = q[1], &c = q[2], &d = q[3];
+    if (o == 1) {
+      // The degree-1 rule: the cell's area centroid, weight its area. The one-point Gauss
+      // rule of the bilinear map is that only for a parallelogram; for a triangle (a
+      // collapsed quad, whose Jacobian is not constant) its point is off the centroid and
+      // the rule only first order -- 1.2e-3 instead of 6.5e-5 for a triangle at h/d = 0.03.
+      const double a1 = 0.5 * std::abs(dot(recv_normal, cross(b - a, c - a)));
+      const double a2 = 0.5 * std::abs(dot(recv_normal, cross(c - a, d - a)));
+      area = a1 + a2;
+      if (!(area > 0)) return 0.0;
+      return area * f(((a + b + c) * a1 + (a + c + d) * a2) * (1.0 / (3.0 * area)));
+    }
     double sum = 0;
     area = 0;
     for (int i = 0; i < o; ++i)

@@ -218,7 +218,7 @@ class ConvexSampler {
  private:
   Vec3 e1_, e3_, c_;
   Vec3 v_[2 * kMaxCorners];
-  double cdf_[2 * kMaxCorners] = {};
+  double cdf_[2 * kMaxCorners];  // [1, n_ - 2] set by init (no zeroing: built per pair)
   int n_ = 0;
 };
 

@@ -221,3 +221,29 @@ TEST(Atan2NonNeg, MatchesLibmEverywhere) {
   EXPECT_DOUBLE_EQ(atan2_nonneg(0.0, -1.0), M_PI);
   EXPECT_DOUBLE_EQ(atan2_nonneg(1.0, 0.0), M_PI / 2);
 }
+
+// element_to_polygon meets its per-element tolerance on triangles too, in the regime
+// where it takes a single point (h/d below sqrt(tol / 0.31)): the one-point rule must be
+// the centroid rule, second order, not the bilinear map's Gauss point of the collapsed
+// quad, which is first order on a triangle (1.2e-3 at tol 1e-3 before the fix).
+TEST(ElementQuadrature, OnePointRuleOnTrianglesMeetsTheTolerance) {
+  using rad::solver::detail::element_to_polygon;
+  using rad::solver::detail::QuadratureStats;
+  const Vec3 sq[4] = {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  const Vec3 n{0, 0, 1}, pn{0, 0, -1};
+  int one_point_cases = 0;
+  for (double tol : {1e-3, 1e-4, 1e-5})
+    for (double h : {0.002, 0.005, 0.01, 0.02, 0.04})
+      for (int shape = 0; shape < 3; ++shape) {
+        const Vec3 o{0.3, 0.2, 0};
+        const Vec3 tri[3] = {o, o + Vec3{h, 0, 0},
+                             o + (shape == 0 ? Vec3{0, 1.3 * h, 0}
+                                             : shape == 1 ? Vec3{0.9 * h, 0.4 * h, 0} : Vec3{-0.5 * h, h, 0})};
+        const double ref = element_to_polygon(tri, 3, n, sq, 4, pn, 1e-12, nullptr, 1e-11);
+        QuadratureStats st;
+        const double f = element_to_polygon(tri, 3, n, sq, 4, pn, 1e-12, &st, tol);
+        EXPECT_LT(std::abs(f - ref) / ref, tol) << "tol " << tol << " h " << h << " shape " << shape;
+        one_point_cases += st.kernel_evaluations == 1;
+      }
+  EXPECT_GE(one_point_cases, 10);  // the single-point regime was exercised
+}
