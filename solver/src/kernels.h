@@ -73,6 +73,10 @@ struct QuadratureStats {
   int cells = 0;
 };
 
+/// The h/d below which element_to_polygon integrates a cell by its centroid alone
+/// (h: the cell's diameter, d: its centroid's distance to the shooter) at `tolerance`.
+double one_point_ratio(double tolerance);
+
 /// Area-weighted mean over the planar convex receiving element `recv` (3..kMaxCorners
 /// vertices, unit normal `recv_normal`) of the unoccluded point-to-polygon factor to the
 /// convex shooter `poly` (np vertices) with unit normal `poly_normal`; points of the

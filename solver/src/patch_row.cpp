@@ -144,6 +144,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   std::vector<std::vector<FormFactorEntry>> parts(static_cast<size_t>(blocks));
 
   const int first_rays = std::min(rays, 4);
+  const double one_point = detail::one_point_ratio(quadrature_tolerance);
   const int m = rays > 0 ? detail::net_digits(rays) : 2;
 
   tbb::parallel_for(tbb::blocked_range<int>(0, blocks), [&](const tbb::blocked_range<int>& r) {
@@ -225,9 +226,18 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         if (!any_front) continue;
 
         // F(A_j -> patch) averaged over the element (adaptive quadrature of Lambert's
-        // point kernel): the centroid alone is off by O((h/d)^2) for close pairs.
-        const double f = detail::element_to_polygon(elem_pts, ne, e.normal, corners, nc,
-                                                    P.normal, eps_p, nullptr, quadrature_tolerance);
+        // point kernel): the centroid alone is off by O((h/d)^2) for close pairs. A far
+        // element wholly in front -- its diameter over a lower bound of its distance to
+        // the patch below the quadrature's one-point threshold -- is what the quadrature
+        // would integrate by the centroid rule anyway: done here without its set-up.
+        const double d_cc = length(e.centroid - P.centroid);
+        double f;
+        if (elem_front && d_cc - patch_radius > 0 &&
+            2 * e_radius < one_point * (d_cc - patch_radius))
+          f = detail::point_to_polygon(e.centroid, e.normal, corners, nc);
+        else
+          f = detail::element_to_polygon(elem_pts, ne, e.normal, corners, nc, P.normal, eps_p,
+                                         nullptr, quadrature_tolerance);
         if (!(f > 0)) continue;
 
         Pair pr{};
@@ -274,7 +284,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
             // (The distance to the patch is at least |c_e - c_p| - patch_radius: most pairs
             // are decided by that bound alone.)
             const double reach = 2 * std::max(patch_radius, e_radius);
-            pr.close = length(e.centroid - P.centroid) - patch_radius <= reach &&
+            pr.close = d_cc - patch_radius <= reach &&
                        reach > detail::distance_to_convex_polygon(e.centroid, corners, nc, P.normal);
             pr.hash = detail::hash3(seed, static_cast<uint64_t>(patch), static_cast<uint64_t>(j));
             pr.elem_plane = {e.centroid, e.normal};

@@ -194,6 +194,13 @@ struct Thresholds {
         rel_tol(10 * tol) {}
 };
 constexpr double kAbsTol = 1e-9;
+
+}  // namespace
+
+double one_point_ratio(double tolerance) { return Thresholds(tolerance).one_point; }
+
+namespace {
+
 // Safety nets: splits (2^-30 of the element's size is below any gap a scene in float can
 // hold) and cells per element (a shared edge needs ~10; plates 1e-3 of their size apart
 // ~10^3 with the anisotropic split, most of them split without a kernel evaluation).
