@@ -38,7 +38,7 @@ const test::HandScene& scene() {
   return hs;
 }
 
-// Raw Embree: the scene's input triangles, no filter, rtcOccluded16 on precomputed
+// Raw Embree: the scene's input triangles, no filter, rtcOccluded16 (incoherent) on precomputed
 // segments shaped like the form-factor rays (16 per random element/patch pair that face
 // each other, ends uniform on both), parallel over packets.
 struct Raw {
@@ -123,7 +123,9 @@ struct Raw {
       }
       RTCIntersectContext ctx;
       rtcInitIntersectContext(&ctx);
-      ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+      // Incoherent: on these rays (and on this Embree, 3.13 with AVX-512) 1.35x faster
+      // than the coherent packet traversal -- the baseline is raw Embree at its best.
+      ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
       rtcOccluded16(valid, rtc, &ctx, &r);
       uint64_t s = 0;
       for (int i = 0; i < 16; ++i) s += r.tfar[i] >= 0;
