@@ -1,5 +1,5 @@
 // Form-factor throughput against raw Embree on the same scene, in the same run. Run:
-//   build-ff/bench/bench_form_factors --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//   build/release/bench/bench_form_factors --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Rows are timed at the bake's quadrature tolerance (/3: 1e-3) and at viewfactors' (/5).
 // The scene: a closed box of 6 x 32 x 32 elements in 6 x 4 x 4 patches with six floating
 // plates (about a third of the pairs partly occluded). The /1 and /2 arguments are the

@@ -83,7 +83,7 @@ double one_point_ratio(double tolerance);
 /// element not strictly in front of the shooter's plane (offset `plane_eps`) count 0.
 ///   mean = (1/A_e) int_e F(dA(x) -> poly) dA(x) = F(A_e -> poly).
 /// Adaptive: a cell whose size h is small next to its distance d to the shooter takes one
-/// point, then 2x2 / 3x3 Gauss points (quads) or the degree-2 / degree-4 rules
+/// point (its centroid), then 2x2 / 3x3 Gauss points (quads) or the degree-2 / degree-4 rules
 /// (triangles) as h/d grows; larger cells, and cells straddling the shooter's plane, are
 /// split in four (to a fixed depth). Elements with more than 4 vertices are fanned into
 /// triangles first. `tolerance`: the relative error budget per element that picks the

@@ -2,7 +2,10 @@
 //
 // F(A_j -> patch) is Lambert's exact point kernel integrated over the receiving element
 // by adaptive quadrature (kernels.h element_to_polygon); visibility is a fraction of
-// stratified shadow rays between the two surfaces.
+// stratified shadow rays between the two surfaces. Elements are taken in blocks: the
+// culling and quadrature of a whole block first, then its shadow rays traced together
+// (full 16-wide packets of neighbouring pairs), then the pairs whose first rays disagree
+// continue, again together.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
