@@ -1,6 +1,7 @@
 // Form-factor throughput against raw Embree on the same scene, in the same run. Run:
 //   build/release/bench/bench_form_factors --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Rows are timed at the bake's quadrature tolerance (/3: 1e-3) and at viewfactors' (/5).
+// Rows run as in the bake: in parallel over patches, each parallel inside.
 // The scene: a closed box of 6 x 32 x 32 elements in 6 x 4 x 4 patches with six floating
 // plates (about a third of the pairs partly occluded). The /1 and /2 arguments are the
 // number of TBB threads (a task_arena of that size).
@@ -162,12 +163,18 @@ void BM_RaycastRows(benchmark::State& state) {
   tbb::task_arena arena(int(state.range(0)));
   const double tol = std::pow(10.0, -double(state.range(1)));
   uint64_t entries = 0;
+  std::atomic<uint64_t> stored{0};
   for (auto _ : state) {
+    // Rows in parallel, each row parallel inside, as the bake computes them
+    // (solver/src/system.cpp): one row alone has too few blocks to keep two threads busy
+    // to its end.
     arena.execute([&] {
-      for (int p = 0; p < int(H.patches.size()); ++p)
-        entries += solver::patch_row(H, vis, p, 16, 1, tol).size();
+      tbb::parallel_for(0, int(H.patches.size()), [&](int p) {
+        stored.fetch_add(solver::patch_row(H, vis, p, 16, 1, tol).size(), std::memory_order_relaxed);
+      });
     });
   }
+  entries = stored.load();
   const double pairs = double(H.elements.size()) * double(H.patches.size()) * double(state.iterations());
   state.counters["rays/s"] = benchmark::Counter(double(vis.rays_cast()), benchmark::Counter::kIsRate);
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
@@ -183,8 +190,8 @@ void BM_RaycastRowsNoRays(benchmark::State& state) {
   const double tol = std::pow(10.0, -double(state.range(1)));
   for (auto _ : state)
     arena.execute([&] {
-      for (int p = 0; p < int(H.patches.size()); ++p)
-        benchmark::DoNotOptimize(solver::patch_row(H, vis, p, 0, 1, tol));
+      tbb::parallel_for(0, int(H.patches.size()),
+                        [&](int p) { benchmark::DoNotOptimize(solver::patch_row(H, vis, p, 0, 1, tol)); });
     });
   const double pairs = double(H.elements.size()) * double(H.patches.size()) * double(state.iterations());
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
