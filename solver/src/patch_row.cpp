@@ -48,7 +48,9 @@ double elem_radius(const meshing::Hierarchy& h, const meshing::Element& e) {
 // A pair that passed the culling and has an unoccluded F > 0, waiting for its shadow rays.
 struct Pair {
   int element;
-  double f;        // (A_j / A_p) F(A_j -> patch), unoccluded
+  double f;        // (A_j / A_p) F(A_j -> patch), unoccluded; < 0: not computed yet
+  bool elem_front; // every element vertex in front of the patch's plane
+  double d_cc, e_radius;  // centroid distance to the patch's centroid, element radius
   uint64_t hash;   // of (seed, patch, element): the pair's sample scrambles
   bool close;      // takes the full ray count whatever the first rays say
   bool sampled;    // has rays (false: a sliver overlap, V = 1)
@@ -150,6 +152,24 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   const double one_point = detail::one_point_ratio(quadrature_tolerance);
   const int m = rays > 0 ? detail::net_digits(rays) : 2;
 
+  // (A_j / A_p) F(A_j -> patch) of a pair, unoccluded: Lambert's point kernel averaged
+  // over the element by adaptive quadrature (the centroid alone is off by O((h/d)^2) for
+  // close pairs). A far element wholly in front -- its diameter over a lower bound of its
+  // distance to the patch below the quadrature's one-point threshold -- is what the
+  // quadrature would integrate by the centroid rule anyway: done here without its set-up.
+  auto unoccluded = [&](const Pair& pr, const Vec3* pts) {
+    const meshing::Element& e = hierarchy.elements[static_cast<size_t>(pr.element)];
+    const int ne = static_cast<int>(e.vertices.size());
+    double f;
+    if (pr.elem_front && pr.d_cc - patch_radius > 0 &&
+        2 * pr.e_radius < one_point * (pr.d_cc - patch_radius))
+      f = detail::point_to_polygon(e.centroid, e.normal, corners, nc);
+    else
+      f = detail::element_to_polygon(pts, ne, e.normal, corners, nc, P.normal, eps_p, nullptr,
+                                     quadrature_tolerance);
+    return e.area * inv_area * f;
+  };
+
   tbb::parallel_for(tbb::blocked_range<int>(0, blocks), [&](const tbb::blocked_range<int>& r) {
     thread_local Scratch scratch;
     Scratch& S = scratch;
@@ -228,24 +248,19 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         }
         if (!any_front) continue;
 
-        // F(A_j -> patch) averaged over the element (adaptive quadrature of Lambert's
-        // point kernel): the centroid alone is off by O((h/d)^2) for close pairs. A far
-        // element wholly in front -- its diameter over a lower bound of its distance to
-        // the patch below the quadrature's one-point threshold -- is what the quadrature
-        // would integrate by the centroid rule anyway: done here without its set-up.
         const double d_cc = length(e.centroid - P.centroid);
-        double f;
-        if (elem_front && d_cc - patch_radius > 0 &&
-            2 * e_radius < one_point * (d_cc - patch_radius))
-          f = detail::point_to_polygon(e.centroid, e.normal, corners, nc);
-        else
-          f = detail::element_to_polygon(elem_pts, ne, e.normal, corners, nc, P.normal, eps_p,
-                                         nullptr, quadrature_tolerance);
-        if (!(f > 0)) continue;
-
         Pair pr{};
         pr.element = j;
-        pr.f = e.area * inv_area * f;
+        pr.elem_front = elem_front;
+        pr.d_cc = d_cc;
+        pr.e_radius = e_radius;
+        // With shadow rays the unoccluded F waits for the first rays: a pair they find
+        // wholly hidden needs no quadrature.
+        pr.f = -1.0;
+        if (rays <= 0) {
+          pr.f = unoccluded(pr, elem_pts);
+          if (!(pr.f > 0)) continue;
+        }
         pr.v = 1.0;
         pr.more_first = -1;
         if (rays > 0) {
@@ -323,14 +338,26 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       S.planes2.clear();
       ConvexSampler es, ps;
       for (Pair& pr : S.pairs) {
-        if (!pr.sampled) continue;
         int seen = 0;
-        for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
-        pr.seen = seen;
-        if (!pr.close && seen == 0) {
-          pr.v = 0.0;
-          continue;
+        if (pr.sampled) {
+          for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
+          pr.seen = seen;
+          if (!pr.close && seen == 0) {  // hidden: no quadrature either
+            pr.v = 0.0;
+            continue;
+          }
         }
+        if (pr.f < 0) {
+          const meshing::Element& e = hierarchy.elements[static_cast<size_t>(pr.element)];
+          for (size_t k = 0; k < e.vertices.size(); ++k)
+            elem_pts[k] = hierarchy.vertices[static_cast<size_t>(e.vertices[k])];
+          pr.f = unoccluded(pr, elem_pts);
+          if (!(pr.f > 0)) {
+            pr.v = 0.0;
+            continue;
+          }
+        }
+        if (!pr.sampled) continue;
         if (!pr.close && seen == pr.ray_count) continue;  // v = 1
         if (pr.ray_count >= rays) continue;               // weighted below
         // Re-create the pair's samplers from the polygons kept in round 1.
