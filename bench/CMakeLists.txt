@@ -7,7 +7,9 @@ target_compile_definitions(bench_bake PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_D
 # on the same scene; links embree directly for the raw baseline.
 add_executable(bench_form_factors bench_form_factors.cpp)
 target_link_libraries(bench_form_factors PRIVATE rad::solver rad::meshing embree TBB::tbb benchmark::benchmark rad_warnings)
-target_include_directories(bench_form_factors PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+# (and solver/src for the internal kernels.h of the kernel benchmarks)
+target_include_directories(bench_form_factors PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
+                                                      ${PROJECT_SOURCE_DIR}/solver/src)
 # bench_solvers: time to accuracy of the four solvers on the Cornell box (a plain main).
 add_executable(bench_solvers bench_solvers.cpp)
 target_link_libraries(bench_solvers PRIVATE rad::solver rad::meshing rad_warnings)

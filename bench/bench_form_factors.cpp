@@ -19,6 +19,7 @@
 #include "hand_scene.h"
 #include "rad/solver/form_factor.h"
 #include "rad/solver/form_factors.h"
+#include "kernels.h"
 
 using namespace rad;
 using meshing::Vec3;
@@ -212,8 +213,42 @@ void BM_HemicubeRows(benchmark::State& state) {
   state.counters["rays/s"] = benchmark::Counter(double(engine->rays_cast()), benchmark::Counter::kIsRate);
 }
 
+// Lambert's point kernel alone, scalar (point_to_polygon) against 4 lanes
+// (point_to_polygon_batch), on 2^16 points spread over a plane at distance c (argument,
+// in 1/100) below a 0.25 x 0.25 square, as the receiver's Gauss points see a patch.
+std::vector<Vec3> kernel_points(double c) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(-0.4, 0.6);
+  std::vector<Vec3> pts(1 << 16);
+  for (auto& p : pts) p = {U(rng), U(rng), -c};
+  return pts;
+}
+const Vec3 kSquare[4] = {{0, 0, 0}, {0.25, 0, 0}, {0.25, 0.25, 0}, {0, 0.25, 0}};
+
+void BM_KernelScalar(benchmark::State& state) {
+  const auto pts = kernel_points(state.range(0) / 100.0);
+  for (auto _ : state)
+    for (const Vec3& p : pts) benchmark::DoNotOptimize(solver::detail::point_to_polygon(p, {0, 0, 1}, kSquare, 4));
+  state.counters["points/s"] = benchmark::Counter(double(pts.size()) * double(state.iterations()),
+                                                  benchmark::Counter::kIsRate);
+}
+
+void BM_KernelBatch(benchmark::State& state) {
+  const auto pts = kernel_points(state.range(0) / 100.0);
+  std::vector<double> out(pts.size());
+  for (auto _ : state) {
+    for (size_t i = 0; i < pts.size(); i += 4)
+      solver::detail::point_to_polygon_batch(&pts[i], 4, {0, 0, 1}, kSquare, 4, &out[i]);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["points/s"] = benchmark::Counter(double(pts.size()) * double(state.iterations()),
+                                                  benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
+BENCHMARK(BM_KernelScalar)->Arg(15)->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KernelBatch)->Arg(15)->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RawEmbreeOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRows)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
     ->Unit(benchmark::kMillisecond)->UseRealTime();

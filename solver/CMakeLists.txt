@@ -1,5 +1,6 @@
 rad_module(solver
   src/point_to_polygon.cpp
+  src/kernel_batch.cpp
   src/visibility.cpp
   src/patch_row.cpp
   src/sampling.cpp
@@ -12,3 +13,5 @@ rad_module(solver
   src/matrix_solvers.cpp
   src/summary.cpp)
 target_link_libraries(rad_solver PUBLIC rad::meshing PRIVATE embree TBB::tbb Eigen3::Eigen)
+# The vectorised kernel's square roots become vector instructions only without errno.
+set_source_files_properties(src/kernel_batch.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -17,6 +17,13 @@ constexpr int kMaxCorners = 32;
 /// streamed into the contour sum).
 double point_to_polygon(const Vec3& p, const Vec3& n, const Vec3* poly, int count);
 
+/// point_to_polygon() at `count` points sharing the unit normal `n` (the Gauss points of
+/// a receiver cell): 4 at a time in vector registers where the polygon lies wholly in
+/// front of a point and every edge subtends at most 90 degrees, the scalar kernel
+/// elsewhere. Equal to point_to_polygon to rounding (tested).
+void point_to_polygon_batch(const Vec3* pts, int count, const Vec3& n, const Vec3* poly, int np,
+                            double* out);
+
 namespace atan_detail {
 
 // atan on |u| <= tan(pi/8): u + u^3 P(u^2), P of degree 9, a Chebyshev interpolant of

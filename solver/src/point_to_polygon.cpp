@@ -234,6 +234,23 @@ struct Integrator {
     return point_to_polygon(x, recv_normal, s.poly, s.np);
   }
 
+  // f at `count` points (<= 9) at once: the vectorised kernel on those in front.
+  void f_batch(const Vec3* x, int count, double* out) const {
+    if (stats) stats->kernel_evaluations += count;
+    Vec3 front[9];
+    int index[9], m = 0;
+    for (int i = 0; i < count; ++i) {
+      out[i] = 0.0;
+      if (dot(s.normal, x[i] - s.point) > s.plane_eps) {
+        front[m] = x[i];
+        index[m++] = i;
+      }
+    }
+    double f[9];
+    point_to_polygon_batch(front, m, recv_normal, s.poly, s.np, f);
+    for (int i = 0; i < m; ++i) out[index[i]] = f[i];
+  }
+
   // 0: all vertices behind the shooter's plane, 1: all in front, 2: straddling.
   int side(const Vec3* v, int n) const {
     bool front = false, back = false;
@@ -312,19 +329,23 @@ struct Integrator {
       if (!(area > 0)) return 0.0;
       return area * f(((a + b + c) * a1 + (a + c + d) * a2) * (1.0 / (3.0 * area)));
     }
-    double sum = 0;
+    Vec3 pts[9];
+    double jws[9], fs[9];
+    int k = 0;
     area = 0;
     for (int i = 0; i < o; ++i)
-      for (int j = 0; j < o; ++j) {
+      for (int j = 0; j < o; ++j, ++k) {
         const double u = x[i], t = x[j];
-        const Vec3 p = a * ((1 - u) * (1 - t)) + b * (u * (1 - t)) + c * (u * t) + d * ((1 - u) * t);
+        pts[k] = a * ((1 - u) * (1 - t)) + b * (u * (1 - t)) + c * (u * t) + d * ((1 - u) * t);
         const Vec3 du = (b - a) * (1 - t) + (c - d) * t;
         const Vec3 dv = (d - a) * (1 - u) + (c - b) * u;
         // |du x dv| = |n . (du x dv)| for a planar cell: no sqrt per point.
-        const double jw = w[i] * w[j] * std::abs(dot(recv_normal, cross(du, dv)));
-        area += jw;
-        sum += jw * f(p);
+        jws[k] = w[i] * w[j] * std::abs(dot(recv_normal, cross(du, dv)));
+        area += jws[k];
       }
+    f_batch(pts, k, fs);
+    double sum = 0;
+    for (int i = 0; i < k; ++i) sum += jws[i] * fs[i];
     return sum;
   }
 

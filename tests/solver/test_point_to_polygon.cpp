@@ -247,3 +247,43 @@ TEST(ElementQuadrature, OnePointRuleOnTrianglesMeetsTheTolerance) {
       }
   EXPECT_GE(one_point_cases, 10);  // the single-point regime was exercised
 }
+
+// The vectorised kernel (kernels.h point_to_polygon_batch) against the scalar one, over
+// random points in front of, beside, close to and behind a tilted quad and a hexagon, in
+// batches of 1..9 points: equal to 1e-10 relative. (Both are exact formulas evaluated
+// differently -- half-angle polynomial against octant-reduced atan2 -- and far polygons
+// cancel: F ~ (size/d)^2 from edge terms ~ size/d, which amplifies rounding by d/size.)
+TEST(PointToPolygonBatch, MatchesTheScalarKernel) {
+  using rad::solver::detail::point_to_polygon_batch;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const std::vector<Vec3> quad{{0, 0, 1}, {1, 0, 1}, {1, 1, 1.2}, {0, 1, 1.2}};
+  std::vector<Vec3> hex;
+  for (int k = 0; k < 6; ++k) hex.push_back({0.3 * std::cos(k * M_PI / 3), 0.3 * std::sin(k * M_PI / 3), 0.5});
+  double worst = 0;
+  int evaluated = 0, nonzero = 0;
+  for (const std::vector<Vec3>* poly : {&quad, static_cast<const std::vector<Vec3>*>(&hex)})
+    for (int trial = 0; trial < 600; ++trial) {
+      const int count = 1 + trial % 9;
+      const double spread = trial % 3 == 0 ? 0.01 : (trial % 3 == 1 ? 1.0 : 5.0);
+      Vec3 pts[9];
+      for (int i = 0; i < count; ++i) pts[i] = {0.5 + spread * U(rng), 0.5 + spread * U(rng), 0.5 * U(rng)};
+      const Vec3 n = rad::meshing::normalized(Vec3{0.2 * U(rng), 0.2 * U(rng), 1});
+      double out[9];
+      point_to_polygon_batch(pts, count, n, poly->data(), static_cast<int>(poly->size()), out);
+      for (int i = 0; i < count; ++i) {
+        const double ref = point_to_polygon(pts[i], n, *poly);
+        ASSERT_TRUE(std::isfinite(out[i]));
+        if (ref == 0) {
+          EXPECT_EQ(out[i], 0.0);
+        } else {
+          worst = std::max(worst, std::abs(out[i] - ref) / ref);
+          ++nonzero;
+        }
+        ++evaluated;
+      }
+    }
+  EXPECT_GT(evaluated, 5000);
+  EXPECT_GT(nonzero, 2000);
+  EXPECT_LT(worst, 1e-10);
+}
