@@ -90,10 +90,10 @@ double one_point_ratio(double tolerance);
 /// element not strictly in front of the shooter's plane (offset `plane_eps`) count 0.
 ///   mean = (1/A_e) int_e F(dA(x) -> poly) dA(x) = F(A_e -> poly).
 /// Adaptive: a cell whose size h is small next to its distance d to the shooter takes one
-/// point (its centroid), then 2x2 / 3x3 Gauss points (quads) or the degree-2 / degree-4 rules
-/// (triangles) as h/d grows; larger cells, and cells straddling the shooter's plane, are
-/// split in four (to a fixed depth). Elements with more than 4 vertices are fanned into
-/// triangles first. `tolerance`: the relative error budget per element that picks the
+/// point (its centroid), then 2x2 / 3x3 Gauss points of its bilinear map as h/d grows;
+/// larger cells, and cells straddling the shooter's plane, are split (to a fixed depth).
+/// Triangles, and the fan of an element with more than 4 vertices, are quads with a
+/// collapsed edge. `tolerance`: the relative error budget per element that picks the
 /// rules and the splitting (FormFactorSettings::quadrature_tolerance).
 double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, const Vec3* poly,
                           int np, const Vec3& poly_normal, double plane_eps,

@@ -179,8 +179,8 @@ namespace {
 //     1 pt   7.8e-6  3.1e-5  7.8e-4  3.1e-3  1.2e-2  5.0e-2
 //     2x2    4e-11   7e-10   4e-7    6.6e-6  1.1e-4  1.6e-3
 //     3x3    -       -       6e-11   3.5e-9  2.1e-7  1.1e-5
-// so with a budget of ~1e-5 per element: one point below r = 0.006, 2x2 (or the degree-2
-// triangle rule) below 0.12, 3x3 (degree 4) below 0.4. Beyond, and for cells straddling
+// so with a budget of ~1e-5 per element: one point below r = 0.006, 2x2 below 0.12, 3x3
+// below 0.4. Beyond, and for cells straddling
 // the shooter's plane, the cell is integrated with both the 2- and the 3-point rule and
 // split in four unless they agree to kRelTol: an error estimate rather than h/d, because
 // nearly touching plates have h/d >> 1 everywhere yet an integrand that is flat except
@@ -269,8 +269,6 @@ struct Integrator {
   mutable bool density_set = false;
   mutable double first_area = 0;
 
-  double dist(const Vec3& x) const { return distance_to_convex_polygon(x, s.poly, s.np, s.normal); }
-
   // The rule for a cell from r = h / d (its diameter over its centroid's distance to the
   // shooter): 1..3 for the Gauss rules, 0 for the error-controlled path. The distance d
   // lies between |c - centroid| - radius and |c - centroid|; when those bounds already
@@ -349,22 +347,6 @@ struct Integrator {
     return sum;
   }
 
-  // The symmetric rules of degree 1, 2 (3 interior points) and 4 (Dunavant's 6 points)
-  // over the triangle t.
-  double tri_rule(const Vec3* t, int o, double& area) const {
-    area = 0.5 * length(cross(t[1] - t[0], t[2] - t[0]));
-    auto at = [&](double l0, double l1, double l2) { return f(t[0] * l0 + t[1] * l1 + t[2] * l2); };
-    if (o == 1) return area * at(1.0 / 3, 1.0 / 3, 1.0 / 3);
-    if (o == 2) {
-      const double p = 2.0 / 3, q = 1.0 / 6;
-      return area * (at(p, q, q) + at(q, p, q) + at(q, q, p)) / 3.0;
-    }
-    const double a1 = 0.445948490915965, b1 = 1 - 2 * a1, w1 = 0.223381589678011;
-    const double a2 = 0.091576213509771, b2 = 1 - 2 * a2, w2 = 0.109951743655322;
-    return area * (w1 * (at(a1, a1, b1) + at(a1, b1, a1) + at(b1, a1, a1)) +
-                   w2 * (at(a2, a2, b2) + at(a2, b2, a2) + at(b2, a2, a2)));
-  }
-
   // The integrand of a cell that a shooter edge passes over at a small height h_e (nearly
   // touching plates, a tiny patch just above a big element) drops from its plateau to
   // near 0 within ~h_e of the edge's footprint: a feature the cell's Gauss points can
@@ -372,9 +354,7 @@ struct Integrator {
   // (across the edge) until it is no wider than ~2 h_e. An edge lying in the receiver's
   // plane (a shared edge, h_e = 0) gives a bounded, log-smooth integrand that the rules
   // handle: not forced. Returns the axis to halve (0: u, 1: v) or -1.
-  int forced_split(const Vec3* v, int n) const {
-    if (n == 3) return forced_split_triangle(v);
-    if (n != 4) return -1;
+  int forced_split(const Vec3* v) const {
     const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
     const Vec3 U = (b + c - a - d) * 0.5, V = (c + d - a - b) * 0.5;
     const double lu = length(U), lv = length(V);
@@ -414,40 +394,20 @@ struct Integrator {
     return axis;
   }
 
-  // The same test for a triangle, split isotropically (returns 2 to split, else -1): its
-  // diameter against the height of any shooter edge whose footprint crosses it.
-  int forced_split_triangle(const Vec3* v) const {
-    const Vec3 m = (v[0] + v[1] + v[2]) * (1.0 / 3);
-    const double diam = std::max({length(v[1] - v[0]), length(v[2] - v[1]), length(v[0] - v[2])});
-    for (int k = 0; k < s.np; ++k) {
-      const Vec3& p0 = s.poly[k];
-      const Vec3 e = s.poly[(k + 1) % s.np] - p0;
-      const double len2 = dot(e, e);
-      if (!(len2 > 0)) continue;
-      const double t = std::min(1.0, std::max(0.0, dot(m - p0, e) / len2));
-      const Vec3 q = p0 + e * t - m;
-      const double up = dot(recv_normal, q);
-      const double hgt = std::abs(up);
-      if (!(hgt > 1e-9 * std::sqrt(len2)) || length(q - recv_normal * up) > diam + hgt) continue;
-      if (std::abs(dot(recv_normal, e)) / std::sqrt(len2) * diam > 0.5 * hgt) continue;
-      if (diam > 2 * hgt) return 2;
-    }
-    return -1;
-  }
-
   double halve(const Vec3* v, int axis, int depth) const {
     const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
     const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
     if (axis == 0) {
       const Vec3 k0[4] = {a, ab, cd, d}, k1[4] = {ab, b, c, cd};
-      return cell(k0, 4, depth + 1) + cell(k1, 4, depth + 1);
+      return cell(k0, depth + 1) + cell(k1, depth + 1);
     }
     const Vec3 k0[4] = {a, b, bc, da}, k1[4] = {da, bc, c, d};
-    return cell(k0, 4, depth + 1) + cell(k1, 4, depth + 1);
+    return cell(k0, depth + 1) + cell(k1, depth + 1);
   }
 
-  // Integral of f over a quad (n = 4) or triangle (n = 3) cell.
-  double cell(const Vec3* v, int n, int depth) const {
+  // Integral of f over a quad cell (bilinear, possibly with a collapsed edge: a triangle).
+  double cell(const Vec3* v, int depth) const {
+    constexpr int n = 4;
     const int sd = side(v, n);
     if (sd == 0) return 0.0;
     if (sd == 2 && !in_clip) {
@@ -462,7 +422,7 @@ struct Integrator {
       double sum = 0;
       for (int k = 1; k + 1 < m; ++k) {
         const Vec3 t[4] = {clipped[0], clipped[k], clipped[k + 1], clipped[k + 1]};
-        sum += cell(t, 4, depth + 1);
+        sum += cell(t, depth + 1);
       }
       in_clip = false;
       return sum;
@@ -475,12 +435,11 @@ struct Integrator {
     // A forced split needs a shooter edge within half the cell's width of its plane and
     // over it, i.e. d <= 1.25 h: impossible below r = 0.8, so far cells skip the test.
     if (r >= 0.5 && depth < kMaxDepth && cells < kMaxCells) {
-      const int axis = forced_split(v, n);
-      if (axis >= 0 && n == 4) return halve(v, axis, depth);
-      if (axis >= 0) return split_triangle(v, depth);
+      const int axis = forced_split(v);
+      if (axis >= 0) return halve(v, axis, depth);
     }
     double area;
-    auto rule = [&](int o) { return n == 4 ? quad_rule(v, o, area) : tri_rule(v, o, area); };
+    auto rule = [&](int order) { return quad_rule(v, order, area); };
     if (o > 0) return rule(o);
     const double q2 = rule(2), q3 = rule(3);
     // The first estimate (the whole element, or its first clipped piece) sets the error
@@ -502,33 +461,21 @@ struct Integrator {
     if (depth >= kMaxDepth || cells >= kMaxCells ||
         std::abs(q3 - q2) <= th.rel_tol * (std::abs(q3) + budget) + kAbsTol * area)
       return q3;
-    if (n == 4) {
-      const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
-      const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
-      // Anisotropic split: next to a shared edge or a contact line the integrand varies
-      // fast across the line and slowly along it, so halving only across it keeps the
-      // cells along the line long (a graded strip, ~2 cells per level instead of 2^level).
-      // The direction is the one with the larger second difference of the integrand
-      // through the cell's centre (5 kernel evaluations per split).
-      const Vec3 m = (a + b + c + d) * 0.25;
-      const double fm = 2 * f(m);
-      const double du = std::abs(f(da) - fm + f(bc)), dv = std::abs(f(ab) - fm + f(cd));
-      if (du > 4 * dv) return halve(v, 0, depth);
-      if (dv > 4 * du) return halve(v, 1, depth);
-      const Vec3 k0[4] = {a, ab, m, da}, k1[4] = {ab, b, bc, m}, k2[4] = {m, bc, c, cd},
-                 k3[4] = {da, m, cd, d};
-      return cell(k0, 4, depth + 1) + cell(k1, 4, depth + 1) + cell(k2, 4, depth + 1) +
-             cell(k3, 4, depth + 1);
-    }
-    return split_triangle(v, depth);
-  }
-
-  double split_triangle(const Vec3* v, int depth) const {
-    const Vec3 &a = v[0], &b = v[1], &c = v[2];
-    const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, ca = (c + a) * 0.5;
-    const Vec3 k0[3] = {a, ab, ca}, k1[3] = {ab, b, bc}, k2[3] = {ca, bc, c}, k3[3] = {ab, bc, ca};
-    return cell(k0, 3, depth + 1) + cell(k1, 3, depth + 1) + cell(k2, 3, depth + 1) +
-           cell(k3, 3, depth + 1);
+    const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
+    const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
+    // Anisotropic split: next to a shared edge or a contact line the integrand varies
+    // fast across the line and slowly along it, so halving only across it keeps the
+    // cells along the line long (a graded strip, ~2 cells per level instead of 2^level).
+    // The direction is the one with the larger second difference of the integrand
+    // through the cell's centre (5 kernel evaluations per split).
+    const Vec3 m = (a + b + c + d) * 0.25;
+    const double fm = 2 * f(m);
+    const double du = std::abs(f(da) - fm + f(bc)), dv = std::abs(f(ab) - fm + f(cd));
+    if (du > 4 * dv) return halve(v, 0, depth);
+    if (dv > 4 * du) return halve(v, 1, depth);
+    const Vec3 k0[4] = {a, ab, m, da}, k1[4] = {ab, b, bc, m}, k2[4] = {m, bc, c, cd},
+               k3[4] = {da, m, cd, d};
+    return cell(k0, depth + 1) + cell(k1, depth + 1) + cell(k2, depth + 1) + cell(k3, depth + 1);
   }
 };
 
@@ -557,16 +504,16 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
                 recv_normal, stats, cached};
   double integral = 0, area = 0;
   if (nr == 4) {
-    integral = in.cell(recv, 4, 0);
+    integral = in.cell(recv, 0);
     area = 0.5 * length(cross(recv[2] - recv[0], recv[3] - recv[1]));
   } else {
     for (int k = 1; k + 1 < nr; ++k) {
       // A triangle as a quad with a collapsed edge (a b c c): the bilinear map's Jacobian
       // vanishes there, the Gauss points stay inside, and the quads' anisotropic and forced
-      // splits apply (the symmetric triangle rules split only isotropically, which costs
-      // 2^depth cells along a shared edge).
+      // splits apply (isotropic triangle splits would cost 2^depth cells along a shared
+      // edge).
       const Vec3 t[4] = {recv[0], recv[k], recv[k + 1], recv[k + 1]};
-      integral += in.cell(t, 4, 0);
+      integral += in.cell(t, 0);
       area += 0.5 * length(cross(recv[k] - recv[0], recv[k + 1] - recv[0]));
     }
   }
