@@ -16,12 +16,6 @@
 namespace rad::solver::detail {
 namespace {
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-#define RAD_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define RAD_KERNEL_CLONES
-#endif
-
 typedef double v4d __attribute__((vector_size(32)));
 typedef long long v4i __attribute__((vector_size(32)));
 
@@ -54,7 +48,7 @@ typedef long long v4i __attribute__((vector_size(32)));
 
 constexpr double kInvPi = 0.31830988618379067154;  // (2 / (2 pi)): theta = 2 atan t
 
-RAD_KERNEL_CLONES
+RAD_CPU_CLONES
 void chunk(const double* px_, const double* py_, const double* pz_, const Vec3& n, const Vec3* poly,
            int np, double* out, int* ok) {
   v4d px, py, pz;

@@ -9,6 +9,15 @@ namespace rad::solver::detail {
 
 using meshing::Vec3;
 
+/// On a function definition: build it twice, for x86-64-v3 (AVX2, FMA) and the baseline,
+/// the CPU's version picked at load time (GCC function multiversioning; elsewhere a plain
+/// build). For the hot kernels whose vector or multiply-add form pays.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define RAD_CPU_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define RAD_CPU_CLONES
+#endif
+
 /// Largest vertex count the allocation-free paths accept (patch corners, element
 /// vertices). A convex polygon clipped by one plane gains at most one vertex.
 constexpr int kMaxCorners = 32;

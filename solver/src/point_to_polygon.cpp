@@ -87,11 +87,8 @@ class ContourSum {
 
 }  // namespace
 
-// Built twice, for x86-64-v3 (FMA, AVX2) and the baseline, picked at load time: the
-// kernel is a long chain of multiply-adds.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
-#endif
+// (A long chain of multiply-adds: the FMA build pays.)
+RAD_CPU_CLONES
 double point_to_polygon(const Vec3& p, const Vec3& n_in, const Vec3* poly, int count) {
   if (count < 3) return 0.0;
   // Callers pass unit normals (skip the sqrt then: the kernel runs several times per

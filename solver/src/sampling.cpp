@@ -3,11 +3,8 @@
 
 namespace rad::solver::detail {
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-// Built for AVX2 (x86-64-v3) and the baseline, picked at load time: the 32-bit integer
-// multiplies of the hashes vectorise only from AVX2 on.
-__attribute__((target_clones("arch=x86-64-v3", "default")))
-#endif
+// (The 32-bit integer multiplies of the hashes vectorise only from AVX2 on.)
+RAD_CPU_CLONES
 void sample_2d_pairs8(uint32_t first, const Scramble2& se, const Scramble2& sp, int m,
                      double* __restrict eu, double* __restrict ev, double* __restrict pu,
                      double* __restrict pv) {
