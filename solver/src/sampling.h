@@ -76,13 +76,8 @@ struct SobolDim1Table {
   }
 };
 
-inline const SobolDim1Table& sobol_dim1_table() {
-  static const SobolDim1Table table;
-  return table;
-}
-
 inline uint32_t sobol_dim1(uint32_t i) {
-  const SobolDim1Table& table = sobol_dim1_table();
+  static const SobolDim1Table table;
   return table.t[0][i & 0xffu] ^ table.t[1][(i >> 8) & 0xffu] ^ table.t[2][(i >> 16) & 0xffu] ^
          table.t[3][i >> 24];
 }
@@ -115,19 +110,6 @@ inline int net_digits(int n) {
   return m;
 }
 
-/// Bit reversal of bytes, for the short streams (m <= 8) of sample_2d.
-struct Reverse8Table {
-  uint8_t t[256];
-  Reverse8Table() {
-    for (int x = 0; x < 256; ++x) t[x] = static_cast<uint8_t>(reverse_bits(static_cast<uint32_t>(x)) >> 24);
-  }
-};
-
-inline const Reverse8Table& reverse8() {
-  static const Reverse8Table table;
-  return table;
-}
-
 /// Point i of a randomised (0,2)-sequence, in [0,1)^2, for streams of at most 2^m points.
 /// The leading m digits of each coordinate are Sobol's with a random digital shift (an
 /// xor), which keeps every aligned block of 2^k points a stratified (0,k,2)-net; the
@@ -138,29 +120,13 @@ inline const Reverse8Table& reverse8() {
 /// (so prefixes stay stratified); one stream plain, the other shuffled pairs the two
 /// surfaces' strata at random, so the ray ends cover cell pairs evenly rather than along
 /// a fixed diagonal.
-[[gnu::always_inline]] inline void sample_2d(uint32_t i, const Scramble2& s, int m, bool shuffled,
-                                             double& u, double& v) {
+inline void sample_2d(uint32_t i, const Scramble2& s, int m, bool shuffled, double& u, double& v) {
   const uint32_t low = (1u << m) - 1u;
-  uint32_t j = i;
-  uint32_t d0, d1;  // the Sobol' digits of point j
-  if (m <= 8 && i < 256u) {
-    // Streams of <= 256 points (every shadow-ray count in practice): the same values by
-    // byte tables. reverse_bits(i) = rev8[i] << 24 for i < 256, and only the top m bits
-    // of the scramble's permuted word survive `& low` after the outer reversal.
-    const Reverse8Table& r8 = reverse8();
-    if (shuffled)
-      j = r8.t[laine_karras_permutation(static_cast<uint32_t>(r8.t[i]) << 24, s.shuffle) >> 24] & low;
-    d0 = static_cast<uint32_t>(r8.t[j]) << 24;
-    d1 = sobol_dim1(j);
-  } else {
-    if (shuffled) j = nested_uniform_scramble(i, s.shuffle) & low;
-    d0 = sobol_dim0(j);
-    d1 = sobol_dim1(j);
-  }
+  const uint32_t j = shuffled ? (nested_uniform_scramble(i, s.shuffle) & low) : i;
   const uint32_t top = ~(0xffffffffu >> m);
   const uint32_t jitter_u = hash32(j ^ s.jitter), jitter_v = hash32(jitter_u ^ s.y);
-  const uint32_t bu = ((d0 ^ s.x) & top) | (jitter_u & ~top);
-  const uint32_t bv = ((d1 ^ s.y) & top) | (jitter_v & ~top);
+  const uint32_t bu = ((sobol_dim0(j) ^ s.x) & top) | (jitter_u & ~top);
+  const uint32_t bv = ((sobol_dim1(j) ^ s.y) & top) | (jitter_v & ~top);
   // +0.5 keeps u strictly inside (0,1), so the triangle map never takes sqrt(0).
   constexpr double k = 1.0 / 4294967296.0;
   u = (bu + 0.5) * k;
@@ -169,7 +135,8 @@ inline const Reverse8Table& reverse8() {
 
 /// sample_2d for the 8 points first .. first + 7 of the two streams of one ray batch at
 /// once -- `se` plain (the element's ends), `sp` shuffled (the patch's) -- into eu/ev and
-/// pu/pv: the same values bit for bit (tested), for m <= 8 (sample_2d's byte-table case).
+/// pu/pv: the same values bit for bit (tested), for streams of m <= 8 digits (<= 256 rays,
+/// every shadow-ray count in practice; longer streams use sample_2d).
 /// Points past the stream's 2^m are computed but meaningless (callers drop them). A
 /// fixed 8 lanes, so that the whole call is one pass of the vector units.
 void sample_2d_pairs8(uint32_t first, const Scramble2& se, const Scramble2& sp, int m,

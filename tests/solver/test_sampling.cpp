@@ -108,9 +108,10 @@ TEST(SolverSampling, ConvexSamplerStaysInsideAndIsUniform) {
   EXPECT_FALSE(degenerate.init(line, 3));
 }
 
-// sample_2d's byte-table path for short streams (m <= 8) gives bit for bit the points of
-// the general definition (Sobol' digits by reverse_bits / sobol_dim1, the shuffle by
-// nested_uniform_scramble), for both streams and many scrambles.
+// sample_2d gives bit for bit the points of its documented definition (Sobol' digits by
+// reverse_bits / sobol_dim1, the shuffle by nested_uniform_scramble) on short streams
+// (m <= 8), for both streams and many scrambles: the reference that the 8-wide form
+// below is held to, pinned so that a faster sample_2d cannot drift from it.
 TEST(SolverSampling, ShortStreamTablesMatchTheDefinition) {
   for (uint64_t h = 1; h < 200; ++h) {
     const Scramble2 s = make_scramble(mix64(h));
