@@ -82,16 +82,28 @@ struct PlaneFilterContext {
   double d[2];
   double offset_tolerance = 0;
   const TrianglePlane* triangles = nullptr;
-  // Per segment, a start plane of its own (nx, ny, nz, d, indexed by the ray's id; a zero
-  // normal is none), tested besides the planes above: one batch then holds the segments
-  // of many element/patch pairs.
-  const double* segment_planes = nullptr;
+  // Per segment, a start plane of its own (indexed by the ray's id; null: none), tested
+  // besides the planes above: one batch then holds the segments of many pairs. Read only
+  // on a hit, which is far rarer than a ray.
+  const SurfacePlane* const* segment_planes = nullptr;
 };
 
 // Two planes are "the same" when their normals agree to 1e-6 (1.4 mrad) and offsets to
 // offset_tolerance (1e-6 of the scene's extent): coplanar input polygons, as a modeller
 // or a mesher produces them, not surfaces that merely nearly touch.
 constexpr double kCoplanarCos = 1.0 - 1e-6;
+
+// Unit normal and offset of a surface plane for the filter; false when it has no normal.
+bool filter_plane(const SurfacePlane& sp, double* n, double& d) {
+  const double len2 = dot(sp.normal, sp.normal);
+  const Vec3 u = std::abs(len2 - 1.0) < 1e-12 ? sp.normal : normalized(sp.normal);
+  if (!(dot(u, u) > 0.5)) return false;
+  n[0] = u.x;
+  n[1] = u.y;
+  n[2] = u.z;
+  d = dot(u, sp.point);
+  return true;
+}
 
 bool same_plane(const TrianglePlane& t, const double* n, double d, double tolerance) {
   const double c = t.nx * n[0] + t.ny * n[1] + t.nz * n[2];
@@ -110,8 +122,9 @@ void coplanar_filter(const RTCFilterFunctionNArguments* args) {
     for (int k = 0; k < ctx->planes && !skip; ++k)
       skip = same_plane(t, ctx->n[k], ctx->d[k], ctx->offset_tolerance);
     if (!skip && ctx->segment_planes) {
-      const double* sp = ctx->segment_planes + 4 * size_t(RTCRayN_id(args->ray, args->N, i));
-      skip = same_plane(t, sp, sp[3], ctx->offset_tolerance);
+      const SurfacePlane* sp = ctx->segment_planes[RTCRayN_id(args->ray, args->N, i)];
+      double n[3], d;
+      skip = sp && filter_plane(*sp, n, d) && same_plane(t, n, d, ctx->offset_tolerance);
     }
     if (skip) args->valid[i] = 0;
   }
@@ -304,22 +317,6 @@ int Visibility::count_visible(const Vec3* from, const Vec3* to, int count, uint8
   return count_visible_between(from, to, count, nullptr, nullptr, out);
 }
 
-namespace {
-
-// Unit normal and offset of a surface plane for the filter; false when it has no normal.
-bool filter_plane(const SurfacePlane& sp, double* n, double& d) {
-  const double len2 = dot(sp.normal, sp.normal);
-  const Vec3 u = std::abs(len2 - 1.0) < 1e-12 ? sp.normal : normalized(sp.normal);
-  if (!(dot(u, u) > 0.5)) return false;
-  n[0] = u.x;
-  n[1] = u.y;
-  n[2] = u.z;
-  d = dot(u, sp.point);
-  return true;
-}
-
-}  // namespace
-
 int Visibility::count_visible_between(const Vec3* from, const Vec3* to, int count,
                                       const SurfacePlane* from_plane,
                                       const SurfacePlane* to_plane, uint8_t* out) const {
@@ -338,22 +335,7 @@ int Visibility::count_visible_batch(const Vec3* from, const Vec3* to, int count,
   if (count <= 0) return 0;
   PlaneFilterContext context;
   if (to_plane && filter_plane(*to_plane, context.n[0], context.d[0])) context.planes = 1;
-  // Consecutive segments usually share their start plane (one pair's rays): convert each
-  // distinct plane once.
-  thread_local std::vector<double> planes;
-  planes.resize(4 * static_cast<size_t>(count));
-  const SurfacePlane* last = nullptr;
-  for (int i = 0; i < count; ++i) {
-    double* p = &planes[4 * static_cast<size_t>(i)];
-    const SurfacePlane* sp = from_planes ? from_planes[i] : nullptr;
-    if (sp && sp == last) {
-      std::copy(p - 4, p, p);
-      continue;
-    }
-    last = sp;
-    if (!sp || !filter_plane(*sp, p, p[3])) p[0] = p[1] = p[2] = p[3] = 0.0;
-  }
-  context.segment_planes = planes.data();
+  context.segment_planes = from_planes;
   return impl_->trace(from, to, count, context, out);
 }
 
