@@ -348,10 +348,17 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
           }
         }
         if (pr.f < 0) {
-          const meshing::Element& e = hierarchy.elements[static_cast<size_t>(pr.element)];
-          for (size_t k = 0; k < e.vertices.size(); ++k)
-            elem_pts[k] = hierarchy.vertices[static_cast<size_t>(e.vertices[k])];
-          pr.f = unoccluded(pr, elem_pts);
+          // The element's vertices: kept in round 1 as its sampling polygon when it lies
+          // wholly in front, else gathered again (the polygon kept is the clipped one).
+          const Vec3* pts = elem_pts;
+          if (pr.elem_front) {
+            pts = &S.poly[static_cast<size_t>(pr.elem_first)];
+          } else {
+            const meshing::Element& e = hierarchy.elements[static_cast<size_t>(pr.element)];
+            for (size_t k = 0; k < e.vertices.size(); ++k)
+              elem_pts[k] = hierarchy.vertices[static_cast<size_t>(e.vertices[k])];
+          }
+          pr.f = unoccluded(pr, pts);
           if (!(pr.f > 0)) {
             pr.v = 0.0;
             continue;
