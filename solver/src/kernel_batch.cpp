@@ -1,7 +1,7 @@
 // Lambert's point-to-polygon kernel at 4 points at once (the Gauss points of one receiver
 // cell against one shooter), vectorised: GCC vector types, built for x86-64-v3 (AVX2,
 // FMA) and the baseline, the CPU's version picked at load time. The lanes take the
-// common case -- polygon wholly in front of the point (no clipping), every edge seen
+// common case -- polygon in front of the point (no clipping), every edge seen
 // under at most 90 degrees -- by the half-angle form of each edge's angle, which needs
 // neither atan2 nor a division by |a x b|:
 //   theta = 2 atan(t),  t = |a x b| / (|a||b| + a.b) = tan(theta / 2) <= 1,
@@ -49,13 +49,19 @@ typedef long long v4i __attribute__((vector_size(32)));
 constexpr double kInvPi = 0.31830988618379067154;  // (2 / (2 pi)): theta = 2 atan t
 
 RAD_CPU_CLONES
-void chunk(const double* px_, const double* py_, const double* pz_, const Vec3& n, const Vec3* poly,
-           int np, double* out, int* ok) {
+void chunk(const double* px_, const double* py_, const double* pz_, const double* nx_,
+           const double* ny_, const double* nz_, const Vec3* poly, int np, double* out, int* ok) {
   v4d px, py, pz;
+  struct {
+    v4d x, y, z;
+  } n;
   for (int l = 0; l < 4; ++l) {
     px[l] = px_[l];
     py[l] = py_[l];
     pz[l] = pz_[l];
+    n.x[l] = nx_[l];
+    n.y[l] = ny_[l];
+    n.z[l] = nz_[l];
   }
   const v4d zero = px * 0;
   v4d lowest = zero + 1e300, scale2 = zero;
@@ -64,10 +70,14 @@ void chunk(const double* px_, const double* py_, const double* pz_, const Vec3& 
     lowest = vmin(lowest, n.x * vx + n.y * vy + n.z * vz);
     scale2 = vmax(scale2, vx * vx + vy * vy + vz * vz);
   }
-  // point_to_polygon clips at offset = 1e-9 max(scale, |p|_inf); wholly in front means
-  // lowest >= offset, compared here squared.
+  // point_to_polygon clips at offset = 1e-9 max(scale, |p|_inf). The lanes take a
+  // polygon in front of the point up to that offset -- lowest >= -offset, compared here
+  // squared -- unclipped: corners in the point's plane (a wall meeting the shooter's
+  // edge), at rounding level on either side, cut off or add a sliver of height <= offset,
+  // which changes F by ~(offset / d)^2 (horizon weighting is quadratic), far below
+  // rounding. Deeper corners take the scalar kernel's clipping.
   const v4d pinf = vmax(vabs(px), vmax(vabs(py), vabs(pz)));
-  v4i good = (lowest > 0) & (lowest * lowest >= 1e-18 * vmax(scale2, pinf * pinf));
+  v4i good = (lowest >= 0) | (lowest * lowest <= 1e-18 * vmax(scale2, pinf * pinf));
   v4d ax = poly[np - 1].x - px, ay = poly[np - 1].y - py, az = poly[np - 1].z - pz;
   v4d la2 = ax * ax + ay * ay + az * az;
   v4d sum = zero;
@@ -99,33 +109,58 @@ void chunk(const double* px_, const double* py_, const double* pz_, const Vec3& 
 
 }  // namespace
 
-void point_to_polygon_batch(const Vec3* pts, int count, const Vec3& n, const Vec3* poly, int np,
-                            double* out) {
+namespace {
+
+// Points pts[i] with normals normals[i * nstride] (nstride 0: one normal for all).
+void batch(const Vec3* pts, const Vec3* normals, int nstride, int count, const Vec3* poly, int np,
+           double* out) {
   if (count <= 0) return;
-  // The lanes assume a unit normal and at least 3 corners (as from the quadrature); a
-  // single point is not worth a padded chunk.
-  if (count == 1 || np < 3 || !(std::abs(dot(n, n) - 1.0) < 1e-12)) {
-    for (int i = 0; i < count; ++i) out[i] = point_to_polygon(pts[i], n, poly, np);
+  auto scalar = [&](int i) {
+    return point_to_polygon(pts[i], normals[static_cast<size_t>(i) * nstride], poly, np);
+  };
+  // The lanes assume unit normals and at least 3 corners (as from the quadrature and the
+  // meshing); a single point is not worth a padded chunk.
+  if (count == 1 || np < 3) {
+    for (int i = 0; i < count; ++i) out[i] = scalar(i);
     return;
   }
   for (int first = 0; first < count; first += 4) {
     const int m = std::min(4, count - first);
     if (m == 1) {
-      out[first] = point_to_polygon(pts[first], n, poly, np);
+      out[first] = scalar(first);
       break;
     }
-    alignas(32) double px[4], py[4], pz[4], f[4];
+    alignas(32) double px[4], py[4], pz[4], nx[4], ny[4], nz[4], f[4];
     alignas(32) int ok[4];
+    bool unit = true;
     for (int l = 0; l < 4; ++l) {
-      const Vec3& p = pts[first + std::min(l, m - 1)];  // pad with the last point
+      const int i = first + std::min(l, m - 1);  // pad with the last point
+      const Vec3& p = pts[i];
+      const Vec3& n = normals[static_cast<size_t>(i) * nstride];
       px[l] = p.x;
       py[l] = p.y;
       pz[l] = p.z;
+      nx[l] = n.x;
+      ny[l] = n.y;
+      nz[l] = n.z;
+      unit &= std::abs(dot(n, n) - 1.0) < 1e-12;
     }
-    chunk(px, py, pz, n, poly, np, f, ok);
+    if (unit) chunk(px, py, pz, nx, ny, nz, poly, np, f, ok);
     for (int l = 0; l < m; ++l)
-      out[first + l] = (ok[l] && std::isfinite(f[l])) ? f[l] : point_to_polygon(pts[first + l], n, poly, np);
+      out[first + l] = (unit && ok[l] && std::isfinite(f[l])) ? f[l] : scalar(first + l);
   }
+}
+
+}  // namespace
+
+void point_to_polygon_batch(const Vec3* pts, int count, const Vec3& n, const Vec3* poly, int np,
+                            double* out) {
+  batch(pts, &n, 0, count, poly, np, out);
+}
+
+void point_to_polygon_batch(const Vec3* pts, const Vec3* normals, int count, const Vec3* poly,
+                            int np, double* out) {
+  batch(pts, normals, 1, count, poly, np, out);
 }
 
 }  // namespace rad::solver::detail

@@ -27,11 +27,17 @@ constexpr int kMaxCorners = 32;
 double point_to_polygon(const Vec3& p, const Vec3& n, const Vec3* poly, int count);
 
 /// point_to_polygon() at `count` points sharing the unit normal `n` (the Gauss points of
-/// a receiver cell): 4 at a time in vector registers where the polygon lies wholly in
-/// front of a point and every edge subtends at most 90 degrees, the scalar kernel
-/// elsewhere. Equal to point_to_polygon to rounding (tested).
+/// a receiver cell): 4 at a time in vector registers where the polygon lies in front of a
+/// point (to the scalar kernel's clip offset: corners in the point's plane too) and every
+/// edge subtends at most 90 degrees, the scalar kernel elsewhere. Equal to
+/// point_to_polygon to rounding (tested).
 void point_to_polygon_batch(const Vec3* pts, int count, const Vec3& n, const Vec3* poly, int np,
                             double* out);
+
+/// The same with a unit normal per point (normals[i] at pts[i]): the centroids of many
+/// receiving elements at once.
+void point_to_polygon_batch(const Vec3* pts, const Vec3* normals, int count, const Vec3* poly,
+                            int np, double* out);
 
 namespace atan_detail {
 

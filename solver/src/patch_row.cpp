@@ -70,6 +70,9 @@ struct Scratch {
   std::vector<Vec3> from, to, from2, to2;
   std::vector<uint8_t> hit, hit2;
   std::vector<const SurfacePlane*> planes, planes2;
+  std::vector<int> far;  // pairs whose F is the centroid rule, batched
+  std::vector<Vec3> far_pts, far_normals;
+  std::vector<double> far_f;
 };
 
 // Kernel-weighted visibility sums over n rays: w = cos_e cos_p / r^4 of each ray.
@@ -152,22 +155,55 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   const double one_point = detail::one_point_ratio(quadrature_tolerance);
   const int m = rays > 0 ? detail::net_digits(rays) : 2;
 
-  // (A_j / A_p) F(A_j -> patch) of a pair, unoccluded: Lambert's point kernel averaged
-  // over the element by adaptive quadrature (the centroid alone is off by O((h/d)^2) for
-  // close pairs). A far element wholly in front -- its diameter over a lower bound of its
-  // distance to the patch below the quadrature's one-point threshold -- is what the
-  // quadrature would integrate by the centroid rule anyway: done here without its set-up.
-  auto unoccluded = [&](const Pair& pr, const Vec3* pts) {
-    const meshing::Element& e = hierarchy.elements[static_cast<size_t>(pr.element)];
-    const int ne = static_cast<int>(e.vertices.size());
-    double f;
-    if (pr.elem_front && pr.d_cc - patch_radius > 0 &&
-        2 * pr.e_radius < one_point * (pr.d_cc - patch_radius))
-      f = detail::point_to_polygon(e.centroid, e.normal, corners, nc);
-    else
-      f = detail::element_to_polygon(pts, ne, e.normal, corners, nc, P.normal, eps_p, nullptr,
-                                     quadrature_tolerance);
-    return e.area * inv_area * f;
+  // (A_j / A_p) F(A_j -> patch) of every pair of the block still without it (f < 0) and
+  // not found hidden (v != 0): Lambert's point kernel averaged over the element by
+  // adaptive quadrature (the centroid alone is off by O((h/d)^2) for close pairs). A far
+  // element wholly in front -- its diameter over a lower bound of its distance to the
+  // patch below the quadrature's one-point threshold -- is what the quadrature would
+  // integrate by the centroid rule anyway: those are done without its set-up, their
+  // centroids 4 at a time in the vectorised kernel.
+  auto unoccluded = [&](Scratch& S, Vec3* elem_pts) {
+    S.far.clear();
+    for (size_t i = 0; i < S.pairs.size(); ++i) {
+      Pair& pr = S.pairs[i];
+      if (!(pr.f < 0) || pr.v == 0.0) continue;
+      if (pr.elem_front && pr.d_cc - patch_radius > 0 &&
+          2 * pr.e_radius < one_point * (pr.d_cc - patch_radius)) {
+        S.far.push_back(static_cast<int>(i));
+        continue;
+      }
+      const meshing::Element& e = hierarchy.elements[static_cast<size_t>(pr.element)];
+      const int ne = static_cast<int>(e.vertices.size());
+      // The element's vertices: kept in round 1 as its sampling polygon when it lies
+      // wholly in front, else gathered again (the polygon kept is the clipped one).
+      const Vec3* pts = elem_pts;
+      if (pr.elem_front && pr.elem_count == ne) {
+        pts = &S.poly[static_cast<size_t>(pr.elem_first)];
+      } else {
+        for (int k = 0; k < ne; ++k)
+          elem_pts[k] = hierarchy.vertices[static_cast<size_t>(e.vertices[static_cast<size_t>(k)])];
+      }
+      pr.f = e.area * inv_area *
+             detail::element_to_polygon(pts, ne, e.normal, corners, nc, P.normal, eps_p, nullptr,
+                                        quadrature_tolerance);
+    }
+    const size_t nf = S.far.size();
+    if (nf == 0) return;
+    S.far_pts.resize(nf);
+    S.far_normals.resize(nf);
+    S.far_f.resize(nf);
+    for (size_t i = 0; i < nf; ++i) {
+      const meshing::Element& e =
+          hierarchy.elements[static_cast<size_t>(S.pairs[static_cast<size_t>(S.far[i])].element)];
+      S.far_pts[i] = e.centroid;
+      S.far_normals[i] = e.normal;
+    }
+    detail::point_to_polygon_batch(S.far_pts.data(), S.far_normals.data(), static_cast<int>(nf),
+                                   corners, nc, S.far_f.data());
+    for (size_t i = 0; i < nf; ++i) {
+      Pair& pr = S.pairs[static_cast<size_t>(S.far[i])];
+      pr.f = hierarchy.elements[static_cast<size_t>(pr.element)].area * inv_area * S.far_f[i];
+    }
   };
 
   tbb::parallel_for(tbb::blocked_range<int>(0, blocks), [&](const tbb::blocked_range<int>& r) {
@@ -257,11 +293,8 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         // With shadow rays the unoccluded F waits for the first rays: a pair they find
         // wholly hidden needs no quadrature.
         pr.f = -1.0;
-        if (rays <= 0) {
-          pr.f = unoccluded(pr, elem_pts);
-          if (!(pr.f > 0)) continue;
-        }
         pr.v = 1.0;
+        pr.elem_count = 0;
         pr.more_first = -1;
         if (rays > 0) {
           // Ray ends only on the parts of each surface that face the other: a ray from
@@ -316,6 +349,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       if (S.pairs.empty()) continue;
       auto& out = parts[static_cast<size_t>(b)];
       if (rays <= 0) {
+        unoccluded(S, elem_pts);
         for (const Pair& pr : S.pairs) {
           const float value = static_cast<float>(pr.f);
           if (value > 0) out.push_back({pr.element, value});
@@ -336,34 +370,22 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       S.from2.clear();
       S.to2.clear();
       S.planes2.clear();
+      for (Pair& pr : S.pairs) {
+        if (!pr.sampled) continue;
+        int seen = 0;
+        for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
+        pr.seen = seen;
+        if (!pr.close && seen == 0) pr.v = 0.0;  // hidden: no quadrature either
+      }
+      unoccluded(S, elem_pts);
       ConvexSampler es, ps;
       for (Pair& pr : S.pairs) {
-        int seen = 0;
-        if (pr.sampled) {
-          for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
-          pr.seen = seen;
-          if (!pr.close && seen == 0) {  // hidden: no quadrature either
-            pr.v = 0.0;
-            continue;
-          }
+        if (pr.v == 0.0) continue;
+        if (!(pr.f > 0)) {
+          pr.v = 0.0;
+          continue;
         }
-        if (pr.f < 0) {
-          // The element's vertices: kept in round 1 as its sampling polygon when it lies
-          // wholly in front, else gathered again (the polygon kept is the clipped one).
-          const Vec3* pts = elem_pts;
-          if (pr.elem_front) {
-            pts = &S.poly[static_cast<size_t>(pr.elem_first)];
-          } else {
-            const meshing::Element& e = hierarchy.elements[static_cast<size_t>(pr.element)];
-            for (size_t k = 0; k < e.vertices.size(); ++k)
-              elem_pts[k] = hierarchy.vertices[static_cast<size_t>(e.vertices[k])];
-          }
-          pr.f = unoccluded(pr, pts);
-          if (!(pr.f > 0)) {
-            pr.v = 0.0;
-            continue;
-          }
-        }
+        const int seen = pr.seen;
         if (!pr.sampled) continue;
         if (!pr.close && seen == pr.ray_count) continue;  // v = 1
         if (pr.ray_count >= rays) continue;               // weighted below

@@ -287,3 +287,42 @@ TEST(PointToPolygonBatch, MatchesTheScalarKernel) {
   EXPECT_GT(nonzero, 2000);
   EXPECT_LT(worst, 1e-10);
 }
+
+// The per-point-normal form, on the case it was widened for: receiving points on a floor
+// and a wall meeting the shooter's edge, so that shooter corners lie in the points'
+// planes (exactly, and at +-1e-13 -- rounding level -- on either side), the vector lanes
+// taking them unclipped. Equal to the scalar kernel (which clips at its offset) to 1e-10
+// relative; corners a real distance behind (1e-3) still go to the scalar clipping and
+// match too.
+TEST(PointToPolygonBatch, PerPointNormalsAndCornersInThePointsPlane) {
+  using rad::solver::detail::point_to_polygon_batch;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(0.01, 1);
+  double worst = 0;
+  int nonzero = 0;
+  for (double dz : {0.0, 1e-13, -1e-13, -1e-3}) {
+    // Shooter: the wall x = 0, y in [0.2, 0.8], z in [dz, 1] (its bottom edge on the floor).
+    const std::vector<Vec3> wall{{0, 0.2, dz}, {0, 0.8, dz}, {0, 0.8, 1}, {0, 0.2, 1}};
+    Vec3 pts[23], normals[23];
+    for (int i = 0; i < 23; ++i) {
+      if (i % 2 == 0) {  // on the floor z = 0, facing up
+        pts[i] = {U(rng), U(rng), 0};
+        normals[i] = {0, 0, 1};
+      } else {  // on the wall y = 0, normals tilted a little: a different normal per lane
+        pts[i] = {U(rng), 0, U(rng)};
+        normals[i] = rad::meshing::normalized(Vec3{0.1 * U(rng), 1, 0.1 * U(rng)});
+      }
+    }
+    double out[23];
+    point_to_polygon_batch(pts, normals, 23, wall.data(), 4, out);
+    for (int i = 0; i < 23; ++i) {
+      const double ref = point_to_polygon(pts[i], normals[i], wall);
+      ASSERT_TRUE(std::isfinite(out[i]));
+      ASSERT_GT(ref, 0) << i;
+      worst = std::max(worst, std::abs(out[i] - ref) / ref);
+      ++nonzero;
+    }
+  }
+  EXPECT_EQ(nonzero, 4 * 23);
+  EXPECT_LT(worst, 1e-10);
+}
