@@ -10,6 +10,7 @@ target_link_libraries(bench_form_factors PRIVATE rad::solver rad::meshing embree
 # (and solver/src for the internal kernels.h of the kernel benchmarks)
 target_include_directories(bench_form_factors PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
                                                       ${PROJECT_SOURCE_DIR}/solver/src)
+target_compile_definitions(bench_form_factors PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # bench_solvers: time to accuracy of the four solvers on the Cornell box (a plain main).
 add_executable(bench_solvers bench_solvers.cpp)
 target_link_libraries(bench_solvers PRIVATE rad::solver rad::meshing rad_warnings)

@@ -14,9 +14,12 @@
 #include <atomic>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "hand_scene.h"
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
 #include "rad/solver/form_factor.h"
 #include "rad/solver/form_factors.h"
 #include "kernels.h"
@@ -48,8 +51,7 @@ struct Raw {
   RTCScene rtc = nullptr;
   std::vector<float> org, dir, len;  // 3 + 3 + 1 floats per segment
   size_t count = 0;
-  Raw() {
-    const auto& H = scene().hierarchy;
+  explicit Raw(const meshing::Hierarchy& H) {
     device = rtcNewDevice(nullptr);
     rtc = rtcNewScene(device);
     rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_HIGH);
@@ -138,12 +140,27 @@ struct Raw {
 };
 
 const Raw& raw() {
-  static const Raw r;
+  static const Raw r(scene().hierarchy);
   return r;
 }
 
-void BM_RawEmbreeOccluded(benchmark::State& state) {
-  const Raw& r = raw();
+// The bundled office (data/office, 62k elements at its default meshing): a real scene,
+// with a deeper BVH and most pairs culled whole, beside the small box above.
+const meshing::Hierarchy& office() {
+  static const meshing::Hierarchy h = [] {
+    const meshing::Scene sc =
+        meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/office/office.toml");
+    return meshing::build_hierarchy(sc, meshing::resolve_options(sc, {}));
+  }();
+  return h;
+}
+
+const Raw& raw_office() {
+  static const Raw r(office());
+  return r;
+}
+
+void raw_occluded(benchmark::State& state, const Raw& r) {
   tbb::task_arena arena(int(state.range(0)));
   uint64_t rays = 0;
   for (auto _ : state) {
@@ -153,16 +170,20 @@ void BM_RawEmbreeOccluded(benchmark::State& state) {
   state.counters["rays/s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
 }
 
+void BM_RawEmbreeOccluded(benchmark::State& state) { raw_occluded(state, raw()); }
+void BM_OfficeRawEmbreeOccluded(benchmark::State& state) { raw_occluded(state, raw_office()); }
+
 // Every patch's ray-cast row (16 rays per pair at most): rays/s counts the shadow rays,
 // but the time includes everything else in patch_row (culling, the receiver quadrature,
 // sampling, the coplanarity filter), which is the point of the comparison. Second
 // argument: the quadrature tolerance as -log10 (3: the bake's default --ff-tolerance,
 // 5: patch_row's and viewfactors' default).
-void BM_RaycastRows(benchmark::State& state) {
-  const auto& H = scene().hierarchy;
+// Rows of patches 0, stride, 2 stride, ... of H (in parallel, as the bake computes them).
+void raycast_rows(benchmark::State& state, const meshing::Hierarchy& H, int stride) {
   solver::Visibility vis(H);
   tbb::task_arena arena(int(state.range(0)));
   const double tol = std::pow(10.0, -double(state.range(1)));
+  const int rows = (int(H.patches.size()) + stride - 1) / stride;
   uint64_t entries = 0;
   std::atomic<uint64_t> stored{0};
   for (auto _ : state) {
@@ -170,18 +191,23 @@ void BM_RaycastRows(benchmark::State& state) {
     // (solver/src/system.cpp): one row alone has too few blocks to keep two threads busy
     // to its end.
     arena.execute([&] {
-      tbb::parallel_for(0, int(H.patches.size()), [&](int p) {
-        stored.fetch_add(solver::patch_row(H, vis, p, 16, 1, tol).size(), std::memory_order_relaxed);
+      tbb::parallel_for(0, rows, [&](int k) {
+        stored.fetch_add(solver::patch_row(H, vis, k * stride, 16, 1, tol).size(), std::memory_order_relaxed);
       });
     });
   }
   entries = stored.load();
-  const double pairs = double(H.elements.size()) * double(H.patches.size()) * double(state.iterations());
+  const double pairs = double(H.elements.size()) * double(rows) * double(state.iterations());
   state.counters["rays/s"] = benchmark::Counter(double(vis.rays_cast()), benchmark::Counter::kIsRate);
   state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
   state.counters["rays/entry"] = double(vis.rays_cast()) / double(std::max<uint64_t>(entries, 1));
   state.counters["entries"] = double(entries) / double(state.iterations());
 }
+
+void BM_RaycastRows(benchmark::State& state) { raycast_rows(state, scene().hierarchy, 1); }
+
+// Every 64th of the office's patches (the whole matrix is most of the bake's ~10 s).
+void BM_OfficeRaycastRows(benchmark::State& state) { raycast_rows(state, office(), 64); }
 
 // The unoccluded rows (no rays): the cost of culling and the receiver quadrature alone.
 void BM_RaycastRowsNoRays(benchmark::State& state) {
@@ -253,6 +279,9 @@ BENCHMARK(BM_RawEmbreeOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->
 BENCHMARK(BM_RaycastRows)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRowsNoRays)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OfficeRawEmbreeOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OfficeRaycastRows)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_HemicubeRows)->Args({1, 64})->Args({2, 64})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
