@@ -173,6 +173,40 @@ void raw_occluded(benchmark::State& state, const Raw& r) {
 void BM_RawEmbreeOccluded(benchmark::State& state) { raw_occluded(state, raw()); }
 void BM_OfficeRawEmbreeOccluded(benchmark::State& state) { raw_occluded(state, raw_office()); }
 
+// The same segments through the loop's own BVH (solver::Visibility: robust traversal, the
+// coplanarity filter, each segment with its start plane, 16-wide packets): what tracing
+// costs as the form-factor loop must trace, without the loop around it.
+void visibility_occluded(benchmark::State& state, const meshing::Hierarchy& H, const Raw& r) {
+  solver::Visibility vis(H);
+  std::vector<Vec3> from(r.count), to(r.count);
+  for (size_t k = 0; k < r.count; ++k) {
+    from[k] = {r.org[3 * k], r.org[3 * k + 1], r.org[3 * k + 2]};
+    const double l = r.len[k];
+    to[k] = from[k] + Vec3{r.dir[3 * k] * l, r.dir[3 * k + 1] * l, r.dir[3 * k + 2] * l};
+  }
+  // Start planes: a plane through each segment's start facing along it (a stand-in for
+  // its element's: the filter reads and tests it on every hit, as in the loop).
+  std::vector<solver::SurfacePlane> planes(r.count / 16);
+  std::vector<const solver::SurfacePlane*> ptrs(r.count);
+  for (size_t k = 0; k < r.count; ++k) {
+    if (k % 16 == 0) planes[k / 16] = {from[k], meshing::normalized(to[k] - from[k])};
+    ptrs[k] = &planes[k / 16];
+  }
+  tbb::task_arena arena(int(state.range(0)));
+  constexpr size_t kBatch = 2048;  // segments per call, about a block's first rays
+  for (auto _ : state)
+    arena.execute([&] {
+      tbb::parallel_for(size_t(0), (r.count + kBatch - 1) / kBatch, [&](size_t b) {
+        const size_t first = b * kBatch, n = std::min(kBatch, r.count - first);
+        benchmark::DoNotOptimize(vis.count_visible_batch(&from[first], &to[first], int(n), &ptrs[first],
+                                                         nullptr));
+      });
+    });
+  state.counters["rays/s"] = benchmark::Counter(double(vis.rays_cast()), benchmark::Counter::kIsRate);
+}
+void BM_VisibilityOccluded(benchmark::State& state) { visibility_occluded(state, scene().hierarchy, raw()); }
+void BM_OfficeVisibilityOccluded(benchmark::State& state) { visibility_occluded(state, office(), raw_office()); }
+
 // Every patch's ray-cast row (16 rays per pair at most): rays/s counts the shadow rays,
 // but the time includes everything else in patch_row (culling, the receiver quadrature,
 // sampling, the coplanarity filter), which is the point of the comparison. Second
@@ -276,11 +310,13 @@ void BM_KernelBatch(benchmark::State& state) {
 BENCHMARK(BM_KernelScalar)->Arg(15)->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_KernelBatch)->Arg(15)->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RawEmbreeOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VisibilityOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRows)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRowsNoRays)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OfficeRawEmbreeOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OfficeVisibilityOccluded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OfficeRaycastRows)->Args({1, 3})->Args({2, 3})->Args({1, 5})->Args({2, 5})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_HemicubeRows)->Args({1, 64})->Args({2, 64})
