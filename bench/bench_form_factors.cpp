@@ -15,6 +15,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hand_scene.h"
@@ -45,11 +46,15 @@ const test::HandScene& scene() {
 
 // Raw Embree: the scene's input triangles, no filter, rtcOccluded16 (incoherent) on precomputed
 // segments shaped like the form-factor rays (16 per random element/patch pair that face
-// each other, ends uniform on both), parallel over packets.
+// each other, ends uniform on both; the pairs in the loop's order, by patch and then
+// element), parallel over packets.
 struct Raw {
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;
   std::vector<float> org, dir, len;  // 3 + 3 + 1 floats per segment
+  // Per pair (16 segments each): its patch, the element's plane and the patch's.
+  std::vector<int> patch;
+  std::vector<solver::SurfacePlane> start, end;
   size_t count = 0;
   explicit Raw(const meshing::Hierarchy& H) {
     device = rtcNewDevice(nullptr);
@@ -78,15 +83,25 @@ struct Raw {
       const Vec3 a = q[0] + (q[1] - q[0]) * u, b = q[3] + (q[2] - q[3]) * u;
       return a + (b - a) * v;
     };
-    const int pairs = 1 << 15;
-    for (int k = 0; k < pairs;) {
-      const auto& e = H.elements[size_t(rng() % H.elements.size())];
-      const auto& p = H.patches[size_t(rng() % H.patches.size())];
+    std::vector<std::pair<int, int>> chosen;  // (patch, element)
+    while (chosen.size() < (1u << 15)) {
+      const int ei = int(rng() % H.elements.size()), pi = int(rng() % H.patches.size());
+      const auto& e = H.elements[size_t(ei)];
+      const auto& p = H.patches[size_t(pi)];
       if (e.polygon == p.polygon || dot(p.normal, e.centroid - p.centroid) <= 0 ||
           dot(e.normal, p.centroid - e.centroid) <= 0)
         continue;
+      chosen.push_back({pi, ei});
+    }
+    std::sort(chosen.begin(), chosen.end());
+    for (const auto& [pi, ei] : chosen) {
+      const auto& e = H.elements[size_t(ei)];
+      const auto& p = H.patches[size_t(pi)];
       std::vector<Vec3> ev;
       for (int v : e.vertices) ev.push_back(H.vertices[size_t(v)]);
+      patch.push_back(pi);
+      start.push_back({e.centroid, e.normal});
+      end.push_back({p.centroid, p.normal});
       for (int r = 0; r < 16; ++r) {
         const Vec3 a = point_on(ev), b = point_on(p.corners);
         const Vec3 d = b - a;
@@ -95,7 +110,6 @@ struct Raw {
         dir.insert(dir.end(), {float(d.x / l), float(d.y / l), float(d.z / l)});
         len.push_back(float(l));
       }
-      ++k;
     }
     count = len.size();
   }
@@ -174,8 +188,9 @@ void BM_RawEmbreeOccluded(benchmark::State& state) { raw_occluded(state, raw());
 void BM_OfficeRawEmbreeOccluded(benchmark::State& state) { raw_occluded(state, raw_office()); }
 
 // The same segments through the loop's own BVH (solver::Visibility: robust traversal, the
-// coplanarity filter, each segment with its start plane, 16-wide packets): what tracing
-// costs as the form-factor loop must trace, without the loop around it.
+// plane filter where a segment needs it, each segment with its element's plane and its
+// patch's), in batches of one patch's pairs (at most 128 pairs), as patch_row passes them:
+// what tracing costs as the form-factor loop must trace, without the loop around it.
 void visibility_occluded(benchmark::State& state, const meshing::Hierarchy& H, const Raw& r) {
   solver::Visibility vis(H);
   std::vector<Vec3> from(r.count), to(r.count);
@@ -184,22 +199,19 @@ void visibility_occluded(benchmark::State& state, const meshing::Hierarchy& H, c
     const double l = r.len[k];
     to[k] = from[k] + Vec3{r.dir[3 * k] * l, r.dir[3 * k + 1] * l, r.dir[3 * k + 2] * l};
   }
-  // Start planes: a plane through each segment's start facing along it (a stand-in for
-  // its element's: the filter reads and tests it on every hit, as in the loop).
-  std::vector<solver::SurfacePlane> planes(r.count / 16);
   std::vector<const solver::SurfacePlane*> ptrs(r.count);
-  for (size_t k = 0; k < r.count; ++k) {
-    if (k % 16 == 0) planes[k / 16] = {from[k], meshing::normalized(to[k] - from[k])};
-    ptrs[k] = &planes[k / 16];
-  }
+  for (size_t k = 0; k < r.count; ++k) ptrs[k] = &r.start[k / 16];
+  std::vector<size_t> batches;  // first pair of each batch, then the end
+  for (size_t q = 0; q < r.patch.size(); ++q)
+    if (q == 0 || r.patch[q] != r.patch[q - 1] || q - batches.back() == 128) batches.push_back(q);
+  batches.push_back(r.patch.size());
   tbb::task_arena arena(int(state.range(0)));
-  constexpr size_t kBatch = 2048;  // segments per call, about a block's first rays
   for (auto _ : state)
     arena.execute([&] {
-      tbb::parallel_for(size_t(0), (r.count + kBatch - 1) / kBatch, [&](size_t b) {
-        const size_t first = b * kBatch, n = std::min(kBatch, r.count - first);
+      tbb::parallel_for(size_t(0), batches.size() - 1, [&](size_t b) {
+        const size_t first = 16 * batches[b], n = 16 * (batches[b + 1] - batches[b]);
         benchmark::DoNotOptimize(vis.count_visible_batch(&from[first], &to[first], int(n), &ptrs[first],
-                                                         nullptr));
+                                                         &r.end[batches[b]]));
       });
     });
   state.counters["rays/s"] = benchmark::Counter(double(vis.rays_cast()), benchmark::Counter::kIsRate);

@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -68,29 +69,25 @@ bool set_lane(Packet& ray, int i, const Vec3& a, const Vec3& b, unsigned id) {
   return true;
 }
 
-// Per-triangle plane, in double from the input vertices, for the coplanarity filter.
-struct TrianglePlane {
-  double nx, ny, nz, d;  // unit normal (zero for a degenerate triangle), offset n.x = d
-};
-
-// The context of a query that ignores triangles in up to two planes. Embree hands the
-// context pointer to the filter, so the extra fields ride behind the Embree struct.
+// The context of a query whose segments start and end on surfaces: a hit on a triangle
+// lying in the plane a segment starts or ends on -- that surface itself, or a coplanar
+// neighbour the segment grazes -- is not an occluder. Embree hands the context pointer
+// to the filter, so the extra fields ride behind the Embree struct.
 struct PlaneFilterContext {
   RTCIntersectContext embree;  // must stay the first member
-  int planes = 0;              // 0: plain query, the filter accepts every hit
+  int planes = 0;              // planes shared by every segment (start and/or end)
   double n[2][3];
   double d[2];
-  double offset_tolerance = 0;
-  const TrianglePlane* triangles = nullptr;
+  double tolerance = 0;
   // Per segment, a start plane of its own (indexed by the ray's id; null: none), tested
-  // besides the planes above: one batch then holds the segments of many pairs. Read only
-  // on a hit, which is far rarer than a ray.
+  // besides the planes above: one batch then holds the segments of many pairs.
   const SurfacePlane* const* segment_planes = nullptr;
 };
 
-// Two planes are "the same" when their normals agree to 1e-6 (1.4 mrad) and offsets to
-// offset_tolerance (1e-6 of the scene's extent): coplanar input polygons, as a modeller
-// or a mesher produces them, not surfaces that merely nearly touch.
+// "In the plane": the triangle's normal parallel to the plane's to 1e-6 in the cosine
+// (1.4 mrad) and the hit point within the tolerance of it -- coplanar input polygons as a
+// modeller or a mesher writes them, not a wall standing on the floor, whose foot also
+// touches the floor's plane.
 constexpr double kCoplanarCos = 1.0 - 1e-6;
 
 // Unit normal and offset of a surface plane for the filter; false when it has no normal.
@@ -105,26 +102,34 @@ bool filter_plane(const SurfacePlane& sp, double* n, double& d) {
   return true;
 }
 
-bool same_plane(const TrianglePlane& t, const double* n, double d, double tolerance) {
-  const double c = t.nx * n[0] + t.ny * n[1] + t.nz * n[2];
-  return std::abs(c) >= kCoplanarCos && std::abs(t.d - (c > 0 ? d : -d)) <= tolerance;
-}
-
-void coplanar_filter(const RTCFilterFunctionNArguments* args) {
+// The filter, set on the query's context only for the segments that can come within the
+// tolerance of one of their planes inside their trimmed length (Impl::trace): for the
+// others no hit can be in those planes, and Embree then calls nothing.
+void plane_filter(const RTCFilterFunctionNArguments* args) {
   const auto* ctx = reinterpret_cast<const PlaneFilterContext*>(args->context);
-  if (!ctx || (ctx->planes == 0 && !ctx->segment_planes)) return;
-  for (unsigned i = 0; i < args->N; ++i) {
+  const unsigned N = args->N;
+  for (unsigned i = 0; i < N; ++i) {
     if (args->valid[i] != -1) continue;
-    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-    const TrianglePlane& t = ctx->triangles[prim];
-    // A segment meets the plane it starts or ends on only there: not an occluder.
+    // The hit point, from the ray as Embree traced it (tfar holds the hit's t), and the
+    // triangle's (unnormalised) geometric normal.
+    const double t = RTCRayN_tfar(args->ray, N, i);
+    const double x = RTCRayN_org_x(args->ray, N, i) + t * double(RTCRayN_dir_x(args->ray, N, i));
+    const double y = RTCRayN_org_y(args->ray, N, i) + t * double(RTCRayN_dir_y(args->ray, N, i));
+    const double z = RTCRayN_org_z(args->ray, N, i) + t * double(RTCRayN_dir_z(args->ray, N, i));
+    const double gx = RTCHitN_Ng_x(args->hit, N, i), gy = RTCHitN_Ng_y(args->hit, N, i),
+                 gz = RTCHitN_Ng_z(args->hit, N, i);
+    const double g2 = gx * gx + gy * gy + gz * gz;
+    auto in_plane = [&](const double* n, double d) {
+      const double c = n[0] * gx + n[1] * gy + n[2] * gz;
+      return c * c >= kCoplanarCos * kCoplanarCos * g2 &&
+             std::abs(n[0] * x + n[1] * y + n[2] * z - d) <= ctx->tolerance;
+    };
     bool skip = false;
-    for (int k = 0; k < ctx->planes && !skip; ++k)
-      skip = same_plane(t, ctx->n[k], ctx->d[k], ctx->offset_tolerance);
+    for (int k = 0; k < ctx->planes && !skip; ++k) skip = in_plane(ctx->n[k], ctx->d[k]);
     if (!skip && ctx->segment_planes) {
-      const SurfacePlane* sp = ctx->segment_planes[RTCRayN_id(args->ray, args->N, i)];
+      const SurfacePlane* sp = ctx->segment_planes[RTCRayN_id(args->ray, N, i)];
       double n[3], d;
-      skip = sp && filter_plane(*sp, n, d) && same_plane(t, n, d, ctx->offset_tolerance);
+      skip = sp && filter_plane(*sp, n, d) && in_plane(n, d);
     }
     if (skip) args->valid[i] = 0;
   }
@@ -137,8 +142,7 @@ struct Visibility::Impl {
   RTCScene scene = nullptr;
   std::string last_error;
   mutable std::array<CounterSlot, kCounterSlots> counters;
-  std::vector<TrianglePlane> planes;
-  double offset_tolerance = 0;
+  double tolerance = 0;  // how far from its plane a hit still counts as on it
 
   Impl() = default;
   Impl(const Impl&) = delete;
@@ -153,8 +157,8 @@ struct Visibility::Impl {
     counters[static_cast<size_t>(thread_slot())].n.fetch_add(n, std::memory_order_relaxed);
   }
 
-  // One packet of up to N segments; returns the number unoccluded.
-  // Lane i is segment first + i; its ray id is that index (for segment_planes).
+  // One packet of up to N segments, first .. first + count - 1; returns the number
+  // unoccluded. Lane i's ray id is its segment's index (for segment_planes).
   template <int N, class Packet, class Fn>
   int trace_packet(const Vec3* from, const Vec3* to, int first, int count, uint8_t* out,
                    PlaneFilterContext& context, Fn occluded) const {
@@ -186,7 +190,43 @@ struct Visibility::Impl {
     return visible;
   }
 
-  // Traces count segments in packets of up to 16; returns the number unoccluded.
+  // Whether any of segments first .. first + count - 1 can pass within the tolerance of
+  // one of its planes inside its trimmed length: its signed distance at either trimmed
+  // end within the tolerance plus a margin for the float ray (t and the direction are
+  // floats: ~1e-6 of the segment), or of opposite signs. A packet of segments that cannot
+  // is traced without the filter: no hit of theirs can lie in those planes.
+  bool near_planes(const Vec3* from, const Vec3* to, int first, int count,
+                   const PlaneFilterContext& context) const {
+    const double tol = 2 * tolerance;
+    const SurfacePlane* last = nullptr;  // a pair's segments come together: its plane once
+    double sn[3] = {0, 0, 0}, sd = 0;
+    bool s_ok = false;
+    for (int k = first; k < first + count; ++k) {
+      const Vec3 a = from[k], d = to[k] - a;
+      const double margin = tol + 1e-6 * (std::abs(d.x) + std::abs(d.y) + std::abs(d.z));
+      auto near = [&](const double* n, double off) {
+        const double s = n[0] * a.x + n[1] * a.y + n[2] * a.z - off;
+        const double r = n[0] * d.x + n[1] * d.y + n[2] * d.z;
+        const double s0 = s + kTrim * r, s1 = s + (1.0 - kTrim) * r;
+        return (s0 > 0) != (s1 > 0) || std::min(std::abs(s0), std::abs(s1)) <= margin;
+      };
+      for (int q = 0; q < context.planes; ++q)
+        if (near(context.n[q], context.d[q])) return true;
+      if (context.segment_planes && context.segment_planes[k]) {
+        if (context.segment_planes[k] != last) {
+          last = context.segment_planes[k];
+          s_ok = filter_plane(*last, sn, sd);
+        }
+        if (s_ok && near(sn, sd)) return true;
+      }
+    }
+    return false;
+  }
+
+  // Traces count segments in packets of up to 16; returns the number unoccluded. Each
+  // packet gets the plane filter only if one of its segments comes near its planes
+  // (near_planes): 7% of the rays of the benchmark box and 25% of the office's do, and
+  // three quarters of the packets (both scenes) go through Embree with no filter call.
   int trace(const Vec3* from, const Vec3* to, int count, PlaneFilterContext& context,
             uint8_t* out) const {
     this->count(static_cast<uint64_t>(count));
@@ -195,30 +235,29 @@ struct Visibility::Impl {
     // patch: measured 1.1x faster on the benchmark scene and 1.14x on the office bake
     // than the coherent packet traversal (Embree 3.13, AVX-512 machine).
     context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    context.triangles = planes.data();
-    context.offset_tolerance = offset_tolerance;
+    context.tolerance = tolerance;
+    const bool any_planes = context.planes > 0 || context.segment_planes;
 
     RTCScene scene = this->scene;
     int visible = 0;
     for (int start = 0; start < count;) {
       const int left = count - start;
-      int used;
-      if (left <= 4) {
-        used = left;
+      const int used = left <= 8 ? left : std::min(left, 16);
+      context.embree.filter =
+          any_planes && near_planes(from, to, start, used, context) ? plane_filter : nullptr;
+      if (used <= 4) {
         visible += trace_packet<4, RTCRay4>(
             from, to, start, used, out, context,
             [scene](const int* v, RTCIntersectContext* c, RTCRay4* r) {
               rtcOccluded4(v, scene, c, r);
             });
-      } else if (left <= 8) {
-        used = left;
+      } else if (used <= 8) {
         visible += trace_packet<8, RTCRay8>(
             from, to, start, used, out, context,
             [scene](const int* v, RTCIntersectContext* c, RTCRay8* r) {
               rtcOccluded8(v, scene, c, r);
             });
       } else {
-        used = std::min(left, 16);
         visible += trace_packet<16, RTCRay16>(
             from, to, start, used, out, context,
             [scene](const int* v, RTCIntersectContext* c, RTCRay16* r) {
@@ -240,7 +279,8 @@ Visibility::Visibility(const meshing::Hierarchy& hierarchy) : impl_(std::make_un
   rtcSetDeviceErrorFunction(impl_->device, error_callback, &impl_->last_error);
 
   impl_->scene = rtcNewScene(impl_->device);
-  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  // The plane filter is set per query, on the context (only where a segment needs it).
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
 
   const size_t triangles = hierarchy.triangle_vertices.size() / 3;
@@ -256,7 +296,6 @@ Visibility::Visibility(const meshing::Hierarchy& hierarchy) : impl_(std::make_un
       throw std::runtime_error("Visibility: could not allocate the BVH buffers: " +
                                impl_->last_error);
     }
-    impl_->planes.resize(triangles);
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     for (size_t k = 0; k < 3 * triangles; ++k) {
       const Vec3& v = hierarchy.triangle_vertices[k];
@@ -267,13 +306,13 @@ Visibility::Visibility(const meshing::Hierarchy& hierarchy) : impl_(std::make_un
       lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
       hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
     }
-    for (size_t t = 0; t < triangles; ++t) {
-      const Vec3* v = &hierarchy.triangle_vertices[3 * t];
-      const Vec3 n = normalized(cross(v[1] - v[0], v[2] - v[0]));
-      impl_->planes[t] = {n.x, n.y, n.z, dot(n, v[0])};
-    }
-    impl_->offset_tolerance = 1e-6 * length(hi - lo);
-    rtcSetGeometryOccludedFilterFunction(geom, coplanar_filter);
+    // On a plane: within 1e-6 of the scene's extent (coplanar polygons as written, not
+    // surfaces that merely nearly touch) plus the float rounding of the BVH's vertices
+    // and of the traced ray (4 ulps of the largest coordinate), which dominates only in a
+    // scene far from its origin.
+    const double reach = std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), std::abs(hi.x),
+                                   std::abs(hi.y), std::abs(hi.z)});
+    impl_->tolerance = 1e-6 * length(hi - lo) + 4 * std::numeric_limits<float>::epsilon() * reach;
     rtcCommitGeometry(geom);
     rtcAttachGeometry(impl_->scene, geom);
     rtcReleaseGeometry(geom);
@@ -305,11 +344,10 @@ bool Visibility::visible(const Vec3& a, const Vec3& b) const {
   ray.mask = 0xffffffffu;
   ray.id = 0;
   ray.flags = 0;
-  // The geometry's filter reads its context as a PlaneFilterContext: pass one with no
-  // planes rather than a bare RTCIntersectContext.
-  PlaneFilterContext context;
-  rtcInitIntersectContext(&context.embree);
-  rtcOccluded1(impl_->scene, &context.embree, &ray);
+  // No planes: no filter (rtcInitIntersectContext leaves the context's filter null).
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  rtcOccluded1(impl_->scene, &context, &ray);
   return ray.tfar >= 0.0f;
 }
 

@@ -266,6 +266,28 @@ TEST(SolverVisibility, PlanesOfTheEndsAreIgnored) {
   EXPECT_EQ(vis.count_visible_between(&c, &d, 1, &floor, &ceiling), 1);
 }
 
+// "In the plane" means coplanar, not merely touching the plane: a ray from a wall that
+// lands on the floor just behind a second wall standing on it (1e-4 before its end, past
+// the relative trim) crosses that wall 1.7e-6 above the floor -- within the plane
+// tolerance (2.2e-6 here) of the floor it ends on -- and must still be blocked: the
+// standing wall's normal is perpendicular to the floor's. Without the standing wall the
+// same grazing ray (1 degree) is unoccluded, the floor triangles it skims being ignored.
+TEST(SolverVisibility, WallStandingOnTheEndPlaneStillBlocks) {
+  HandScene hs = rad::test::make_box(1.0, 1, 1, {0.5, 0.5, 0.5}, {});
+  const Vec3 a{0, 0.5, 0.01}, b{0.6, 0.5, 0};
+  const rad::solver::SurfacePlane wall_x0{{0, 0, 0}, {1, 0, 0}}, floor{{0, 0, 0}, {0, 0, 1}};
+  {
+    Visibility vis(hs.hierarchy);
+    EXPECT_EQ(vis.count_visible_between(&a, &b, 1, &wall_x0, &floor), 1);
+  }
+  hs.add({{0.6 - 1e-4, 0, 0}, {0, 1, 0}, {0, 0, 0.5}, 1, 1, 1, 1, {0.5, 0.5, 0.5}, {}, "standing"});
+  Visibility vis(hs.hierarchy);
+  EXPECT_EQ(vis.count_visible_between(&a, &b, 1, &wall_x0, &floor), 0);
+  // Batched, with the start plane per segment, the same.
+  const rad::solver::SurfacePlane* starts[1] = {&wall_x0};
+  EXPECT_EQ(vis.count_visible_batch(&a, &b, 1, starts, &floor), 0);
+}
+
 TEST(SolverVisibility, EmptySceneSeesEverything) {
   rad::meshing::Hierarchy empty;
   Visibility vis(empty);

@@ -45,12 +45,14 @@ class Visibility {
   int count_visible(const Vec3* from, const Vec3* to, int count, uint8_t* out = nullptr) const;
 
   /// count_visible() for segments that start on the plane `from_plane` and end on the
-  /// plane `to_plane` (either may be null): triangles lying in those planes are ignored,
-  /// since a segment meets a plane it starts or ends on only at that end. This is what
-  /// keeps rays robust where the relative trim is not: a ray that starts next to a shared
-  /// edge grazes the neighbouring surface it ends on, closer than float rounding over the
-  /// whole trimmed length. ("In the plane": normals within 1e-6, offsets within 1e-6 of
-  /// the scene's extent.)
+  /// plane `to_plane` (either may be null): hits on triangles lying in those planes are
+  /// ignored, since a segment meets a plane it starts or ends on only at that end. This is
+  /// what keeps rays robust where the relative trim is not: a ray that starts next to a
+  /// shared edge grazes the neighbouring surface it ends on, closer than float rounding
+  /// over the whole trimmed length. ("In the plane": the triangle's normal parallel to the
+  /// plane's to 1e-6 in the cosine, and the hit point within 1e-6 of the scene's extent of
+  /// the plane -- plus 4 float ulps of the largest coordinate. A wall standing on the floor
+  /// still blocks a ray that ends on the floor at its foot.)
   int count_visible_between(const Vec3* from, const Vec3* to, int count,
                             const SurfacePlane* from_plane, const SurfacePlane* to_plane,
                             uint8_t* out = nullptr) const;
