@@ -2,9 +2,12 @@
 //   build/release/bench/bench_form_factors --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Rows are timed at the bake's quadrature tolerance (/3: 1e-3) and at viewfactors' (/5).
 // Rows run as in the bake: in parallel over patches, each parallel inside.
-// The scene: a closed box of 6 x 32 x 32 elements in 6 x 4 x 4 patches with six floating
-// plates (about a third of the pairs partly occluded). The /1 and /2 arguments are the
-// number of TBB threads (a task_arena of that size).
+// Two scenes: a closed box of 6 x 32 x 32 elements in 6 x 4 x 4 patches with six floating
+// plates (about a third of the pairs partly occluded), every row; and the bundled office
+// (Office*), every 64th row. Two baselines on segments shaped like the rows' rays: raw
+// Embree at its best (RawEmbreeOccluded) and the loop's own BVH (VisibilityOccluded:
+// robust, the plane filter). The /1 and /2 arguments are the number of TBB threads (a
+// task_arena of that size).
 #include <benchmark/benchmark.h>
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
