@@ -254,6 +254,7 @@ int run_bake(const BakeArgs& a) {
       {"report.ff_max_row_sum_deviation", fmt_g17(r.form_factor_diagnostics.max_row_sum_deviation)},
       {"report.ff_mean_row_sum_deviation", fmt_g17(r.form_factor_diagnostics.mean_row_sum_deviation)},
       {"report.ff_max_reciprocity_error", fmt_g17(r.form_factor_diagnostics.max_reciprocity_error)},
+      {"report.ff_weighted_reciprocity_error", fmt_g17(r.form_factor_diagnostics.weighted_reciprocity_error)},
       {"report.ff_rays_per_second", fmt_g17(r.form_factor_diagnostics.rays_per_second)},
       {"settings.solver", rad::solver::to_string(sopt.solver)},
       {"settings.overshoot", sopt.overshoot ? "true" : "false"},
@@ -304,7 +305,8 @@ int run_bake(const BakeArgs& a) {
             << " (1 in a closed scene)\n"
             << "  reciprocity       max |A_i F_ij - A_j F_ji| / max = "
             << fmt_double(r.form_factor_diagnostics.max_reciprocity_error, 3) << " over "
-            << r.form_factor_diagnostics.reciprocity_pairs << " patch pairs\n"
+            << r.form_factor_diagnostics.reciprocity_pairs << " patch pairs, weighted by coupling "
+            << fmt_double(r.form_factor_diagnostics.weighted_reciprocity_error, 3) << "\n"
             << "  load + mesh time  " << format_seconds(load_seconds + mesh_seconds) << "\n"
             << "  form-factor time  " << format_seconds(r.form_factor_seconds) << "\n"
             << "  solve time        " << format_seconds(r.solve_seconds) << "\n"

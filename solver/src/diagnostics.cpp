@@ -51,6 +51,7 @@ FormFactorDiagnostics form_factor_diagnostics(const meshing::Hierarchy& hierarch
   }
   if (d.rows > 0) d.mean_row_sum_deviation = dev_sum / d.rows;
 
+  double diff_sum = 0, big_sum = 0;  // for weighted_reciprocity_error
   auto lookup = [&](size_t p, int q) {
     const auto& v = af[p];
     auto it = std::lower_bound(v.begin(), v.end(), std::make_pair(q, -1e300));
@@ -66,6 +67,8 @@ FormFactorDiagnostics form_factor_diagnostics(const meshing::Hierarchy& hierarch
                                            hierarchy.patches[static_cast<size_t>(q)].area);
       if (!(big > floor)) continue;
       ++d.reciprocity_pairs;
+      diff_sum += std::abs(a - b);
+      big_sum += big;
       const double err = std::abs(a - b) / big;
       if (err > d.max_reciprocity_error) {
         d.max_reciprocity_error = err;
@@ -84,6 +87,8 @@ FormFactorDiagnostics form_factor_diagnostics(const meshing::Hierarchy& hierarch
                                            hierarchy.patches[static_cast<size_t>(p)].area);
       if (!(b > floor)) continue;
       ++d.reciprocity_pairs;
+      diff_sum += b;
+      big_sum += b;
       if (1.0 > d.max_reciprocity_error) {
         d.max_reciprocity_error = 1.0;
         d.worst_reciprocity_patch[0] = p;
@@ -91,6 +96,7 @@ FormFactorDiagnostics form_factor_diagnostics(const meshing::Hierarchy& hierarch
       }
     }
   }
+  if (big_sum > 0) d.weighted_reciprocity_error = diff_sum / big_sum;
   return d;
 }
 

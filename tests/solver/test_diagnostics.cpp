@@ -29,6 +29,8 @@ TEST(SolverDiagnostics, RowSumsAndReciprocityOfHandRows) {
   EXPECT_NEAR(d.max_reciprocity_error, 0.2, 1e-6);
   EXPECT_EQ(d.worst_reciprocity_patch[0], 0);
   EXPECT_EQ(d.worst_reciprocity_patch[1], 1);
+  // Weighted: (|0.2 - 0.25| + |0.1 - 0.1|) / (0.25 + 0.1).
+  EXPECT_NEAR(d.weighted_reciprocity_error, 0.05 / 0.35, 1e-6);
   // Only rows 0 and 2 stored: the (a, b) pair drops out; a one-sided pair is error 1.
   const auto e = rad::solver::form_factor_diagnostics(hs.hierarchy, rows, {true, false, true});
   EXPECT_EQ(e.rows, 2);
@@ -36,6 +38,12 @@ TEST(SolverDiagnostics, RowSumsAndReciprocityOfHandRows) {
   EXPECT_NEAR(e.max_reciprocity_error, 0.0, 1e-6);
   const std::vector<std::vector<FormFactorEntry>> one_sided = {{{1, 0.2f}}, {}, {}};
   EXPECT_EQ(rad::solver::form_factor_diagnostics(hs.hierarchy, one_sided).max_reciprocity_error, 1.0);
+  EXPECT_EQ(rad::solver::form_factor_diagnostics(hs.hierarchy, one_sided).weighted_reciprocity_error, 1.0);
+  // A strong reciprocal pair next to a weak one-sided one: max 1, weighted 1e-3 / 0.201.
+  const std::vector<std::vector<FormFactorEntry>> mixed = {{{1, 0.2f}, {2, 0.001f}}, {{0, 0.2f}}, {}};
+  const auto m = rad::solver::form_factor_diagnostics(hs.hierarchy, mixed);
+  EXPECT_EQ(m.max_reciprocity_error, 1.0);
+  EXPECT_NEAR(m.weighted_reciprocity_error, 0.001 / 0.201, 1e-6);
 }
 
 // A closed box with the ray-cast rows: row sums 1 and reciprocity to the quadrature's
@@ -51,6 +59,7 @@ TEST(SolverDiagnostics, ClosedBoxIsConsistent) {
   EXPECT_LT(d.max_row_sum_deviation, 1e-5);
   EXPECT_LE(d.mean_row_sum_deviation, d.max_row_sum_deviation);
   EXPECT_LT(d.max_reciprocity_error, 1e-5);
+  EXPECT_LE(d.weighted_reciprocity_error, d.max_reciprocity_error);
   EXPECT_GT(d.reciprocity_pairs, 200);
 }
 

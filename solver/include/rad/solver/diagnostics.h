@@ -25,6 +25,12 @@ struct FormFactorDiagnostics {
   /// of a row) are not counted.
   double max_reciprocity_error = 0;
   int reciprocity_pairs = 0;          ///< pairs counted in max_reciprocity_error
+  /// sum |A_p F_pq - A_q F_qp| / sum max(A_p F_pq, A_q F_qp) over the same pairs: the
+  /// error weighted by how much the pairs exchange. The max is set by the weakest pairs
+  /// -- with shadow rays a barely visible pair can come out hidden one way and seen the
+  /// other, error 1 -- which carry next to nothing of the energy; this is what moves
+  /// light.
+  double weighted_reciprocity_error = 0;
   int worst_reciprocity_patch[2] = {-1, -1};  ///< the pair that gave it
   uint64_t rays_cast = 0;             ///< filled by the caller (engine.rays_cast())
   double rays_per_second = 0;         ///< filled by the caller (rays / form-factor seconds)
