@@ -107,10 +107,6 @@ void chunk(const double* px_, const double* py_, const double* pz_, const double
   }
 }
 
-}  // namespace
-
-namespace {
-
 // Points pts[i] with normals normals[i * nstride] (nstride 0: one normal for all).
 void batch(const Vec3* pts, const Vec3* normals, int nstride, int count, const Vec3* poly, int np,
            double* out) {
@@ -119,8 +115,10 @@ void batch(const Vec3* pts, const Vec3* normals, int nstride, int count, const V
     return point_to_polygon(pts[i], normals[static_cast<size_t>(i) * nstride], poly, np);
   };
   // The lanes assume unit normals and at least 3 corners (as from the quadrature and the
-  // meshing); a single point is not worth a padded chunk.
-  if (count == 1 || np < 3) {
+  // meshing); a single point is not worth a padded chunk. A shared normal is checked
+  // once, a normal per point in its chunk.
+  auto is_unit = [](const Vec3& n) { return std::abs(dot(n, n) - 1.0) < 1e-12; };
+  if (count == 1 || np < 3 || (nstride == 0 && !is_unit(normals[0]))) {
     for (int i = 0; i < count; ++i) out[i] = scalar(i);
     return;
   }
@@ -143,7 +141,7 @@ void batch(const Vec3* pts, const Vec3* normals, int nstride, int count, const V
       nx[l] = n.x;
       ny[l] = n.y;
       nz[l] = n.z;
-      unit &= std::abs(dot(n, n) - 1.0) < 1e-12;
+      if (nstride != 0) unit &= is_unit(n);
     }
     if (unit) chunk(px, py, pz, nx, ny, nz, poly, np, f, ok);
     for (int l = 0; l < m; ++l)

@@ -385,9 +385,8 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
           pr.v = 0.0;
           continue;
         }
-        const int seen = pr.seen;
         if (!pr.sampled) continue;
-        if (!pr.close && seen == pr.ray_count) continue;  // v = 1
+        if (!pr.close && pr.seen == pr.ray_count) continue;  // v = 1
         if (pr.ray_count >= rays) continue;               // weighted below
         // Re-create the pair's samplers from the polygons kept in round 1.
         es.init(&S.poly[static_cast<size_t>(pr.elem_first)], pr.elem_count);
