@@ -29,6 +29,7 @@
 #include "rad/viewer/baked_solution.h"
 #include "rad/viewer/render.h"
 #include "bench_command.h"
+#include "reference_command.h"
 
 namespace fs = std::filesystem;
 using rad::meshing::Camera;
@@ -586,10 +587,21 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   viewfactors_cmd->add_option("--seed", vf.seed, "Seed of the sample patterns")->capture_default_str();
 
+  const rad::app::ReferenceCommand reference = rad::app::add_reference_command(app);
+
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // A malformed or missing flag is bad input like any other: exit 2 (not CLI11's own
+    // codes), with CLI11's message naming the flag.
+    app.exit(e);
+    return kExitInput;
   }
 
   try {
@@ -608,6 +620,7 @@ int main(int argc, char** argv) {
       return rad::app::run_bench(bench);
     }
     if (*viewfactors_cmd) return run_viewfactors(vf);
+    if (*reference.command) return reference.run();
     if (*export_cmd) {
       if (fs::path(export_out).extension() != ".ply") {
         throw CLI::ValidationError("-o", "'" + export_out + "': export writes .ply");
