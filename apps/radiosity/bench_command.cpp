@@ -37,6 +37,7 @@
 #include "rad/meshing/input_error.h"
 #include "rad/meshing/scene.h"
 #include "rad/solver/form_factors.h"
+#include "rad/solver/reference.h"
 #include "rad/solver/solve.h"
 #include "rad/viewer/baked_solution.h"
 #include "rad/viewer/plot.h"
@@ -56,11 +57,18 @@ using Clock = std::chrono::steady_clock;
 
 // Bump when the reference, the sample points or the metrics change meaning: old caches
 // are then recomputed instead of silently reused.
-constexpr int kBenchVersion = 2;
+constexpr int kBenchVersion = 3;
 // Fixed points on the surfaces for the resampled metric (spread by area, at least
-// kMinPointsPerPolygon on every polygon so small faces are seen too).
-constexpr int kSamplePoints = 20000;
-constexpr int kMinPointsPerPolygon = 16;
+// min_per_polygon on every polygon so small faces are seen too). The self-convergence
+// reference reads its fine bake at 20000 of them; the path-traced one spends paths on each,
+// so it takes fewer, each better resolved.
+struct PointSpec {
+  int total = 20000;
+  int min_per_polygon = 16;
+};
+constexpr PointSpec kSelfPoints{20000, 16};
+constexpr PointSpec kPathPoints{2000, 8};
+constexpr PointSpec kPathPointsQuick{400, 4};
 // The reference: tightly converged, generously sampled visibility.
 constexpr double kReferenceTolerance = 1e-6;
 constexpr int kReferenceRays = 64;
@@ -149,13 +157,14 @@ std::vector<SolverConfig> parse_solvers(const std::string& text) {
 // on the element size), so every bake of the scene is evaluated at the same places.
 struct SamplePoints {
   std::vector<Vec3> position;
+  std::vector<Vec3> normal;  // of the triangle the point lies on (the lit side)
   std::vector<int> polygon;
   std::vector<double> weight;  // polygon area / points on it: the metric is area-weighted
 };
 
 double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 * length(cross(b - a, c - a)); }
 
-SamplePoints make_sample_points(const Scene& scene, const Hierarchy& h) {
+SamplePoints make_sample_points(const Scene& scene, const Hierarchy& h, const PointSpec& spec) {
   const std::size_t n_poly = scene.polygons.size();
   std::vector<std::vector<int>> tris(n_poly);
   std::vector<double> area(n_poly, 0.0);
@@ -170,7 +179,10 @@ SamplePoints make_sample_points(const Scene& scene, const Hierarchy& h) {
   SamplePoints s;
   for (std::size_t p = 0; p < n_poly; ++p) {
     if (!(area[p] > 0) || tris[p].empty()) continue;
-    const int n = std::max(kMinPointsPerPolygon, static_cast<int>(std::lround(kSamplePoints * area[p] / total)));
+    const int n = std::max(spec.min_per_polygon, static_cast<int>(std::lround(spec.total * area[p] / total)));
+    Vec3 newell{0, 0, 0};
+    const auto& pv = scene.polygons[p].vertices;
+    for (std::size_t k = 0; k < pv.size(); ++k) newell += cross(pv[k], pv[(k + 1) % pv.size()]);
     // Cumulative triangle areas: point k picks its triangle by its stratum (k + 0.5) / n.
     std::vector<double> cum;
     double acc = 0;
@@ -194,6 +206,9 @@ SamplePoints make_sample_points(const Scene& scene, const Hierarchy& h) {
       const Vec3& b = h.triangle_vertices[3 * t + 1];
       const Vec3& c = h.triangle_vertices[3 * t + 2];
       s.position.push_back(a + (b - a) * r1 + (c - a) * r2);
+      Vec3 tn = cross(b - a, c - a);
+      if (dot(tn, newell) < 0) tn = -tn;
+      s.normal.push_back(normalized(tn));
       s.polygon.push_back(static_cast<int>(p));
       s.weight.push_back(area[p] / n);
     }
@@ -366,6 +381,8 @@ struct RunResult {
   double cpu_seconds = 0;  // user + system CPU time of the bake, all threads: robust to load
   double peak_mib = 0;
   double surface_error = std::nan(""), point_error = std::nan("");
+  double worst_surface_error = std::nan("");  // the largest relative error of one surface's mean
+  int worst_surface = -1;
   char solver_used[32] = {};
 };
 
@@ -520,7 +537,45 @@ struct Reference {
   std::string summary;          // for results.md
   double check_surface = std::nan(""), check_point = std::nan("");
   double check_element_size = 0;
+  // The path-traced reference only: standard errors, the picture, and the noise floors
+  // they put under every error figure (the error a perfect bake would still show).
+  bool path = false;
+  std::vector<Rgb> surface_se, point_se;
+  viewer::Image image;          // width 0: none
+  std::vector<float> image_se;
+  std::vector<float> image_mask;  // 1: compared; 0: the pixel sees an emitter (its E is input, exact in any bake)
+  double surface_noise = std::nan(""), point_noise = std::nan(""), image_noise = std::nan("");
 };
+
+// Relative L2 of the standard errors against the values: the noise floor of relative_l2.
+double relative_noise(const std::vector<Rgb>& se, const std::vector<Rgb>& ref, const std::vector<double>& w) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < ref.size() && i < se.size() && i < w.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      num += w[i] * se[i][c] * se[i][c];
+      den += w[i] * ref[i][c] * ref[i][c];
+    }
+  return den > 0 ? std::sqrt(num / den) : std::nan("");
+}
+
+// The surface whose mean is furthest from the reference, relative to the reference
+// (L2 over the channels); surfaces with no area or a zero reference are not judged.
+std::pair<int, double> worst_surface(const std::vector<Rgb>& a, const std::vector<Rgb>& ref,
+                                     const std::vector<double>& area) {
+  int worst = -1;
+  double err = std::nan("");
+  for (std::size_t s = 0; s < ref.size() && s < a.size(); ++s) {
+    double num = 0, den = 0;
+    for (int c = 0; c < 3; ++c) {
+      num += (a[s][c] - ref[s][c]) * (a[s][c] - ref[s][c]);
+      den += ref[s][c] * ref[s][c];
+    }
+    if (!(den > 0) || !(area[s] > 0)) continue;
+    const double e = std::sqrt(num / den);
+    if (worst < 0 || e > err) worst = static_cast<int>(s), err = e;
+  }
+  return {worst, err};
+}
 
 std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t n) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -627,7 +682,7 @@ Reference get_reference(const BenchArgs& a, const Scene& scene, const Config& re
       << "solver=" << solver::to_string(ref_config.solver.kind) << " (progressive if the matrix does not fit)\n"
       << "tolerance=" << g17(ref_config.solver.tolerance) << "\n"
       << "seed=1\n"
-      << "sample_points=" << kSamplePoints << " (at least " << kMinPointsPerPolygon << " per polygon)\n";
+      << "sample_points=" << kSelfPoints.total << " (at least " << kSelfPoints.min_per_polygon << " per polygon)\n";
   const fs::path settings = dir / "settings.txt", vtp = dir / "reference.vtp", samples = dir / "samples.csv",
                  report = dir / "reference.txt";
   Reference ref;
@@ -654,7 +709,7 @@ Reference get_reference(const BenchArgs& a, const Scene& scene, const Config& re
         b = bake(a.scene, a.unit, c, a.threads);
       }
       fill_stats(r, b);
-      const SamplePoints pts = make_sample_points(b.scene, b.hierarchy);
+      const SamplePoints pts = make_sample_points(b.scene, b.hierarchy, kSelfPoints);
       const Measures m = measure(b.scene, b.hierarchy, b.solution, pts);
       write_vtp(b, c, vtp);
       write_text(samples, measures_csv(m, pts.weight));
@@ -692,6 +747,225 @@ Reference get_reference(const BenchArgs& a, const Scene& scene, const Config& re
   return ref;
 }
 
+// ------------------------------------------------------- path-traced reference ----
+struct PathSettings {
+  double surface_rel_error = 0.002;   // per surface, relative standard error of r+g+b
+  PointSpec points = kPathPoints;
+  std::uint64_t point_samples = 1024;  // paths per fixed point
+  std::uint64_t image_samples = 256;   // paths per pixel, through the pixel centre as render samples
+  int image_size = 0;                  // 0: no image
+  meshing::Camera camera;
+};
+
+std::string camera_key(const meshing::Camera& c) {
+  std::ostringstream o;
+  o << c.name << " eye " << g17(c.eye.x) << "," << g17(c.eye.y) << "," << g17(c.eye.z) << " look_at "
+    << g17(c.look_at.x) << "," << g17(c.look_at.y) << "," << g17(c.look_at.z) << " up " << g17(c.up.x) << ","
+    << g17(c.up.y) << "," << g17(c.up.z) << " fov " << g17(c.fov_deg);
+  return o.str();
+}
+
+// The cached picture: "W H" on a line, then each array's floats as they are in memory.
+void write_floats(const fs::path& path, int w, int h, const std::vector<std::vector<float>>& arrays) {
+  meshing::write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << w << " " << h << "\n";
+    for (const auto& a : arrays)
+      out.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(a.size() * sizeof(float)));
+    out.close();
+    if (!out) throw std::runtime_error(path.string() + ": write failed");
+  });
+}
+
+bool read_floats(const fs::path& path, int& w, int& h, std::vector<float>& rgb, std::vector<float>& se,
+                 std::vector<float>& mask) {
+  std::ifstream in(path, std::ios::binary);
+  if (!(in >> w >> h) || w < 1 || h < 1 || w > 16384 || h > 16384) return false;
+  in.get();
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  for (auto* a : {&rgb, &se, &mask}) {
+    a->resize(a == &mask ? n : 3 * n);
+    in.read(reinterpret_cast<char*>(a->data()), static_cast<std::streamsize>(a->size() * sizeof(float)));
+  }
+  return static_cast<bool>(in);
+}
+
+// The path-traced reference, in two cached parts, each keyed by what changes its numbers:
+// the surface means and fixed points (settings.txt), and the picture (image_settings.txt),
+// so that a run without the render metric and one with it share the first.
+Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathSettings& ps, const fs::path& dir) {
+  std::ostringstream common;
+  common << "version=" << kBenchVersion << "\n"
+         << "reference=path-traced (radiosity reference)\n"
+         << "scene=" << fs::absolute(a.scene).lexically_normal().string() << "\n"
+         << "scene_hash=" << scene_hash(scene) << "\n"
+         << "unit=" << scene.unit << "\n"
+         << "seed=1\n";
+  std::ostringstream key, image_key;
+  key << common.str() << "surface_rel_error=" << g17(ps.surface_rel_error) << "\n"
+      << "sample_points=" << ps.points.total << " (at least " << ps.points.min_per_polygon << " per polygon)\n"
+      << "point_samples=" << ps.point_samples << "\n";
+  image_key << common.str() << "image=" << ps.image_size << " px, " << ps.image_samples
+            << " paths per pixel through the pixel centres, camera " << camera_key(ps.camera) << "\n";
+  const fs::path settings = dir / "settings.txt", samples = dir / "samples.csv", report = dir / "reference.txt",
+                 image_settings = dir / "image_settings.txt", image = dir / "image.f32",
+                 image_report = dir / "image.txt";
+  const bool have_values = fs::exists(settings) && slurp(settings) == key.str() && fs::exists(samples) &&
+                           fs::exists(report);
+  const bool want_image = ps.image_size > 0;
+  const bool have_image = !want_image || (fs::exists(image_settings) && slurp(image_settings) == image_key.str() &&
+                                          fs::exists(image) && fs::exists(image_report));
+  if (have_values && have_image) {
+    std::cerr << "bench: reusing the reference in " << dir.string() << " (same settings)\n";
+  } else {
+    fs::create_directories(dir);
+    // A half-made cache must never look valid: the keys are written last.
+    if (!have_values) fs::remove(settings);
+    if (!have_image) fs::remove(image_settings);
+    std::cerr << "bench: path-tracing the reference (";
+    if (!have_values)
+      std::cerr << "surfaces to a relative standard error of " << g3(ps.surface_rel_error) << ", "
+                << ps.point_samples << " paths at each fixed point" << (have_image ? "" : ", ");
+    else
+      std::cerr << "reusing the surfaces and points; ";
+    if (!have_image) std::cerr << ps.image_samples << " paths per pixel";
+    std::cerr << ") ...\n";
+    RunResult rr = run_in_child([&](RunResult& r) {
+      Scene sc = meshing::load_scene(a.scene, a.unit);
+      meshing::validate_scene(sc);
+      meshing::MeshingOptions mo;
+      mo.patch_size = mo.element_size = 1e300;  // the input triangles are all it needs
+      const Hierarchy tri = meshing::build_hierarchy(sc, mo);
+      const solver::ReferenceTracer tracer(sc, tri);
+      solver::ReferenceSettings st;
+      st.seed = 1;
+      st.threads = a.threads;
+      double last = -1e9;
+      auto progress = [&](const solver::ReferenceProgress& p) {
+        if (p.elapsed_seconds - last < 5) return;
+        last = p.elapsed_seconds;
+        std::cerr << "bench: reference " << p.stage << ": " << p.samples << " paths, " << p.items_done << "/"
+                  << p.items << " done, " << g3(p.elapsed_seconds) << " s"
+                  << (p.eta_seconds >= 0 ? ", ~" + g3(p.eta_seconds) + " s left" : std::string()) << "\n";
+      };
+      if (!have_values) {
+        solver::ReferenceStop ss;
+        ss.rel_error = ps.surface_rel_error;
+        solver::ReferenceRun run_s, run_p;
+        last = -1e9;
+        const auto surf = tracer.surfaces(ss, st, progress, &run_s);
+        const SamplePoints pts = make_sample_points(sc, tri, ps.points);
+        std::vector<solver::ProbePoint> probes;
+        for (std::size_t i = 0; i < pts.position.size(); ++i) probes.push_back({pts.position[i], pts.normal[i]});
+        solver::ReferenceStop sp;
+        sp.samples = ps.point_samples;
+        last = -1e9;
+        const auto vals = tracer.points(probes, sp, st, progress, &run_p);
+        std::ostringstream csv;
+        csv << "kind,index,weight,r,g,b,se_r,se_g,se_b\n";
+        for (std::size_t s = 0; s < surf.size(); ++s) {
+          const auto& e = surf[s].reflected;
+          csv << "surface," << s << ',' << g17(surf[s].area_m2) << ',' << g17(e.mean.r) << ',' << g17(e.mean.g)
+              << ',' << g17(e.mean.b) << ',' << g17(e.se.r) << ',' << g17(e.se.g) << ',' << g17(e.se.b) << '\n';
+        }
+        // At a point: B - E = rho H, with the reflectance of the point's own polygon.
+        for (std::size_t i = 0; i < vals.size(); ++i) {
+          const auto poly = static_cast<std::size_t>(pts.polygon[i]);
+          const Rgb rho = sc.materials[static_cast<std::size_t>(sc.polygons[poly].material)].rho;
+          const Rgb v = rho * vals[i].irradiance.mean, e = rho * vals[i].irradiance.se;
+          csv << "point," << i << ',' << g17(pts.weight[i]) << ',' << g17(v.r) << ',' << g17(v.g) << ',' << g17(v.b)
+              << ',' << g17(e.r) << ',' << g17(e.g) << ',' << g17(e.b) << '\n';
+        }
+        write_text(samples, csv.str());
+        std::ostringstream rep;
+        rep << "seconds=" << g17(run_s.seconds + run_p.seconds) << "\nsurface_paths=" << run_s.paths
+            << "\nsurface_seconds=" << g17(run_s.seconds) << "\nsurface_worst_rel_error=" << g17(run_s.worst_rel_error)
+            << "\npoint_paths=" << run_p.paths << "\npoint_seconds=" << g17(run_p.seconds)
+            << "\nrays=" << (run_s.rays + run_p.rays) << "\n";
+        write_text(report, rep.str());
+      }
+      if (!have_image) {
+        solver::ImageOptions io;
+        io.camera = ps.camera;
+        io.width = io.height = ps.image_size;
+        io.antialias = false;  // every path through the pixel centre, as the renders sample
+        solver::ReferenceStop si;
+        si.samples = ps.image_samples;
+        solver::ReferenceRun run_i;
+        last = -1e9;
+        const solver::ImageReference img = tracer.image(io, si, st, progress, &run_i);
+        std::vector<float> mask(img.emitter.size());
+        for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = img.emitter[k] ? 0.0f : 1.0f;
+        write_floats(image, img.width, img.height, {img.rgb, img.se, mask});
+        viewer::Image vi;
+        vi.width = img.width;
+        vi.height = img.height;
+        vi.rgb = img.rgb;
+        vi.coverage = img.coverage;
+        viewer::write_image(vi, dir / "reference.exr", 1.0, 0.0);
+        write_text(image_report, "seconds=" + g17(run_i.seconds) + "\npaths=" + std::to_string(run_i.paths) + "\n");
+      }
+      r.ok = 1;
+    });
+    if (!rr.ok) throw std::runtime_error(std::string("bench: the path-traced reference failed: ") + rr.message);
+    if (!have_values) write_text(settings, key.str());
+    if (!have_image) write_text(image_settings, image_key.str());
+  }
+  Reference ref;
+  ref.path = true;
+  {
+    std::ifstream in(samples);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      const auto f = split(line, ',');
+      if (f.size() != 9) throw std::runtime_error(samples.string() + ": cannot read the reference samples");
+      const Rgb v{std::stod(f[3]), std::stod(f[4]), std::stod(f[5])}, e{std::stod(f[6]), std::stod(f[7]), std::stod(f[8])};
+      if (f[0] == "surface") {
+        ref.measures.surface_area.push_back(std::stod(f[2]));
+        ref.measures.surface_mean.push_back(v);
+        ref.surface_se.push_back(e);
+      } else {
+        ref.point_weight.push_back(std::stod(f[2]));
+        ref.measures.point_value.push_back(v);
+        ref.point_se.push_back(e);
+      }
+    }
+  }
+  ref.surface_noise = relative_noise(ref.surface_se, ref.measures.surface_mean, ref.measures.surface_area);
+  ref.point_noise = relative_noise(ref.point_se, ref.measures.point_value, ref.point_weight);
+  double image_seconds = 0;
+  if (want_image) {
+    int w = 0, h = 0;
+    if (!read_floats(image, w, h, ref.image.rgb, ref.image_se, ref.image_mask))
+      throw std::runtime_error(image.string() + ": cannot read the reference image");
+    ref.image.width = w;
+    ref.image.height = h;
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < ref.image.rgb.size(); ++i) {
+      const double m = ref.image_mask[i / 3];
+      num += m * ref.image_se[i] * ref.image_se[i];
+      den += m * ref.image.rgb[i] * ref.image.rgb[i];
+    }
+    ref.image_noise = den > 0 ? std::sqrt(num / den) : std::nan("");
+    image_seconds = std::stod(read_key_values(image_report)["seconds"]);
+  }
+  auto kv = read_key_values(report);
+  std::ostringstream sum;
+  sum << "Reference: path-traced (`radiosity reference`, independent of the mesh and the form factors), seed 1: "
+      << "surfaces to a relative standard error of " << g3(ps.surface_rel_error) << " each (" << kv["surface_paths"]
+      << " paths, " << g3(std::stod(kv["surface_seconds"])) << " s), " << ref.measures.point_value.size()
+      << " fixed points at " << ps.point_samples << " paths each (" << g3(std::stod(kv["point_seconds"])) << " s)";
+  if (want_image)
+    sum << ", a " << ps.image_size << "x" << ps.image_size << " image from camera '" << ps.camera.name << "' at "
+        << ps.image_samples << " paths per pixel (" << g3(image_seconds) << " s)";
+  sum << ". Its noise floors (the error a perfect bake would show): surface means " << g3(ref.surface_noise)
+      << ", points " << g3(ref.point_noise) << ", image " << g3(ref.image_noise) << ".";
+  ref.summary = sum.str();
+  std::cerr << "bench: " << ref.summary << "\n";
+  return ref;
+}
+
 // --------------------------------------------------------------------- output ----
 struct Row {
   Config config;
@@ -717,13 +991,17 @@ std::string csv_quote(const std::string& s) {
   return q + "\"";
 }
 
-double image_error(const viewer::Image& a, const viewer::Image& ref) {
+// Relative L2 of the picture over the pixels the mask keeps (all without one): the
+// path-traced reference leaves out the pixels that see an emitter, whose radiance E/pi is
+// input (exact in every bake) and, for a small bright lamp, would outweigh the rest.
+double image_error(const viewer::Image& a, const viewer::Image& ref, const std::vector<float>& mask) {
   if (a.rgb.size() != ref.rgb.size()) return std::nan("");
   double num = 0, den = 0;
   for (std::size_t i = 0; i < ref.rgb.size(); ++i) {
+    const double m = mask.empty() ? 1.0 : mask[i / 3];
     const double d = double(a.rgb[i]) - double(ref.rgb[i]);
-    num += d * d;
-    den += double(ref.rgb[i]) * double(ref.rgb[i]);
+    num += m * d * d;
+    den += m * double(ref.rgb[i]) * double(ref.rgb[i]);
   }
   return den > 0 ? std::sqrt(num / den) : std::nan("");
 }
@@ -781,22 +1059,71 @@ int run_bench(const BenchArgs& a) {
   if (sizes.empty() || methods.empty() || solvers.empty())
     throw meshing::InputError("bench", 0, "empty sweep (check --element-sizes, --methods, --solvers)");
   if (!(a.reference_factor >= 1)) throw meshing::InputError("--reference-factor", 0, "must be >= 1");
+  if (a.reference != "path" && a.reference != "self")
+    throw meshing::InputError("--reference", 0, "'" + a.reference + "': use path or self");
+  const bool path_ref = a.reference == "path";
+  if (!(a.reference_rel_error >= 0 && a.reference_rel_error < 1))
+    throw meshing::InputError("--reference-rel-error", 0, "must be in (0, 1)");
+  // The second sweep: patch sizes at the scene's element size, default method and solver,
+  // so that the table shows which of the two sizes limits accuracy.
+  std::vector<double> patch_sizes;
+  if (!a.patch_sizes.empty()) {
+    for (const auto& s : split(a.patch_sizes, ',')) patch_sizes.push_back(parse_positive("--patch-sizes", s));
+  } else if (!a.quick) {
+    patch_sizes = {patch_size * 2, patch_size / 2, patch_size / 4};
+  }
+  std::sort(patch_sizes.begin(), patch_sizes.end(), std::greater<>());
+  patch_sizes.erase(std::unique(patch_sizes.begin(), patch_sizes.end()), patch_sizes.end());
 
   fs::create_directories(out);  // only once the scene and the flags are known to be good
 
-  Config ref_config;
-  ref_config.patch_size = patch_size;
-  ref_config.element_size = sizes.back() / a.reference_factor;
-  ref_config.method = {solver::FormFactorMethod::raycast, kReferenceRays};
-  ref_config.solver = {solver::SolverKind::gauss_seidel, kReferenceTolerance};
-  Config check_config = ref_config;
-  check_config.element_size = ref_config.element_size * 2;
-  const Reference ref = get_reference(a, scene, ref_config, check_config, out / "reference");
+  // The camera of the image metric: the scene's first, else one that frames it.
+  meshing::Camera camera;
+  if (!scene.cameras.empty()) {
+    camera = scene.cameras.front();
+  } else {
+    viewer::BakedSolution frame;
+    for (const auto& poly : scene.polygons) frame.points.insert(frame.points.end(), poly.vertices.begin(), poly.vertices.end());
+    camera = viewer::default_camera(frame, 1.0);
+  }
+  const PointSpec point_spec = path_ref ? (a.quick ? kPathPointsQuick : kPathPoints) : kSelfPoints;
+  Reference ref;
+  if (path_ref) {
+    PathSettings ps;
+    ps.surface_rel_error = a.reference_rel_error > 0 ? a.reference_rel_error : (a.quick ? 0.01 : 0.002);
+    ps.points = point_spec;
+    ps.point_samples = a.reference_point_samples > 0 ? a.reference_point_samples : (a.quick ? 64 : 1024);
+    ps.image_samples = a.reference_image_samples > 0 ? a.reference_image_samples : (a.quick ? 16 : 1024);
+    ps.image_size = a.render ? a.render_size : 0;
+    ps.camera = camera;
+    ref = get_path_reference(a, scene, ps, out / "reference_path");
+  } else {
+    Config ref_config;
+    ref_config.patch_size = patch_size;
+    ref_config.element_size = sizes.back() / a.reference_factor;
+    ref_config.method = {solver::FormFactorMethod::raycast, kReferenceRays};
+    ref_config.solver = {solver::SolverKind::gauss_seidel, kReferenceTolerance};
+    Config check_config = ref_config;
+    check_config.element_size = ref_config.element_size * 2;
+    ref = get_reference(a, scene, ref_config, check_config, out / "reference");
+  }
 
   std::vector<Row> rows;
   for (double size : sizes)
     for (const auto& m : methods)
       for (const auto& s : solvers) rows.push_back({Config{size, patch_size, m, s}, {}, {}, std::nan(""), std::nan(""), "", {}});
+  {
+    const MethodConfig m = methods.front();
+    const SolverConfig sv = parse_solvers(!a.solvers.empty() ? a.solvers : "gauss-seidel:1e-3").front();
+    for (double p : patch_sizes) {
+      const double e = std::min(base.element_size, p);
+      bool seen = false;
+      for (const Row& r : rows)
+        seen |= r.config.patch_size == p && r.config.element_size == e && r.config.method.label() == m.label() &&
+                r.config.solver.label() == sv.label();
+      if (!seen) rows.push_back({Config{e, p, m, sv}, {}, {}, std::nan(""), std::nan(""), "", {}});
+    }
+  }
 
   const fs::path runs_dir = out / "runs";
   fs::create_directories(runs_dir);
@@ -806,8 +1133,8 @@ int run_bench(const BenchArgs& a) {
     Row& row = rows[i];
     const Config& c = row.config;
     std::ostringstream what;
-    what << "[" << (i + 1) << "/" << rows.size() << "] element " << trim_zeros(c.element_size) << " " << scene.unit
-         << ", " << c.method.label() << ", " << c.solver.label();
+    what << "[" << (i + 1) << "/" << rows.size() << "] patch " << trim_zeros(c.patch_size) << ", element "
+         << trim_zeros(c.element_size) << " " << scene.unit << ", " << c.method.label() << ", " << c.solver.label();
     const std::string method_key = "method " + solver::to_string(c.method.method);
     if (unavailable.count(method_key)) {
       row.status = "skipped: " + solver::to_string(c.method.method) + " not available";
@@ -821,9 +1148,12 @@ int run_bench(const BenchArgs& a) {
       RunResult r = run_in_child([&](RunResult& rr) {
         Baked b = bake(a.scene, a.unit, c, a.threads);
         fill_stats(rr, b);
-        const SamplePoints pts = make_sample_points(b.scene, b.hierarchy);
+        const SamplePoints pts = make_sample_points(b.scene, b.hierarchy, point_spec);
         const Measures m = measure(b.scene, b.hierarchy, b.solution, pts);
         rr.surface_error = relative_l2(m.surface_mean, ref.measures.surface_mean, ref.measures.surface_area);
+        const auto [ws, we] = worst_surface(m.surface_mean, ref.measures.surface_mean, ref.measures.surface_area);
+        rr.worst_surface = ws;
+        rr.worst_surface_error = we;
         rr.point_error = relative_l2(m.point_value, ref.measures.point_value, ref.point_weight);
         if (keep) write_vtp(b, c, row.vtp);
       });
@@ -852,8 +1182,12 @@ int run_bench(const BenchArgs& a) {
       row.status = "ok";
       std::cerr << what.str() << ": " << g3(row.median) << " s (median of " << repeats << "), "
                 << row.result.elements << " elements, " << row.result.rays << " rays, peak " << g3(row.result.peak_mib)
-                << " MiB, error surfaces " << g3(row.result.surface_error) << ", points " << g3(row.result.point_error)
-                << (row.result.converged ? "" : " (NOT converged)") << "\n";
+                << " MiB, error surfaces " << g3(row.result.surface_error) << ", worst surface "
+                << g3(row.result.worst_surface_error)
+                << (row.result.worst_surface >= 0
+                        ? " (" + scene.surfaces[static_cast<std::size_t>(row.result.worst_surface)].name + ")"
+                        : std::string())
+                << ", points " << g3(row.result.point_error) << (row.result.converged ? "" : " (NOT converged)") << "\n";
     } else {
       std::cerr << what.str() << ": " << row.status << "\n";
     }
@@ -868,14 +1202,16 @@ int run_bench(const BenchArgs& a) {
     render_note = "render metric skipped: no X display (DISPLAY unset and xvfb-run not available)";
   } else {
     try {
-      viewer::BakedSolution rs = viewer::read_solution(out / "reference" / "reference.vtp");
       viewer::RenderOptions ro;
       ro.width = ro.height = a.render_size;
-      ro.camera = !scene.cameras.empty() ? scene.cameras.front() : viewer::default_camera(rs, 1.0);
-      const viewer::Image ref_image = viewer::render(rs, ro);
+      ro.camera = camera;
+      // The path-traced picture (every path through the pixel centre, as VTK samples), or
+      // a render of the fine bake.
+      const viewer::Image ref_image =
+          ref.path ? ref.image : viewer::render(viewer::read_solution(out / "reference" / "reference.vtp"), ro);
       for (Row& row : rows) {
         if (row.status != "ok" || !fs::exists(row.vtp)) continue;
-        row.render_error = image_error(viewer::render(viewer::read_solution(row.vtp), ro), ref_image);
+        row.render_error = image_error(viewer::render(viewer::read_solution(row.vtp), ro), ref_image, ref.image_mask);
       }
       render_note = "render metric: camera '" + ro.camera.name + "', " + std::to_string(a.render_size) + "x" +
                     std::to_string(a.render_size);
@@ -886,11 +1222,21 @@ int run_bench(const BenchArgs& a) {
   std::cerr << "bench: " << render_note << "\n";
   fs::remove_all(runs_dir);
 
+  // The noise of the reference at one surface, relative (L2 over the channels).
+  auto worst_noise = [&](int s) {
+    if (!ref.path || s < 0 || static_cast<std::size_t>(s) >= ref.surface_se.size()) return std::nan("");
+    const Rgb& e = ref.surface_se[static_cast<std::size_t>(s)];
+    const Rgb& v = ref.measures.surface_mean[static_cast<std::size_t>(s)];
+    const double den = v.r * v.r + v.g * v.g + v.b * v.b;
+    return den > 0 ? std::sqrt((e.r * e.r + e.g * e.g + e.b * e.b) / den) : std::nan("");
+  };
+
   // results.csv
   std::ostringstream csv;
   csv << "scene,element_size,patch_size,method,method_parameter,solver,tolerance,status,elements,patches,rays,"
          "seconds_median,seconds_min,seconds_max,repeats,cpu_seconds,form_factor_seconds,solve_seconds,iterations,converged,"
-         "peak_MiB,surface_error,point_error,render_error\n";
+         "peak_MiB,surface_error,worst_surface,worst_surface_error,point_error,render_error,reference,"
+         "surface_noise,worst_surface_noise,point_noise,render_noise\n";
   for (const Row& r : rows) {
     const auto& c = r.config;
     const bool ok = r.status == "ok";
@@ -904,8 +1250,14 @@ int run_bench(const BenchArgs& a) {
         << ',' << num(r.seconds.empty() ? NAN : *std::max_element(r.seconds.begin(), r.seconds.end())) << ','
         << r.seconds.size() << ',' << num(r.result.cpu_seconds) << ',' << num(r.result.form_factor_seconds) << ',' << num(r.result.solve_seconds) << ','
         << (ok ? std::to_string(r.result.iterations) : "") << ',' << (ok ? (r.result.converged ? "true" : "false") : "")
-        << ',' << num(r.result.peak_mib) << ',' << num(r.result.surface_error) << ',' << num(r.result.point_error)
-        << ',' << num(r.render_error) << '\n';
+        << ',' << num(r.result.peak_mib) << ',' << num(r.result.surface_error) << ','
+        << (ok && r.result.worst_surface >= 0
+                ? csv_quote(scene.surfaces[static_cast<std::size_t>(r.result.worst_surface)].name)
+                : std::string())
+        << ',' << num(r.result.worst_surface_error) << ',' << num(r.result.point_error) << ',' << num(r.render_error)
+        << ',' << (ref.path ? "path" : "self") << ',' << num(ref.surface_noise) << ','
+        << num(worst_noise(r.result.worst_surface)) << ',' << num(ref.point_noise) << ','
+        << num(std::isfinite(r.render_error) ? ref.image_noise : NAN) << '\n';
   }
   write_text(out / "results.csv", csv.str());
 
@@ -915,18 +1267,36 @@ int run_bench(const BenchArgs& a) {
      << "Machine: " << machine_line(a.threads) << ". Times: load + mesh + solve, median of " << repeats
      << " (wall); CPU: user + system seconds of that run, all threads; peak MiB: the run's own process (forked), above what it inherited.\n\n"
      << ref.summary << "\n\n"
-     << "Errors (docs/performance.md, \"Speed against error\"): relative L2 of B - E, per-surface means and at "
-     << kSamplePoints << " fixed points; render: relative L2 of the picture. " << render_note << ".\n\n"
-     << "| element (" << scene.unit << ") | form factors | solver | elements | rays | time (s) | CPU (s) | peak MiB | "
-        "surface err | point err | render err | status |\n"
-     << "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+     << "Errors (docs/performance.md, \"Speed against error\"): relative L2 of B - E: area-weighted over the "
+        "per-surface means (surface), the one surface furthest off (worst), at "
+     << ref.measures.point_value.size() << " fixed points (points); render: relative L2 of the picture"
+     << (ref.path ? " (pixels that see an emitter left out). " : ". ")
+     << render_note << "."
+     << (ref.path ? " Each error is followed by the reference's noise floor under it (+- ...): an error near its floor "
+                    "is not resolved."
+                  : "")
+     << "\n\n"
+     << "| patch (" << scene.unit << ") | element (" << scene.unit << ") | form factors | solver | elements | rays | "
+        "time (s) | CPU (s) | peak MiB | surface err | worst surface | point err | render err | status |\n"
+     << "|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---|\n";
+  auto with_noise = [&](double e, double noise) {
+    std::string t = g3(e);
+    if (ref.path && std::isfinite(noise) && std::isfinite(e)) t += " (+-" + g3(noise) + ")";
+    return t;
+  };
   for (const Row& r : rows) {
     const bool ok = r.status == "ok";
-    md << "| " << trim_zeros(r.config.element_size) << " | " << r.config.method.label() << " | "
-       << r.config.solver.label() << " | " << (ok ? std::to_string(r.result.elements) : "") << " | "
-       << (ok ? std::to_string(r.result.rays) : "") << " | " << (ok ? g3(r.median) : "") << " | "
-       << (ok ? g3(r.result.cpu_seconds) : "") << " | " << (ok ? g3(r.result.peak_mib) : "") << " | " << (ok ? g3(r.result.surface_error) : "") << " | "
-       << (ok ? g3(r.result.point_error) : "") << " | " << (ok ? g3(r.render_error) : "") << " | "
+    std::string worst;
+    if (ok && r.result.worst_surface >= 0)
+      worst = with_noise(r.result.worst_surface_error, worst_noise(r.result.worst_surface)) + " " +
+              scene.surfaces[static_cast<std::size_t>(r.result.worst_surface)].name;
+    md << "| " << trim_zeros(r.config.patch_size) << " | " << trim_zeros(r.config.element_size) << " | "
+       << r.config.method.label() << " | " << r.config.solver.label() << " | "
+       << (ok ? std::to_string(r.result.elements) : "") << " | " << (ok ? std::to_string(r.result.rays) : "")
+       << " | " << (ok ? g3(r.median) : "") << " | " << (ok ? g3(r.result.cpu_seconds) : "") << " | "
+       << (ok ? g3(r.result.peak_mib) : "") << " | " << (ok ? with_noise(r.result.surface_error, ref.surface_noise) : "")
+       << " | " << worst << " | " << (ok ? with_noise(r.result.point_error, ref.point_noise) : "") << " | "
+       << (ok ? with_noise(r.render_error, ref.image_noise) : "") << " | "
        << (ok ? (r.result.converged ? "ok" : "not converged") : r.status) << " |\n";
   }
 
@@ -935,10 +1305,25 @@ int run_bench(const BenchArgs& a) {
   bool plotted = false;
   if (want_render) {
     std::map<std::string, std::vector<std::pair<double, double>>> by_method;
+    double t_lo = 1e300, t_hi = 0;
     for (const Row& r : rows)
-      if (r.status == "ok" && std::isfinite(r.result.point_error) && r.result.point_error > 0)
-        by_method[solver::to_string(r.config.method.method)].push_back({r.median, r.result.point_error});
+      if (r.status == "ok") {
+        const std::string m = solver::to_string(r.config.method.method);
+        if (std::isfinite(r.result.point_error) && r.result.point_error > 0)
+          by_method[m + ", points"].push_back({r.median, r.result.point_error});
+        if (std::isfinite(r.result.surface_error) && r.result.surface_error > 0)
+          by_method[m + ", surface means"].push_back({r.median, r.result.surface_error});
+        if (std::isfinite(r.result.worst_surface_error) && r.result.worst_surface_error > 0)
+          by_method[m + ", worst surface"].push_back({r.median, r.result.worst_surface_error});
+        t_lo = std::min(t_lo, r.median);
+        t_hi = std::max(t_hi, r.median);
+      }
     std::vector<viewer::PlotSeries> series;
+    // The reference's own noise: flat lines across the times swept.
+    if (ref.path && t_hi > 0)
+      for (const auto& [name, v] : {std::pair<std::string, double>{"reference noise, points", ref.point_noise},
+                                    {"reference noise, surface means", ref.surface_noise}})
+        if (std::isfinite(v) && v > 0) series.push_back({name, {t_lo, t_hi}, {v, v}});
     for (auto& [name, pts] : by_method) {
       std::sort(pts.begin(), pts.end());
       viewer::PlotSeries ps;
@@ -955,7 +1340,7 @@ int run_bench(const BenchArgs& a) {
     viewer::PlotOptions po;
     po.title = "Speed against error: " + fs::path(a.scene).filename().string() + " (Pareto front per method)";
     po.x_label = "time (s)";
-    po.y_label = "relative L2 error at fixed points";
+    po.y_label = "relative L2 error of B - E";
     po.log_x = po.log_y = true;
     try {
       viewer::write_line_plot(series, po, out / "speed_vs_error.png");

@@ -2,6 +2,7 @@
 // `radiosity bench`: bakes a scene over a sweep of settings and reports each run's speed
 // against its error to a cached, much finer reference bake (docs/performance.md,
 // "Speed against error").
+#include <cstdint>
 #include <string>
 
 namespace rad::app {
@@ -18,7 +19,14 @@ struct BenchArgs {
   std::string element_sizes;  ///< scene units, e.g. "80,40,20"
   std::string methods;        ///< method:rays-or-resolution, e.g. "raycast:16,hemicube:256"
   std::string solvers;        ///< solver:tolerance, e.g. "gauss-seidel:1e-3,direct"
-  double reference_factor = 4;  ///< reference element size = finest swept / this
+  std::string patch_sizes;    ///< scene units, e.g. "160,80,40": a second sweep, at the scene's element size
+  /// "path": the path-traced reference (`radiosity reference`, the default); "self": a
+  /// fine bake of the same method (element size = finest swept / reference_factor).
+  std::string reference = "path";
+  double reference_rel_error = 0;          ///< path: per-surface target (0: 0.002, --quick 0.01)
+  std::uint64_t reference_point_samples = 0;  ///< path: paths per fixed point (0: 1024, --quick 64)
+  std::uint64_t reference_image_samples = 0;  ///< path: paths per pixel (0: 1024, --quick 16)
+  double reference_factor = 4;  ///< self: reference element size = finest swept / this
   int render_size = 256;        ///< side of the renders compared by the image metric
   bool render = true;           ///< false: skip the render metric and the plot
 };

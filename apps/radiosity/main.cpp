@@ -554,8 +554,23 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--element-sizes", bench.element_sizes, "Element sizes to sweep, scene units, e.g. 80,40,20");
   bench_cmd->add_option("--methods", bench.methods, "Form-factor methods, e.g. raycast:16,hemicube:256");
   bench_cmd->add_option("--solvers", bench.solvers, "Solvers and tolerances, e.g. gauss-seidel:1e-3,direct");
+  bench_cmd->add_option("--patch-sizes", bench.patch_sizes,
+                        "Patch sizes to sweep at the scene's element size, e.g. 160,40,20 (default: 2x, 1/2, 1/4 of the scene's)");
+  bench_cmd->add_option("--reference", bench.reference,
+                        "path: path-traced reference (radiosity reference); self: a fine bake of the same method")
+      ->check(CLI::IsMember({"path", "self"}))
+      ->capture_default_str();
+  bench_cmd->add_option("--reference-rel-error", bench.reference_rel_error,
+                        "Path reference: relative standard error of each surface mean (default 0.002, --quick 0.01)")
+      ->check(CLI::Range(1e-6, 0.5));
+  bench_cmd->add_option("--reference-point-samples", bench.reference_point_samples,
+                        "Path reference: paths per fixed point (default 1024, --quick 64)")
+      ->check(CLI::Range(1, 1 << 24));
+  bench_cmd->add_option("--reference-image-samples", bench.reference_image_samples,
+                        "Path reference: paths per pixel of the image metric (default 1024, --quick 16)")
+      ->check(CLI::Range(1, 1 << 20));
   bench_cmd->add_option("--reference-factor", bench.reference_factor,
-                        "Reference element size = finest swept / this")->check(CLI::Range(1.0, 64.0))
+                        "Self reference: element size = finest swept / this")->check(CLI::Range(1.0, 64.0))
       ->capture_default_str();
   bench_cmd->add_option("--render-size", bench.render_size, "Side of the renders compared, pixels")
       ->check(CLI::Range(16, 4096))->capture_default_str();

@@ -763,6 +763,7 @@ ImageReference ReferenceTracer::image(const ImageOptions& o, const ReferenceStop
   img.rgb.resize(3 * npx);
   img.se.resize(3 * npx);
   img.coverage.assign(npx, 0);
+  img.emitter.assign(npx, 0);
   double num = 0, den = 0;
   std::uint64_t spp = std::numeric_limits<std::uint64_t>::max();
   for (std::size_t p = 0; p < npx; ++p) {
@@ -778,6 +779,7 @@ ImageReference ReferenceTracer::image(const ImageOptions& o, const ReferenceStop
     const Vec3 w = ray_dir(double(p % std::size_t(o.width)) + 0.5, double(p / std::size_t(o.width)) + 0.5);
     const long hit = I.intersect(c.eye, w, std::numeric_limits<float>::infinity(), t);
     img.coverage[p] = hit >= 0 && dot(I.tris[static_cast<std::size_t>(hit)].normal, w) < 0 ? 1 : 0;
+    img.emitter[p] = img.coverage[p] && I.tris[static_cast<std::size_t>(hit)].emitter_pdf_area > 0 ? 1 : 0;
   }
   img.samples_per_pixel = npx ? spp : 0;
   img.rel_error = den > 0 ? std::sqrt(num / den) : 0.0;

@@ -81,8 +81,9 @@ TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("[1/"), std::string::npos) << "a progress line per run: " << r.err;
 
-  for (const char* f : {"results.csv", "results.md", "reference/reference.vtp", "reference/settings.txt",
-                        "reference/samples.csv", "reference/reference.txt"}) {
+  // The default reference is the path tracer's.
+  for (const char* f : {"results.csv", "results.md", "reference_path/settings.txt", "reference_path/samples.csv",
+                        "reference_path/reference.txt"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   EXPECT_FALSE(fs::exists(out / "runs")) << "per-run solutions are temporary";
@@ -93,7 +94,11 @@ TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
   if (rendered) {
     EXPECT_TRUE(fs::exists(out / "speed_vs_error.png"));
     EXPECT_GT(fs::file_size(out / "speed_vs_error.png"), 1000u);
+    EXPECT_TRUE(fs::exists(out / "reference_path/image.f32"));
+    EXPECT_TRUE(fs::exists(out / "reference_path/reference.exr"));
   }
+  EXPECT_NE(md.find("Reference: path-traced"), std::string::npos) << md;
+  EXPECT_NE(md.find("noise floors"), std::string::npos) << md;
 
   const auto rows = read_csv(out / "results.csv");
   ASSERT_GE(rows.size(), 2u);
@@ -106,6 +111,15 @@ TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
     EXPECT_TRUE(std::isfinite(number(row, "peak_MiB")));
     const double surface = number(row, "surface_error"), point = number(row, "point_error");
     EXPECT_TRUE(std::isfinite(surface) && surface >= 0) << surface;
+    EXPECT_EQ(row.at("reference"), "path");
+    // The worst surface bounds the area-weighted mean of the surfaces' relative errors.
+    EXPECT_GE(number(row, "worst_surface_error"), 0.999 * surface);
+    EXPECT_FALSE(row.at("worst_surface").empty());
+    // The reference's noise floors: present, and below the errors they sit under at these
+    // coarse sizes (so the figures are resolved).
+    EXPECT_LT(number(row, "surface_noise"), surface);
+    EXPECT_LT(number(row, "worst_surface_noise"), number(row, "worst_surface_error"));
+    EXPECT_LT(number(row, "point_noise"), point);
     EXPECT_TRUE(std::isfinite(point) && point >= 0) << point;
     if (rendered) {
       const double render = number(row, "render_error");
@@ -131,6 +145,29 @@ TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
   const Result again = run(dir, "bench '" + scene + "' --quick --no-render --out '" + out.string() + "'");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_NE(again.err.find("reusing the reference"), std::string::npos) << again.err;
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+TEST(CliBench, SelfConvergenceReferenceStaysAnOption) {
+  const fs::path dir = fs::temp_directory_path() / "rad_cli_bench_self";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "bench";
+  const std::string scene = std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml";
+  const Result r = run(dir, "bench '" + scene + "' --quick --no-render --reference self --out '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"reference/reference.vtp", "reference/settings.txt", "reference/samples.csv",
+                        "reference/reference.txt"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto rows = read_csv(out / "results.csv");
+  ASSERT_GE(rows.size(), 2u);
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.at("reference"), "self");
+    EXPECT_TRUE(std::isfinite(number(row, "surface_error")));
+    EXPECT_TRUE(std::isnan(number(row, "surface_noise")));  // a bake has no standard error
+  }
+  const Result bad = run(dir, "bench '" + scene + "' --quick --reference fine --out '" + out.string() + "'");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
   if (!HasFailure()) fs::remove_all(dir);
 }
 
