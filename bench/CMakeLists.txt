@@ -15,3 +15,9 @@ target_compile_definitions(bench_form_factors PRIVATE RAD_SOURCE_DIR="${PROJECT_
 add_executable(bench_solvers bench_solvers.cpp)
 target_link_libraries(bench_solvers PRIVATE rad::solver rad::meshing rad_warnings)
 target_compile_definitions(bench_solvers PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# bench_reference: the path-traced reference on the Cornell box (issue 10's 15-minute
+# target) and its furnace statistics over many seeds.
+add_executable(bench_reference bench_reference.cpp)
+target_link_libraries(bench_reference PRIVATE rad::solver rad::meshing benchmark::benchmark rad_warnings)
+target_include_directories(bench_reference PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(bench_reference PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

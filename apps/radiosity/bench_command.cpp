@@ -27,6 +27,7 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <tuple>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -57,18 +58,21 @@ using Clock = std::chrono::steady_clock;
 
 // Bump when the reference, the sample points or the metrics change meaning: old caches
 // are then recomputed instead of silently reused.
-constexpr int kBenchVersion = 3;
+constexpr int kBenchVersion = 4;
 // Fixed points on the surfaces for the resampled metric (spread by area, at least
 // min_per_polygon on every polygon so small faces are seen too). The self-convergence
 // reference reads its fine bake at 20000 of them; the path-traced one spends paths on each,
 // so it takes fewer, each better resolved.
+// Besides them, up to `contacts` points beside contact lines (add_contact_points), measured
+// on their own.
 struct PointSpec {
   int total = 20000;
   int min_per_polygon = 16;
+  int contacts = 4000;
 };
-constexpr PointSpec kSelfPoints{20000, 16};
-constexpr PointSpec kPathPoints{2000, 8};
-constexpr PointSpec kPathPointsQuick{400, 4};
+constexpr PointSpec kSelfPoints{20000, 16, 4000};
+constexpr PointSpec kPathPoints{2000, 8, 1000};
+constexpr PointSpec kPathPointsQuick{400, 4, 200};
 // The reference: tightly converged, generously sampled visibility.
 constexpr double kReferenceTolerance = 1e-6;
 constexpr int kReferenceRays = 64;
@@ -159,7 +163,8 @@ struct SamplePoints {
   std::vector<Vec3> position;
   std::vector<Vec3> normal;  // of the triangle the point lies on (the lit side)
   std::vector<int> polygon;
-  std::vector<double> weight;  // polygon area / points on it: the metric is area-weighted
+  std::vector<double> weight;  // polygon area / points on it: the metric is area-weighted (0: a contact point)
+  std::vector<double> contact_weight;  // 1 for a contact point, 0 for the others
 };
 
 double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 * length(cross(b - a, c - a)); }
@@ -209,10 +214,122 @@ SamplePoints make_sample_points(const Scene& scene, const Hierarchy& h, const Po
       Vec3 tn = cross(b - a, c - a);
       if (dot(tn, newell) < 0) tn = -tn;
       s.normal.push_back(normalized(tn));
+      s.contact_weight.push_back(0.0);
       s.polygon.push_back(static_cast<int>(p));
       s.weight.push_back(area[p] / n);
     }
   }
+  return s;
+}
+
+// Points beside contacts: wherever an edge of one polygon lies in the plane of another (a
+// block standing on the floor, a wall meeting the floor or another wall), points at a
+// distance delta = 0.5% of the scene's diagonal from the edge, every 2% of the diagonal
+// along it: on the polygon the edge lies on, both sides of the edge where they are inside
+// it (under a block is one: hidden, its reference 0, so a leak shows), and on the polygon
+// the edge belongs to. Those are where light changes fastest and meshes straddle; the
+// bench measures them on their own (contact error). At most spec.contacts, evenly thinned.
+struct PlaneInfo {
+  Vec3 n;
+  double d = 0;
+  int drop = 2;  // the axis dropped for 2-D tests
+};
+
+bool inside_polygon(const std::vector<Vec3>& v, const PlaneInfo& pl, const Vec3& x) {
+  const int a = pl.drop == 0 ? 1 : 0, b = pl.drop == 2 ? 1 : 2;
+  bool in = false;
+  for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
+    const double xi = v[i][a], yi = v[i][b], xj = v[j][a], yj = v[j][b];
+    if ((yi > x[b]) != (yj > x[b]) && x[a] < (xj - xi) * (x[b] - yi) / (yj - yi) + xi) in = !in;
+  }
+  return in;
+}
+
+void add_contact_points(const Scene& scene, SamplePoints& s, int max_points) {
+  if (max_points <= 0 || scene.polygons.empty()) return;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  std::vector<PlaneInfo> planes(scene.polygons.size());
+  for (std::size_t p = 0; p < scene.polygons.size(); ++p) {
+    const auto& v = scene.polygons[p].vertices;
+    Vec3 nw{0, 0, 0}, c{0, 0, 0};
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      nw += cross(v[k], v[(k + 1) % v.size()]);
+      c += v[k];
+      lo = {std::min(lo.x, v[k].x), std::min(lo.y, v[k].y), std::min(lo.z, v[k].z)};
+      hi = {std::max(hi.x, v[k].x), std::max(hi.y, v[k].y), std::max(hi.z, v[k].z)};
+    }
+    if (!(dot(nw, nw) > 0) || v.size() < 3) continue;
+    planes[p].n = normalized(nw);
+    planes[p].d = dot(planes[p].n, c / double(v.size()));
+    const Vec3 an{std::fabs(planes[p].n.x), std::fabs(planes[p].n.y), std::fabs(planes[p].n.z)};
+    planes[p].drop = an.x >= an.y && an.x >= an.z ? 0 : (an.y >= an.z ? 1 : 2);
+  }
+  const double diag = length(hi - lo);
+  if (!(diag > 0)) return;
+  const double delta = 0.005 * diag, spacing = 0.02 * diag, tol = 1e-6 * diag;
+  SamplePoints c;
+  std::set<std::tuple<long long, long long, long long, int>> seen;  // one point per place and polygon
+  auto add = [&](std::size_t poly, const Vec3& x) {
+    const double q = delta / 4;
+    const auto k = std::make_tuple(std::llround(x.x / q), std::llround(x.y / q), std::llround(x.z / q), int(poly));
+    if (!seen.insert(k).second) return;
+    c.position.push_back(x);
+    c.normal.push_back(planes[poly].n);
+    c.polygon.push_back(static_cast<int>(poly));
+    c.weight.push_back(0.0);
+    c.contact_weight.push_back(1.0);
+  };
+  for (std::size_t a = 0; a < scene.polygons.size(); ++a) {
+    const auto& va = scene.polygons[a].vertices;
+    if (!(dot(planes[a].n, planes[a].n) > 0)) continue;
+    for (std::size_t e = 0; e < va.size(); ++e) {
+      const Vec3 p = va[e], q = va[(e + 1) % va.size()];
+      const double L = length(q - p);
+      if (!(L > 1e-9 * diag)) continue;
+      const Vec3 u = (q - p) / L;
+      const int K = std::max(2, static_cast<int>(std::ceil(L / spacing)));
+      bool touches = false;
+      for (std::size_t b = 0; b < scene.polygons.size(); ++b) {
+        if (b == a || !(dot(planes[b].n, planes[b].n) > 0)) continue;
+        if (std::fabs(dot(planes[b].n, p) - planes[b].d) > tol || std::fabs(dot(planes[b].n, q) - planes[b].d) > tol)
+          continue;
+        if (std::fabs(dot(planes[b].n, planes[a].n)) > 1 - 1e-9) continue;  // coplanar neighbours: no contact
+        const Vec3 side = normalized(cross(planes[b].n, u));
+        for (int k = 0; k < K; ++k) {
+          const Vec3 x0 = p + u * (L * (k + 0.5) / K);
+          for (double sgn : {-1.0, 1.0}) {
+            const Vec3 x = x0 + side * (sgn * delta);
+            if (inside_polygon(scene.polygons[b].vertices, planes[b], x)) {
+              add(b, x);
+              touches = true;
+            }
+          }
+        }
+      }
+      if (!touches) continue;
+      const Vec3 in = normalized(cross(planes[a].n, u));  // CCW about n: the inside is to the left
+      for (int k = 0; k < K; ++k) {
+        const Vec3 x = p + u * (L * (k + 0.5) / K) + in * delta;
+        if (inside_polygon(va, planes[a], x)) add(a, x);
+      }
+    }
+  }
+  const std::size_t n = c.position.size();
+  const std::size_t keep = std::min<std::size_t>(n, static_cast<std::size_t>(max_points));
+  for (std::size_t k = 0; k < keep; ++k) {
+    const std::size_t i = k * n / keep;
+    s.position.push_back(c.position[i]);
+    s.normal.push_back(c.normal[i]);
+    s.polygon.push_back(c.polygon[i]);
+    s.weight.push_back(0.0);
+    s.contact_weight.push_back(1.0);
+  }
+}
+
+// The metric's fixed points: by area, then beside contacts.
+SamplePoints fixed_points(const Scene& scene, const Hierarchy& h, const PointSpec& spec) {
+  SamplePoints s = make_sample_points(scene, h, spec);
+  add_contact_points(scene, s, spec.contacts);
   return s;
 }
 
@@ -382,6 +499,7 @@ struct RunResult {
   double peak_mib = 0;
   double surface_error = std::nan(""), point_error = std::nan("");
   double worst_surface_error = std::nan("");  // the largest relative error of one surface's mean
+  double contact_error = std::nan("");        // at the points beside contacts
   int worst_surface = -1;
   char solver_used[32] = {};
 };
@@ -534,6 +652,7 @@ void write_vtp(const Baked& b, const Config& c, const fs::path& path) {
 struct Reference {
   Measures measures;
   std::vector<double> point_weight;
+  std::vector<double> contact_weight;  // 1 at the contact points (point_weight 0 there), else 0
   std::string summary;          // for results.md
   double check_surface = std::nan(""), check_point = std::nan("");
   double check_element_size = 0;
@@ -545,6 +664,13 @@ struct Reference {
   std::vector<float> image_se;
   std::vector<float> image_mask;  // 1: compared; 0: the pixel sees an emitter (its E is input, exact in any bake)
   double surface_noise = std::nan(""), point_noise = std::nan(""), image_noise = std::nan("");
+  double contact_noise = std::nan("");
+  std::size_t area_points() const {
+    std::size_t n = 0;
+    for (double w : point_weight) n += w > 0;
+    return n;
+  }
+  std::size_t contact_points() const { return point_weight.size() - area_points(); }
 };
 
 // Relative L2 of the standard errors against the values: the noise floor of relative_l2.
@@ -623,19 +749,22 @@ void write_text(const fs::path& path, const std::string& text) {
   });
 }
 
-std::string measures_csv(const Measures& m, const std::vector<double>& point_weight) {
+std::string measures_csv(const Measures& m, const std::vector<double>& point_weight,
+                         const std::vector<double>& contact_weight) {
   std::ostringstream out;
   out << "kind,index,weight,r,g,b\n";
   for (std::size_t s = 0; s < m.surface_mean.size(); ++s)
     out << "surface," << s << ',' << g17(m.surface_area[s]) << ',' << g17(m.surface_mean[s].r) << ','
         << g17(m.surface_mean[s].g) << ',' << g17(m.surface_mean[s].b) << '\n';
   for (std::size_t i = 0; i < m.point_value.size(); ++i)
-    out << "point," << i << ',' << g17(point_weight[i]) << ',' << g17(m.point_value[i].r) << ','
+    out << (contact_weight[i] > 0 ? "contact," : "point,") << i << ','
+        << g17(contact_weight[i] > 0 ? contact_weight[i] : point_weight[i]) << ',' << g17(m.point_value[i].r) << ','
         << g17(m.point_value[i].g) << ',' << g17(m.point_value[i].b) << '\n';
   return out.str();
 }
 
-bool read_measures(const fs::path& path, Measures& m, std::vector<double>& point_weight) {
+bool read_measures(const fs::path& path, Measures& m, std::vector<double>& point_weight,
+                   std::vector<double>& contact_weight) {
   std::ifstream in(path);
   if (!in) return false;
   std::string line;
@@ -648,7 +777,9 @@ bool read_measures(const fs::path& path, Measures& m, std::vector<double>& point
       m.surface_area.push_back(std::stod(f[2]));
       m.surface_mean.push_back(v);
     } else {
-      point_weight.push_back(std::stod(f[2]));
+      const bool contact = f[0] == "contact";
+      point_weight.push_back(contact ? 0.0 : std::stod(f[2]));
+      contact_weight.push_back(contact ? std::stod(f[2]) : 0.0);
       m.point_value.push_back(v);
     }
   }
@@ -709,10 +840,10 @@ Reference get_reference(const BenchArgs& a, const Scene& scene, const Config& re
         b = bake(a.scene, a.unit, c, a.threads);
       }
       fill_stats(r, b);
-      const SamplePoints pts = make_sample_points(b.scene, b.hierarchy, kSelfPoints);
+      const SamplePoints pts = fixed_points(b.scene, b.hierarchy, kSelfPoints);
       const Measures m = measure(b.scene, b.hierarchy, b.solution, pts);
       write_vtp(b, c, vtp);
-      write_text(samples, measures_csv(m, pts.weight));
+      write_text(samples, measures_csv(m, pts.weight, pts.contact_weight));
       // The convergence check: the same bake at twice the element size, measured like a run.
       Baked chk = bake(a.scene, a.unit, check_config, a.threads);
       const Measures mc = measure(chk.scene, chk.hierarchy, chk.solution, pts);
@@ -728,7 +859,7 @@ Reference get_reference(const BenchArgs& a, const Scene& scene, const Config& re
     if (!rr.ok) throw std::runtime_error(std::string("bench: the reference bake failed: ") + rr.message);
     write_text(settings, key.str());  // last: marks the cache complete
   }
-  if (!read_measures(samples, ref.measures, ref.point_weight))
+  if (!read_measures(samples, ref.measures, ref.point_weight, ref.contact_weight))
     throw std::runtime_error(samples.string() + ": cannot read the reference samples");
   auto kv = read_key_values(report);
   ref.check_surface = std::stod(kv["check_surface_error"]);
@@ -802,7 +933,7 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
          << "unit=" << scene.unit << "\n"
          << "seed=1\n";
   std::ostringstream key, image_key;
-  key << common.str() << "surface_rel_error=" << g17(ps.surface_rel_error) << "\n"
+  key << common.str() << "surface_rel_error=" << g17(ps.surface_rel_error) << " (of B - E)\n"
       << "sample_points=" << ps.points.total << " (at least " << ps.points.min_per_polygon << " per polygon)\n"
       << "point_samples=" << ps.point_samples << "\n";
   image_key << common.str() << "image=" << ps.image_size << " px, " << ps.image_samples
@@ -851,10 +982,11 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
       if (!have_values) {
         solver::ReferenceStop ss;
         ss.rel_error = ps.surface_rel_error;
+        ss.reflected = true;  // the metrics are on B - E
         solver::ReferenceRun run_s, run_p;
         last = -1e9;
         const auto surf = tracer.surfaces(ss, st, progress, &run_s);
-        const SamplePoints pts = make_sample_points(sc, tri, ps.points);
+        const SamplePoints pts = fixed_points(sc, tri, ps.points);
         std::vector<solver::ProbePoint> probes;
         for (std::size_t i = 0; i < pts.position.size(); ++i) probes.push_back({pts.position[i], pts.normal[i]});
         solver::ReferenceStop sp;
@@ -873,7 +1005,9 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
           const auto poly = static_cast<std::size_t>(pts.polygon[i]);
           const Rgb rho = sc.materials[static_cast<std::size_t>(sc.polygons[poly].material)].rho;
           const Rgb v = rho * vals[i].irradiance.mean, e = rho * vals[i].irradiance.se;
-          csv << "point," << i << ',' << g17(pts.weight[i]) << ',' << g17(v.r) << ',' << g17(v.g) << ',' << g17(v.b)
+          const bool contact = pts.contact_weight[i] > 0;
+          csv << (contact ? "contact," : "point,") << i << ',' << g17(contact ? pts.contact_weight[i] : pts.weight[i])
+              << ',' << g17(v.r) << ',' << g17(v.g) << ',' << g17(v.b)
               << ',' << g17(e.r) << ',' << g17(e.g) << ',' << g17(e.b) << '\n';
         }
         write_text(samples, csv.str());
@@ -926,7 +1060,9 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
         ref.measures.surface_mean.push_back(v);
         ref.surface_se.push_back(e);
       } else {
-        ref.point_weight.push_back(std::stod(f[2]));
+        const bool contact = f[0] == "contact";
+        ref.point_weight.push_back(contact ? 0.0 : std::stod(f[2]));
+        ref.contact_weight.push_back(contact ? std::stod(f[2]) : 0.0);
         ref.measures.point_value.push_back(v);
         ref.point_se.push_back(e);
       }
@@ -934,6 +1070,7 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
   }
   ref.surface_noise = relative_noise(ref.surface_se, ref.measures.surface_mean, ref.measures.surface_area);
   ref.point_noise = relative_noise(ref.point_se, ref.measures.point_value, ref.point_weight);
+  ref.contact_noise = relative_noise(ref.point_se, ref.measures.point_value, ref.contact_weight);
   double image_seconds = 0;
   if (want_image) {
     int w = 0, h = 0;
@@ -954,13 +1091,15 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
   std::ostringstream sum;
   sum << "Reference: path-traced (`radiosity reference`, independent of the mesh and the form factors), seed 1: "
       << "surfaces to a relative standard error of " << g3(ps.surface_rel_error) << " each (" << kv["surface_paths"]
-      << " paths, " << g3(std::stod(kv["surface_seconds"])) << " s), " << ref.measures.point_value.size()
-      << " fixed points at " << ps.point_samples << " paths each (" << g3(std::stod(kv["point_seconds"])) << " s)";
+      << " paths, " << g3(std::stod(kv["surface_seconds"])) << " s), " << ref.area_points() << " fixed points and "
+      << ref.contact_points() << " beside contacts at " << ps.point_samples << " paths each ("
+      << g3(std::stod(kv["point_seconds"])) << " s)";
   if (want_image)
     sum << ", a " << ps.image_size << "x" << ps.image_size << " image from camera '" << ps.camera.name << "' at "
         << ps.image_samples << " paths per pixel (" << g3(image_seconds) << " s)";
   sum << ". Its noise floors (the error a perfect bake would show): surface means " << g3(ref.surface_noise)
-      << ", points " << g3(ref.point_noise) << ", image " << g3(ref.image_noise) << ".";
+      << ", points " << g3(ref.point_noise) << ", contacts " << g3(ref.contact_noise) << ", image "
+      << g3(ref.image_noise) << ".";
   ref.summary = sum.str();
   std::cerr << "bench: " << ref.summary << "\n";
   return ref;
@@ -1094,7 +1233,9 @@ int run_bench(const BenchArgs& a) {
     ps.points = point_spec;
     ps.point_samples = a.reference_point_samples > 0 ? a.reference_point_samples : (a.quick ? 64 : 1024);
     ps.image_samples = a.reference_image_samples > 0 ? a.reference_image_samples : (a.quick ? 16 : 1024);
-    ps.image_size = a.render ? a.render_size : 0;
+    // The picture only where the render metric will use it (it needs X to render the bakes).
+    const char* display = std::getenv("DISPLAY");
+    ps.image_size = a.render && display && *display ? a.render_size : 0;
     ps.camera = camera;
     ref = get_path_reference(a, scene, ps, out / "reference_path");
   } else {
@@ -1113,7 +1254,11 @@ int run_bench(const BenchArgs& a) {
     for (const auto& m : methods)
       for (const auto& s : solvers) rows.push_back({Config{size, patch_size, m, s}, {}, {}, std::nan(""), std::nan(""), "", {}});
   {
-    const MethodConfig m = methods.front();
+    // The bake's own defaults (raycast, the scene's visibility rays or 16; Gauss-Seidel 1e-3)
+    // unless --methods / --solvers name others: then their first.
+    const MethodConfig m =
+        !a.methods.empty() ? methods.front()
+                           : MethodConfig{solver::FormFactorMethod::raycast, scene.settings.visibility_rays.value_or(16)};
     const SolverConfig sv = parse_solvers(!a.solvers.empty() ? a.solvers : "gauss-seidel:1e-3").front();
     for (double p : patch_sizes) {
       const double e = std::min(base.element_size, p);
@@ -1148,13 +1293,14 @@ int run_bench(const BenchArgs& a) {
       RunResult r = run_in_child([&](RunResult& rr) {
         Baked b = bake(a.scene, a.unit, c, a.threads);
         fill_stats(rr, b);
-        const SamplePoints pts = make_sample_points(b.scene, b.hierarchy, point_spec);
+        const SamplePoints pts = fixed_points(b.scene, b.hierarchy, point_spec);
         const Measures m = measure(b.scene, b.hierarchy, b.solution, pts);
         rr.surface_error = relative_l2(m.surface_mean, ref.measures.surface_mean, ref.measures.surface_area);
         const auto [ws, we] = worst_surface(m.surface_mean, ref.measures.surface_mean, ref.measures.surface_area);
         rr.worst_surface = ws;
         rr.worst_surface_error = we;
         rr.point_error = relative_l2(m.point_value, ref.measures.point_value, ref.point_weight);
+        rr.contact_error = relative_l2(m.point_value, ref.measures.point_value, ref.contact_weight);
         if (keep) write_vtp(b, c, row.vtp);
       });
       if (!r.ok) {
@@ -1187,7 +1333,8 @@ int run_bench(const BenchArgs& a) {
                 << (row.result.worst_surface >= 0
                         ? " (" + scene.surfaces[static_cast<std::size_t>(row.result.worst_surface)].name + ")"
                         : std::string())
-                << ", points " << g3(row.result.point_error) << (row.result.converged ? "" : " (NOT converged)") << "\n";
+                << ", points " << g3(row.result.point_error) << ", contacts " << g3(row.result.contact_error)
+                << (row.result.converged ? "" : " (NOT converged)") << "\n";
     } else {
       std::cerr << what.str() << ": " << row.status << "\n";
     }
@@ -1235,8 +1382,8 @@ int run_bench(const BenchArgs& a) {
   std::ostringstream csv;
   csv << "scene,element_size,patch_size,method,method_parameter,solver,tolerance,status,elements,patches,rays,"
          "seconds_median,seconds_min,seconds_max,repeats,cpu_seconds,form_factor_seconds,solve_seconds,iterations,converged,"
-         "peak_MiB,surface_error,worst_surface,worst_surface_error,point_error,render_error,reference,"
-         "surface_noise,worst_surface_noise,point_noise,render_noise\n";
+         "peak_MiB,surface_error,worst_surface,worst_surface_error,point_error,contact_error,render_error,reference,"
+         "surface_noise,worst_surface_noise,point_noise,contact_noise,render_noise\n";
   for (const Row& r : rows) {
     const auto& c = r.config;
     const bool ok = r.status == "ok";
@@ -1254,10 +1401,10 @@ int run_bench(const BenchArgs& a) {
         << (ok && r.result.worst_surface >= 0
                 ? csv_quote(scene.surfaces[static_cast<std::size_t>(r.result.worst_surface)].name)
                 : std::string())
-        << ',' << num(r.result.worst_surface_error) << ',' << num(r.result.point_error) << ',' << num(r.render_error)
-        << ',' << (ref.path ? "path" : "self") << ',' << num(ref.surface_noise) << ','
-        << num(worst_noise(r.result.worst_surface)) << ',' << num(ref.point_noise) << ','
-        << num(std::isfinite(r.render_error) ? ref.image_noise : NAN) << '\n';
+        << ',' << num(r.result.worst_surface_error) << ',' << num(r.result.point_error) << ','
+        << num(r.result.contact_error) << ',' << num(r.render_error) << ',' << (ref.path ? "path" : "self") << ','
+        << num(ref.surface_noise) << ',' << num(worst_noise(r.result.worst_surface)) << ',' << num(ref.point_noise)
+        << ',' << num(ref.contact_noise) << ',' << num(std::isfinite(r.render_error) ? ref.image_noise : NAN) << '\n';
   }
   write_text(out / "results.csv", csv.str());
 
@@ -1269,7 +1416,9 @@ int run_bench(const BenchArgs& a) {
      << ref.summary << "\n\n"
      << "Errors (docs/performance.md, \"Speed against error\"): relative L2 of B - E: area-weighted over the "
         "per-surface means (surface), the one surface furthest off (worst), at "
-     << ref.measures.point_value.size() << " fixed points (points); render: relative L2 of the picture"
+     << ref.area_points() << " fixed points by area (points) and at " << ref.contact_points()
+     << " beside contact lines (contacts: on both sides of an edge resting on another polygon, the hidden side "
+        "included); render: relative L2 of the picture"
      << (ref.path ? " (pixels that see an emitter left out). " : ". ")
      << render_note << "."
      << (ref.path ? " Each error is followed by the reference's noise floor under it (+- ...): an error near its floor "
@@ -1277,8 +1426,8 @@ int run_bench(const BenchArgs& a) {
                   : "")
      << "\n\n"
      << "| patch (" << scene.unit << ") | element (" << scene.unit << ") | form factors | solver | elements | rays | "
-        "time (s) | CPU (s) | peak MiB | surface err | worst surface | point err | render err | status |\n"
-     << "|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---|\n";
+        "time (s) | CPU (s) | peak MiB | surface err | worst surface | point err | contact err | render err | status |\n"
+     << "|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n";
   auto with_noise = [&](double e, double noise) {
     std::string t = g3(e);
     if (ref.path && std::isfinite(noise) && std::isfinite(e)) t += " (+-" + g3(noise) + ")";
@@ -1296,6 +1445,7 @@ int run_bench(const BenchArgs& a) {
        << " | " << (ok ? g3(r.median) : "") << " | " << (ok ? g3(r.result.cpu_seconds) : "") << " | "
        << (ok ? g3(r.result.peak_mib) : "") << " | " << (ok ? with_noise(r.result.surface_error, ref.surface_noise) : "")
        << " | " << worst << " | " << (ok ? with_noise(r.result.point_error, ref.point_noise) : "") << " | "
+       << (ok ? with_noise(r.result.contact_error, ref.contact_noise) : "") << " | "
        << (ok ? with_noise(r.render_error, ref.image_noise) : "") << " | "
        << (ok ? (r.result.converged ? "ok" : "not converged") : r.status) << " |\n";
   }

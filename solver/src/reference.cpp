@@ -361,6 +361,9 @@ std::vector<Acc> ReferenceTracer::Impl::run_rounds(const Job& job, const Referen
   std::mutex progress_mutex;
   double last_report = -1e9;
   std::atomic<std::uint64_t> paths_live{0};
+  // Paths the stage is expected to take in all: this round's, then what the 1/sqrt(n) law
+  // says the open items still need; the time left in a round is read off it.
+  double planned_paths = 0;
   ReferenceProgress pr;
   pr.stage = job.stage;
   pr.items = job.items;
@@ -397,7 +400,8 @@ std::vector<Acc> ReferenceTracer::Impl::run_rounds(const Job& job, const Referen
         const double rel = job.global ? grel : acc[i].rel();
         if (std::isfinite(rel)) {
           const double need = 1.1 * double(n) * (rel / target) * (rel / target) - double(n);
-          want = std::min<std::uint64_t>(want, static_cast<std::uint64_t>(std::max(need, double(first) / 4)));
+          // (clamped before the conversion: a mean near 0 makes the ratio huge)
+          want = std::min<std::uint64_t>(want, static_cast<std::uint64_t>(std::clamp(need, double(first) / 4, 1e18)));
         }
       }
       add[i] = std::min(want, cap - n);
@@ -415,6 +419,11 @@ std::vector<Acc> ReferenceTracer::Impl::run_rounds(const Job& job, const Referen
       for (std::uint64_t b = acc[i].n; b < acc[i].n + add[i]; b += 64)
         units.push_back({i, b, std::min(b + 64, acc[i].n + add[i]), {}, 0, false});
     if (units.empty()) break;
+    {
+      double this_round = 0;
+      for (std::uint64_t n : add) this_round += double(n);
+      planned_paths = std::max(planned_paths, double(paths) + this_round);
+    }
     std::atomic<bool> halt{false};
     arena.execute([&] {
       tbb::parallel_for(std::size_t(0), units.size(), [&](std::size_t u) {
@@ -438,6 +447,8 @@ std::vector<Acc> ReferenceTracer::Impl::run_rounds(const Job& job, const Referen
             last_report = now;
             pr.samples = paths_live.load();
             pr.elapsed_seconds = now;
+            if (pr.samples > 0 && now > 0)
+              pr.eta_seconds = std::max(0.0, planned_paths - double(pr.samples)) * now / double(pr.samples);
             progress(pr);
           }
           progress_mutex.unlock();
@@ -483,6 +494,7 @@ std::vector<Acc> ReferenceTracer::Impl::run_rounds(const Job& job, const Referen
     pr.elapsed_seconds = elapsed();
     pr.worst_rel_error = worst();
     pr.eta_seconds = paths > 0 && any_open ? needed_paths * pr.elapsed_seconds / double(paths) : (any_open ? -1 : 0);
+    planned_paths = double(paths) + needed_paths;
     if (stop.max_seconds > 0 && pr.eta_seconds > 0)
       pr.eta_seconds = std::min(pr.eta_seconds, std::max(0.0, stop.max_seconds - pr.elapsed_seconds));
     if (progress) progress(pr);
@@ -659,14 +671,17 @@ std::vector<SurfaceReference> ReferenceTracer::surfaces(const ReferenceStop& sto
     Rng rng(key(settings.seed, kStageSurfaces, s, j));
     const Rgb refl = max3(t.rho) > 0 ? t.rho * I.irradiance(x, t.normal, rng, rays, false) : Rgb{};
     const Rgb b = t.emission + refl;
-    out[0] = b.r, out[1] = b.g, out[2] = b.b, out[3] = refl.r, out[4] = refl.g, out[5] = refl.b;
+    // The first triple is what the stopping rule judges.
+    const Rgb& first = stop.reflected ? refl : b;
+    const Rgb& second = stop.reflected ? b : refl;
+    out[0] = first.r, out[1] = first.g, out[2] = first.b, out[3] = second.r, out[4] = second.g, out[5] = second.b;
   };
   // Surfaces with no area have nothing to sample.
   const std::vector<Acc> acc = I.run_rounds(job, stop, settings, progress, run);
   std::vector<SurfaceReference> out = I.surface_info;
   for (std::size_t s = 0; s < ns; ++s) {
-    out[s].radiosity = acc[s].triple(0);
-    out[s].reflected = acc[s].triple(3);
+    out[s].radiosity = acc[s].triple(stop.reflected ? 3 : 0);
+    out[s].reflected = acc[s].triple(stop.reflected ? 0 : 3);
     if (I.surface_tris[s].empty()) out[s].radiosity.se = out[s].reflected.se = Rgb{};
   }
   return out;

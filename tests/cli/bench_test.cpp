@@ -120,6 +120,9 @@ TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
     EXPECT_LT(number(row, "surface_noise"), surface);
     EXPECT_LT(number(row, "worst_surface_noise"), number(row, "worst_surface_error"));
     EXPECT_LT(number(row, "point_noise"), point);
+    // Beside contacts (the floor under the blocks included): finite, above its floor.
+    EXPECT_TRUE(std::isfinite(number(row, "contact_error")));
+    EXPECT_LT(number(row, "contact_noise"), number(row, "contact_error"));
     EXPECT_TRUE(std::isfinite(point) && point >= 0) << point;
     if (rendered) {
       const double render = number(row, "render_error");

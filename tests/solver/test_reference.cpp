@@ -352,6 +352,17 @@ TEST(ReferenceStatistics, RelativeErrorTargetIsMet) {
   }
   EXPECT_EQ(run.stop_reason, "rel-error");
   EXPECT_LE(run.worst_rel_error, 0.0102);
+  // Judged on B, the glowing ceiling's reflected part is far noisier than the target
+  // (its B is mostly its own E); judged on B - E, every reflected mean meets it.
+  const double ceiling_refl = surf[5].reflected.se.r / surf[5].reflected.mean.r;
+  EXPECT_GT(ceiling_refl, 0.015);
+  stop.reflected = true;
+  const auto refl = tracer.surfaces(stop, seeded(1));
+  for (const auto& s : refl) {
+    EXPECT_LE(s.reflected.se.r / s.reflected.mean.r, 0.0102) << s.name;
+    EXPECT_NEAR(s.radiosity.mean.r - s.reflected.mean.r, s.name == "ceiling" ? 1.0 : 0.0, 1e-9) << s.name;
+  }
+  EXPECT_GT(refl[5].reflected.samples, surf[5].reflected.samples);
 }
 
 TEST(ReferenceStatistics, RefusesRunsThatCannotStopAndBadPoints) {

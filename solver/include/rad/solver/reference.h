@@ -47,6 +47,10 @@ struct ReferenceStop {
   double rel_error = 0;
   std::uint64_t min_samples = 256;  ///< with rel_error: never judge an item on fewer
   double max_seconds = 0;           ///< wall-clock limit (0: none); the result says so
+  /// Surfaces: judge rel_error on the reflected part B - E (what a solver computes) rather
+  /// than on B. An emitter's B is mostly its own E, so its reflected part would otherwise
+  /// stop far noisier than the target.
+  bool reflected = false;
 };
 
 struct ReferenceSettings {
