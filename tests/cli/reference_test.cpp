@@ -165,6 +165,21 @@ TEST_F(ReferenceCli, BadInputExitsTwoNamingTheProblemAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(ReferenceCli, TimeLimitStopsAndWritesWhatItHas) {
+  const fs::path out = dir_ / "ref.csv";
+  const auto r = run_radiosity(dir_, "reference '" + kCornell + "' --surfaces '" + out.string() +
+                                         "' --rel-error 0.0001 --max-seconds 2 --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("stopped: time limit"), std::string::npos) << r.out;
+  std::string header;
+  const auto rows = rows_by_name(slurp(out), &header);
+  ASSERT_EQ(rows.size(), 20u);
+  for (const auto& [name, f] : rows) {
+    EXPECT_GT(std::stod(f[8]) + std::stod(f[9]) + std::stod(f[10]), 0) << name;
+    EXPECT_GT(std::stod(f[11]), 0) << name;  // a standard error, far above 1e-4 of the mean
+  }
+}
+
 TEST_F(ReferenceCli, AnExistingOutputIsKeptWhenTheRunFails) {
   const fs::path out = dir_ / "ref.csv";
   {
