@@ -8,6 +8,7 @@
 //    only loads the scene, forks, collects results through a pipe and, at the very end,
 //    renders (VTK, X) and writes the reports.
 #include "bench_command.h"
+#include "cli_common.h"
 #include "format.h"
 
 #include <sys/resource.h>
@@ -1123,12 +1124,6 @@ double median_of(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::string csv_quote(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
 
 // Relative L2 of the picture over the pixels the mask keeps (all without one): the
 // path-traced reference leaves out the pixels that see an emitter, whose radiance E/pi is
@@ -1388,10 +1383,10 @@ int run_bench(const BenchArgs& a) {
     const auto& c = r.config;
     const bool ok = r.status == "ok";
     auto num = [&](double v) { return ok && std::isfinite(v) ? g17(v) : std::string(); };
-    csv << csv_quote(a.scene) << ',' << g17(c.element_size) << ',' << g17(c.patch_size) << ','
+    csv << csv_field(a.scene) << ',' << g17(c.element_size) << ',' << g17(c.patch_size) << ','
         << solver::to_string(c.method.method) << ',' << c.method.parameter << ',' << solver::to_string(c.solver.kind)
         << ',' << (c.solver.kind == solver::SolverKind::direct ? "" : g17(c.solver.tolerance)) << ','
-        << csv_quote(r.status) << ',' << (ok ? std::to_string(r.result.elements) : "") << ','
+        << csv_field(r.status) << ',' << (ok ? std::to_string(r.result.elements) : "") << ','
         << (ok ? std::to_string(r.result.patches) : "") << ',' << (ok ? std::to_string(r.result.rays) : "") << ','
         << num(r.median) << ',' << num(r.seconds.empty() ? NAN : *std::min_element(r.seconds.begin(), r.seconds.end()))
         << ',' << num(r.seconds.empty() ? NAN : *std::max_element(r.seconds.begin(), r.seconds.end())) << ','
@@ -1399,7 +1394,7 @@ int run_bench(const BenchArgs& a) {
         << (ok ? std::to_string(r.result.iterations) : "") << ',' << (ok ? (r.result.converged ? "true" : "false") : "")
         << ',' << num(r.result.peak_mib) << ',' << num(r.result.surface_error) << ','
         << (ok && r.result.worst_surface >= 0
-                ? csv_quote(scene.surfaces[static_cast<std::size_t>(r.result.worst_surface)].name)
+                ? csv_field(scene.surfaces[static_cast<std::size_t>(r.result.worst_surface)].name)
                 : std::string())
         << ',' << num(r.result.worst_surface_error) << ',' << num(r.result.point_error) << ','
         << num(r.result.contact_error) << ',' << num(r.render_error) << ',' << (ref.path ? "path" : "self") << ','

@@ -29,6 +29,7 @@
 #include "rad/viewer/baked_solution.h"
 #include "rad/viewer/render.h"
 #include "bench_command.h"
+#include "cli_common.h"
 #include "reference_command.h"
 
 namespace fs = std::filesystem;
@@ -52,19 +53,6 @@ std::string fmt_g17(double v) { return rad::app::format_g(v, 17); }
 // Report values: 10 significant digits, far finer than any error the bake reports.
 std::string fmt_g10(double v) { return rad::app::format_g(v, 10); }
 
-// "1,2,3" -> Vec3, for --eye/--look-at/--up.
-Vec3 parse_vec3(const std::string& flag, const std::string& text) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    const std::optional<double> d = rad::app::parse_finite(item);
-    if (!d) throw CLI::ValidationError(flag, "'" + text + "' is not three finite numbers X,Y,Z");
-    v.push_back(*d);
-  }
-  if (v.size() != 3) throw CLI::ValidationError(flag, "'" + text + "' needs exactly three numbers X,Y,Z");
-  return {v[0], v[1], v[2]};
-}
 
 bool stderr_is_tty() { return ::isatty(fileno(stderr)) != 0; }
 
@@ -99,17 +87,8 @@ struct BakeArgs {
   double max_matrix_MiB = 0; // --max-matrix-MiB: 0 keeps the solver's default
 };
 
-// Ctrl-C during a bake: the first stops the solve, which returns its current iterate
-// (written, marked not converged); a second one kills the process as usual.
-std::atomic<bool> g_cancel_bake{false};
-extern "C" void on_sigint(int) {
-  if (g_cancel_bake.load()) {
-    std::signal(SIGINT, SIG_DFL);
-    std::raise(SIGINT);
-    return;
-  }
-  g_cancel_bake.store(true);
-}
+// Ctrl-C during a bake (rad::app::cancel_flag): the first stops the solve, which returns
+// its current iterate (written, marked not converged); a second one kills the process.
 
 void write_surfaces_csv(const fs::path& path, const std::vector<rad::solver::SurfaceSummary>& rows) {
   rad::meshing::write_atomically(path, [&](const fs::path& tmp) {
@@ -118,13 +97,7 @@ void write_surfaces_csv(const fs::path& path, const std::vector<rad::solver::Sur
     out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b\n";
     for (const auto& r : rows) {
       // Names with commas or quotes would break the columns: quote them as RFC 4180 says.
-      std::string name = r.name;
-      if (name.find_first_of(",\"\n") != std::string::npos) {
-        std::string q = "\"";
-        for (char c : name) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
-        name = q + "\"";
-      }
-      out << name << ',' << fmt_g10(r.area_m2);
+      out << rad::app::csv_field(r.name) << ',' << fmt_g10(r.area_m2);
       for (const auto* c : {&r.rho, &r.emission, &r.radiosity}) {
         out << ',' << fmt_g10(c->r) << ',' << fmt_g10(c->g) << ',' << fmt_g10(c->b);
       }
@@ -166,7 +139,7 @@ int run_bake(const BakeArgs& a) {
   sopt.max_seconds = a.max_seconds;
   sopt.overshoot = a.overshoot;
   if (a.max_matrix_MiB > 0) sopt.max_matrix_MiB = a.max_matrix_MiB;
-  sopt.cancel = &g_cancel_bake;
+  sopt.cancel = &rad::app::cancel_flag();
 
   const auto t1 = Clock::now();
   rad::meshing::Hierarchy hierarchy = rad::meshing::build_hierarchy(scene, mopt);
@@ -220,9 +193,9 @@ int run_bake(const BakeArgs& a) {
       std::cerr << line.str() << "\n";
     }
   };
-  g_cancel_bake.store(false);
-  auto previous_sigint = std::signal(SIGINT, on_sigint);
   rad::solver::Solution solution;
+  std::optional<rad::app::CancelScope> cancel_scope;
+  cancel_scope.emplace();
   try {
     solution = rad::solver::solve(scene, hierarchy, sopt, progress);
   } catch (const rad::solver::MatrixBudgetExceeded& e) {
@@ -235,7 +208,7 @@ int run_bake(const BakeArgs& a) {
     sopt.solver = rad::solver::SolverKind::progressive;
     solution = rad::solver::solve(scene, hierarchy, sopt, progress);
   }
-  std::signal(SIGINT, previous_sigint);
+  cancel_scope.reset();
   if (tty && !a.quiet) std::cerr << "\n";
   const auto& r = solution.report;
 
@@ -376,9 +349,9 @@ Camera pick_camera(const RenderArgs& a, const rad::viewer::BakedSolution& s) {
     }
     Camera c;
     c.name = "command line";
-    c.eye = parse_vec3("--eye", a.eye);
-    c.look_at = parse_vec3("--look-at", a.look_at);
-    c.up = parse_vec3("--up", a.up);
+    c.eye = rad::app::parse_vec3("--eye", a.eye);
+    c.look_at = rad::app::parse_vec3("--look-at", a.look_at);
+    c.up = rad::app::parse_vec3("--up", a.up);
     c.fov_deg = a.fov > 0 ? a.fov : 45.0;
     return c;
   }

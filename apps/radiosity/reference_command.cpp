@@ -20,6 +20,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_common.h"
 #include "format.h"
 #include "rad/meshing/atomic_file.h"
 #include "rad/meshing/hierarchy.h"
@@ -48,15 +49,7 @@ struct Args {
 };
 Args g_args;
 
-std::atomic<bool> g_cancel{false};
-extern "C" void on_sigint_reference(int) {
-  if (g_cancel.load()) {
-    std::signal(SIGINT, SIG_DFL);
-    std::raise(SIGINT);
-    return;
-  }
-  g_cancel.store(true);
-}
+std::atomic<bool>& g_cancel = cancel_flag();  // Ctrl-C: stop, write what was computed
 
 std::string g(double v, int digits = 4) { return format_g(v, digits); }
 std::string g10(double v) { return format_g(v, 10); }
@@ -76,25 +69,7 @@ double parse_number(const std::string& flag, const std::string& text, bool posit
   return *v;
 }
 
-meshing::Vec3 parse_vec3(const std::string& flag, const std::string& text) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    const std::optional<double> d = parse_finite(item);
-    if (!d) throw CLI::ValidationError(flag, "'" + text + "' is not three finite numbers X,Y,Z");
-    v.push_back(*d);
-  }
-  if (v.size() != 3) throw CLI::ValidationError(flag, "'" + text + "' needs exactly three numbers X,Y,Z");
-  return {v[0], v[1], v[2]};
-}
 
-std::string csv_name(const std::string& name) {
-  if (name.find_first_of(",\"\n") == std::string::npos) return name;
-  std::string q = "\"";
-  for (char c : name) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
 
 void write_text(const fs::path& path, const std::string& text) {
   if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
@@ -201,8 +176,8 @@ int run(const Args& a) {
             << ", worst relative standard error " << g(r.worst_rel_error, 3) << " (stopped: " << r.stop_reason << ")\n";
   };
 
-  g_cancel.store(false);
-  auto previous = std::signal(SIGINT, on_sigint_reference);
+  std::optional<CancelScope> cancel_scope;
+  cancel_scope.emplace();
   std::string surfaces_text, values_text;
   std::optional<viewer::Image> image;
 
@@ -213,7 +188,7 @@ int run(const Args& a) {
     std::ostringstream o;
     o << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b,se_r,se_g,se_b\n";
     for (const auto& s : surf) {
-      o << csv_name(s.name) << ',' << g10(s.area_m2);
+      o << csv_field(s.name) << ',' << g10(s.area_m2);
       triple(o, s.rho);
       triple(o, s.emission);
       triple(o, s.radiosity.mean);
@@ -235,7 +210,7 @@ int run(const Args& a) {
       const auto& p = rows[i];
       o << g10(p.position.x) << ',' << g10(p.position.y) << ',' << g10(p.position.z) << ',' << g10(p.normal.x) << ','
         << g10(p.normal.y) << ',' << g10(p.normal.z) << ','
-        << (vals[i].surface >= 0 ? csv_name(scene.surfaces[static_cast<std::size_t>(vals[i].surface)].name) : "");
+        << (vals[i].surface >= 0 ? csv_field(scene.surfaces[static_cast<std::size_t>(vals[i].surface)].name) : "");
       triple(o, vals[i].irradiance.mean);
       triple(o, vals[i].irradiance.se);
       if (vals[i].surface >= 0) {
@@ -268,7 +243,7 @@ int run(const Args& a) {
                "', " + std::to_string(ir.samples_per_pixel) + " paths per pixel",
            run);
   }
-  std::signal(SIGINT, previous);
+  cancel_scope.reset();
 
   if (!surfaces_text.empty()) write_text(a.surfaces_csv, surfaces_text);
   if (!values_text.empty()) write_text(a.values_csv, values_text);

@@ -1,0 +1,53 @@
+#include "cli_common.h"
+
+#include <csignal>
+#include <sstream>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "format.h"
+
+namespace rad::app {
+namespace {
+std::atomic<bool> g_cancel{false};
+extern "C" void on_sigint(int) {
+  if (g_cancel.load()) {
+    std::signal(SIGINT, SIG_DFL);
+    std::raise(SIGINT);
+    return;
+  }
+  g_cancel.store(true);
+}
+}  // namespace
+
+meshing::Vec3 parse_vec3(const std::string& flag, const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const std::optional<double> d = parse_finite(item);
+    if (!d) throw CLI::ValidationError(flag, "'" + text + "' is not three finite numbers X,Y,Z");
+    v.push_back(*d);
+  }
+  if (v.size() != 3) throw CLI::ValidationError(flag, "'" + text + "' needs exactly three numbers X,Y,Z");
+  return {v[0], v[1], v[2]};
+}
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::atomic<bool>& cancel_flag() { return g_cancel; }
+
+CancelScope::CancelScope() {
+  g_cancel.store(false);
+  previous_ = std::signal(SIGINT, on_sigint);
+}
+
+CancelScope::~CancelScope() { std::signal(SIGINT, previous_); }
+
+}  // namespace rad::app

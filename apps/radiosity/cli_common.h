@@ -1,0 +1,35 @@
+#pragma once
+// What several subcommands share: vector flags, CSV quoting, and the Ctrl-C flag that
+// stops a long run early (its result written, marked as stopped).
+#include <atomic>
+#include <string>
+
+#include "rad/meshing/vec3.h"
+
+namespace rad::app {
+
+/// "X,Y,Z" -> Vec3 (--eye, --look-at, --up); throws CLI::ValidationError naming `flag`.
+meshing::Vec3 parse_vec3(const std::string& flag, const std::string& text);
+
+/// A CSV field as RFC 4180 wants it: quoted (quotes doubled) when it holds a comma, a quote
+/// or a newline, else as it is.
+std::string csv_field(const std::string& text);
+
+/// Set by the first Ctrl-C once install_cancel_handler() ran; a second Ctrl-C kills the
+/// process as usual.
+std::atomic<bool>& cancel_flag();
+
+/// Clears cancel_flag() and installs the handler; the returned token restores the
+/// previous handler when it goes out of scope.
+class CancelScope {
+ public:
+  CancelScope();
+  ~CancelScope();
+  CancelScope(const CancelScope&) = delete;
+  CancelScope& operator=(const CancelScope&) = delete;
+
+ private:
+  void (*previous_)(int);
+};
+
+}  // namespace rad::app
