@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "hand_scene.h"
@@ -85,6 +86,73 @@ TEST_P(Furnace, EverySurfaceHasEOverOneMinusRho) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rho, Furnace, ::testing::Values(0.5, 0.9, 0.99));
+
+// Closed rooms that are not convex, with uniform E and rho: B = E / (1 - rho) at every
+// visible point however the room is shaped (the class of issue 11's L-shaped room).
+// Parts hidden inside an object get B = E (they see only its black inside).
+Rect face(Vec3 o, Vec3 u, Vec3 v, double rho, double e, const std::string& name) {
+  Rect r;
+  r.origin = o;
+  r.edge_u = u;
+  r.edge_v = v;
+  r.rho = {rho, rho, rho};
+  r.emission = {e, e, e};
+  r.name = name;
+  return r;
+}
+
+TEST(ReferenceClosedRooms, LShapedRoomIsAFurnace) {
+  const double rho = 0.9, e = 1.0;
+  HandScene hs;
+  // The L: [0,2]x[0,1] and [0,1]x[1,2] in x, y; height 1 in z; every normal inward.
+  hs.add(face({0, 0, 0}, {2, 0, 0}, {0, 1, 0}, rho, e, "floor_a"));
+  hs.add(face({0, 1, 0}, {1, 0, 0}, {0, 1, 0}, rho, e, "floor_b"));
+  hs.add(face({0, 0, 1}, {0, 1, 0}, {2, 0, 0}, rho, e, "ceiling_a"));
+  hs.add(face({0, 1, 1}, {0, 1, 0}, {1, 0, 0}, rho, e, "ceiling_b"));
+  hs.add(face({0, 0, 0}, {0, 0, 1}, {2, 0, 0}, rho, e, "wall_y0"));
+  hs.add(face({2, 0, 0}, {0, 0, 1}, {0, 1, 0}, rho, e, "wall_x2"));
+  hs.add(face({1, 1, 0}, {1, 0, 0}, {0, 0, 1}, rho, e, "wall_y1_reentrant"));
+  hs.add(face({1, 1, 0}, {0, 0, 1}, {0, 1, 0}, rho, e, "wall_x1_reentrant"));
+  hs.add(face({0, 2, 0}, {1, 0, 0}, {0, 0, 1}, rho, e, "wall_y2"));
+  hs.add(face({0, 0, 0}, {0, 2, 0}, {0, 0, 1}, rho, e, "wall_x0"));
+  const ReferenceTracer tracer(hs.scene, hs.hierarchy);
+  const auto surf = tracer.surfaces(samples(3000), seeded(4));
+  ASSERT_EQ(surf.size(), 10u);
+  for (const auto& s : surf) {
+    expect_within_3se(s.radiosity.mean.r, s.radiosity.se.r, e / (1 - rho), s.name.c_str());
+    EXPECT_LT(s.radiosity.se.r, 0.02 * e / (1 - rho)) << s.name;
+  }
+  // A point on the re-entrant wall 1e-6 from the re-entrant edge, and one in mid-air in
+  // the far corner of the L: there every direction sees radiance B / pi, so H = B.
+  const auto v = tracer.points({{{1.0 + 1e-6, 1.0, 0.5}, {0, -1, 0}}, {{0.999, 1.999, 0.999}, {0, 0, -1}}},
+                               samples(6000), seeded(6));
+  ASSERT_EQ(v[0].surface, 6);
+  expect_within_3se(v[0].radiosity.mean.r, v[0].radiosity.se.r, e / (1 - rho), "re-entrant edge");
+  EXPECT_EQ(v[1].surface, -1);
+  expect_within_3se(v[1].irradiance.mean.r, v[1].irradiance.se.r, e / (1 - rho), "corner, mid-air");
+}
+
+TEST(ReferenceClosedRooms, RoomWithABlockCountsTheHiddenFootprint) {
+  const double rho = 0.8, e = 1.0, B = e / (1 - rho);
+  HandScene hs = rad::test::make_box(1.0, 1, 1, Rgb{rho, rho, rho}, Rgb{e, e, e});
+  // A block over [0.4, 0.6]^2, 0.5 high, standing on the floor: five outward faces, no
+  // bottom, like the Cornell box's blocks.
+  const Vec3 dx{0.2, 0, 0}, dy{0, 0.2, 0}, dz{0, 0, 0.5};
+  hs.add(face({0.4, 0.4, 0.5}, dx, dy, rho, e, "block_top"));  // normal +z
+  hs.add(face({0.4, 0.4, 0}, dx, dz, rho, e, "block_y0"));     // normal -y
+  hs.add(face({0.4, 0.6, 0}, dz, dx, rho, e, "block_y1"));     // normal +y
+  hs.add(face({0.4, 0.4, 0}, dz, dy, rho, e, "block_x0"));     // normal -x
+  hs.add(face({0.6, 0.4, 0}, dy, dz, rho, e, "block_x1"));     // normal +x
+  const ReferenceTracer tracer(hs.scene, hs.hierarchy);
+  const auto surf = tracer.surfaces(samples(4000), seeded(8));
+  for (const auto& s : surf) {
+    // 4% of the floor lies under the block, where it sees only the block's black inside:
+    // B = E there.
+    const double exact = s.name == "floor" ? 0.96 * B + 0.04 * e : B;
+    expect_within_3se(s.radiosity.mean.r, s.radiosity.se.r, exact, s.name.c_str());
+    EXPECT_LT(s.radiosity.se.r, 0.02 * B) << s.name;
+  }
+}
 
 // ------------------------------------------------------------ direct, area light ----
 // One emissive square (black, rho 0) over a black floor: H at a floor point is
