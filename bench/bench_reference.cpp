@@ -25,9 +25,7 @@ struct Cornell {
   meshing::Hierarchy triangles;
   Cornell() {
     scene = meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
-    meshing::MeshingOptions o;
-    o.patch_size = o.element_size = 1e300;  // the input triangles only
-    triangles = meshing::build_hierarchy(scene, o);
+    triangles = meshing::build_input_triangulation(scene);
   }
 };
 

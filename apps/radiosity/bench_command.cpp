@@ -963,12 +963,9 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
     if (!have_image) std::cerr << ps.image_samples << " paths per pixel";
     std::cerr << ") ...\n";
     RunResult rr = run_in_child([&](RunResult& r) {
-      Scene sc = meshing::load_scene(a.scene, a.unit);
-      meshing::validate_scene(sc);
-      meshing::MeshingOptions mo;
-      mo.patch_size = mo.element_size = 1e300;  // the input triangles are all it needs
-      const Hierarchy tri = meshing::build_hierarchy(sc, mo);
-      const solver::ReferenceTracer tracer(sc, tri);
+      // The scene as the parent read and checked it (the child inherits it).
+      const Hierarchy tri = meshing::build_input_triangulation(scene);
+      const solver::ReferenceTracer tracer(scene, tri);
       solver::ReferenceSettings st;
       st.seed = 1;
       st.threads = a.threads;
@@ -987,7 +984,7 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
         solver::ReferenceRun run_s, run_p;
         last = -1e9;
         const auto surf = tracer.surfaces(ss, st, progress, &run_s);
-        const SamplePoints pts = fixed_points(sc, tri, ps.points);
+        const SamplePoints pts = fixed_points(scene, tri, ps.points);
         std::vector<solver::ProbePoint> probes;
         for (std::size_t i = 0; i < pts.position.size(); ++i) probes.push_back({pts.position[i], pts.normal[i]});
         solver::ReferenceStop sp;
@@ -1004,7 +1001,7 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
         // At a point: B - E = rho H, with the reflectance of the point's own polygon.
         for (std::size_t i = 0; i < vals.size(); ++i) {
           const auto poly = static_cast<std::size_t>(pts.polygon[i]);
-          const Rgb rho = sc.materials[static_cast<std::size_t>(sc.polygons[poly].material)].rho;
+          const Rgb rho = scene.materials[static_cast<std::size_t>(scene.polygons[poly].material)].rho;
           const Rgb v = rho * vals[i].irradiance.mean, e = rho * vals[i].irradiance.se;
           const bool contact = pts.contact_weight[i] > 0;
           csv << (contact ? "contact," : "point,") << i << ',' << g17(contact ? pts.contact_weight[i] : pts.weight[i])
@@ -1367,10 +1364,8 @@ int run_bench(const BenchArgs& a) {
   // The noise of the reference at one surface, relative (L2 over the channels).
   auto worst_noise = [&](int s) {
     if (!ref.path || s < 0 || static_cast<std::size_t>(s) >= ref.surface_se.size()) return std::nan("");
-    const Rgb& e = ref.surface_se[static_cast<std::size_t>(s)];
-    const Rgb& v = ref.measures.surface_mean[static_cast<std::size_t>(s)];
-    const double den = v.r * v.r + v.g * v.g + v.b * v.b;
-    return den > 0 ? std::sqrt((e.r * e.r + e.g * e.g + e.b * e.b) / den) : std::nan("");
+    const auto k = static_cast<std::size_t>(s);
+    return relative_noise({ref.surface_se[k]}, {ref.measures.surface_mean[k]}, {1.0});
   };
 
   // results.csv

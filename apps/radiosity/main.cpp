@@ -2,9 +2,7 @@
 // meshing, solver and viewer libraries, and turns their errors into messages and exit codes.
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

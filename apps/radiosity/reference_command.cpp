@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -142,10 +141,7 @@ int run(const Args& a) {
   std::vector<meshing::ProbePointRow> rows;
   if (!a.points_csv.empty()) rows = meshing::read_probe_points(a.points_csv);
 
-  // The input triangulation only: one patch and one element per convex piece.
-  meshing::MeshingOptions mo;
-  mo.patch_size = mo.element_size = 1e300;
-  const meshing::Hierarchy tri = meshing::build_hierarchy(scene, mo);
+  const meshing::Hierarchy tri = meshing::build_input_triangulation(scene);
   const solver::ReferenceTracer tracer(scene, tri);
 
   solver::ReferenceSettings settings;

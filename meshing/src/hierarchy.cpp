@@ -521,4 +521,10 @@ Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options) {
   return h;
 }
 
+Hierarchy build_input_triangulation(const Scene& scene) {
+  MeshingOptions o;
+  o.patch_size = o.element_size = 1e300;
+  return build_hierarchy(scene, o);
+}
+
 }  // namespace rad::meshing

@@ -386,24 +386,28 @@ std::vector<Acc> ReferenceTracer::Impl::run_rounds(const Job& job, const Referen
     return w;
   };
 
-  for (int round = 0;; ++round) {
+  // Samples an item with n samples at relative error `rel` still needs to reach the
+  // target, by the 1/sqrt(n) law (infinite when there is no target or no estimate yet).
+  auto still_needed = [&](std::uint64_t n, double rel) {
+    if (!(target > 0) || !std::isfinite(rel)) return std::numeric_limits<double>::infinity();
+    return std::max(0.0, double(n) * ((rel / target) * (rel / target) - 1));
+  };
+  // Each item's relative error after the last round (the image's one for every pixel).
+  std::vector<double> rel(job.items, std::numeric_limits<double>::infinity());
+
+  for (;;) {
     // How many new samples each open item takes this round: the first round's count,
-    // then doubling, but no more than the error's 1/sqrt(n) law says reaches the target
-    // (plus 10%), and never past the sample cap.
+    // then doubling, but no more than it still needs (plus 10%), never past the cap.
     std::vector<std::uint64_t> add(job.items, 0);
-    const double grel = job.global && round > 0 ? global_rel() : 0.0;
     for (std::size_t i = 0; i < job.items; ++i) {
       if (!open[i]) continue;
       const std::uint64_t n = acc[i].n;
       std::uint64_t want = n == 0 ? first : n;
-      if (target > 0 && n > 0) {
-        const double rel = job.global ? grel : acc[i].rel();
-        if (std::isfinite(rel)) {
-          const double need = 1.1 * double(n) * (rel / target) * (rel / target) - double(n);
-          // (clamped before the conversion: a mean near 0 makes the ratio huge)
-          want = std::min<std::uint64_t>(want, static_cast<std::uint64_t>(std::clamp(need, double(first) / 4, 1e18)));
-        }
-      }
+      // (clamped before the conversion: a mean near 0 makes the need huge)
+      if (n > 0 && target > 0 && std::isfinite(rel[i]))
+        want = std::min<std::uint64_t>(
+            want, static_cast<std::uint64_t>(
+                      std::clamp(1.1 * still_needed(n, rel[i]) + 0.1 * double(n), double(first) / 4, 1e18)));
       add[i] = std::min(want, cap - n);
     }
     // Units of at most 64 samples of one item, in item order.
@@ -474,17 +478,15 @@ std::vector<Acc> ReferenceTracer::Impl::run_rounds(const Job& job, const Referen
     double needed_paths = 0;
     for (std::size_t i = 0; i < job.items; ++i) {
       if (open[i]) {
-        const double rel = job.global ? g : acc[i].rel();
+        rel[i] = job.global ? g : acc[i].rel();
         const bool by_count = acc[i].n >= cap;
-        const bool by_error = target > 0 && acc[i].n >= stop.min_samples && rel <= target;
+        const bool by_error = target > 0 && acc[i].n >= stop.min_samples && rel[i] <= target;
         if (by_count || by_error) {
           open[i] = 0;
           if (reason.empty() || reason == "samples") reason = by_error ? "rel-error" : "samples";
         } else {
           any_open = true;
-          double need = double(cap - acc[i].n);
-          if (target > 0 && std::isfinite(rel)) need = std::min(need, std::max(0.0, double(acc[i].n) * ((rel / target) * (rel / target) - 1)));
-          needed_paths += need;
+          needed_paths += std::min(double(cap - acc[i].n), still_needed(acc[i].n, rel[i]));
         }
       }
       if (!open[i]) ++done_items;

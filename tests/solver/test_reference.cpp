@@ -45,6 +45,20 @@ void expect_within_3se(double value, double se, double exact, const char* what) 
       << what << ": " << value << " +- " << se << " against " << exact;
 }
 
+// One rectangle of the hand-built scenes: origin, two edges (normal = edge_u x edge_v).
+Rect rect(Vec3 o, Vec3 u, Vec3 v, Rgb rho, Rgb emission = {}, const std::string& name = "") {
+  Rect r;
+  r.origin = o;
+  r.edge_u = u;
+  r.edge_v = v;
+  r.rho = rho;
+  r.emission = emission;
+  r.name = name;
+  return r;
+}
+
+Rgb grey(double x) { return {x, x, x}; }
+
 // ------------------------------------------------------------------- furnaces --------
 class Furnace : public ::testing::TestWithParam<double> {};
 
@@ -56,15 +70,7 @@ TEST_P(Furnace, EverySurfaceHasEOverOneMinusRho) {
   HandScene hs;
   const Vec3 ex{1, 0, 0}, ey{0, 2, 0}, ez{0, 0, 3}, o{0, 0, 0};
   const Vec3 faces[6][3] = {{o, ey, ez}, {o + ex, ez, ey}, {o, ez, ex}, {o + ey, ex, ez}, {o, ex, ey}, {o + ez, ey, ex}};
-  for (const auto& f : faces) {
-    Rect r;
-    r.origin = f[0];
-    r.edge_u = f[1];
-    r.edge_v = f[2];
-    r.rho = {rho, rho, rho};
-    r.emission = E;
-    hs.add(r);
-  }
+  for (const auto& f : faces) hs.add(rect(f[0], f[1], f[2], grey(rho), E));
   const ReferenceTracer tracer(hs.scene, hs.hierarchy);
   rad::solver::ReferenceRun run;
   const auto surf = tracer.surfaces(samples(rho > 0.95 ? 4000 : 2000), seeded(7), {}, &run);
@@ -90,31 +96,21 @@ INSTANTIATE_TEST_SUITE_P(Rho, Furnace, ::testing::Values(0.5, 0.9, 0.99));
 // Closed rooms that are not convex, with uniform E and rho: B = E / (1 - rho) at every
 // visible point however the room is shaped (the class of issue 11's L-shaped room).
 // Parts hidden inside an object get B = E (they see only its black inside).
-Rect face(Vec3 o, Vec3 u, Vec3 v, double rho, double e, const std::string& name) {
-  Rect r;
-  r.origin = o;
-  r.edge_u = u;
-  r.edge_v = v;
-  r.rho = {rho, rho, rho};
-  r.emission = {e, e, e};
-  r.name = name;
-  return r;
-}
 
 TEST(ReferenceClosedRooms, LShapedRoomIsAFurnace) {
   const double rho = 0.9, e = 1.0;
   HandScene hs;
   // The L: [0,2]x[0,1] and [0,1]x[1,2] in x, y; height 1 in z; every normal inward.
-  hs.add(face({0, 0, 0}, {2, 0, 0}, {0, 1, 0}, rho, e, "floor_a"));
-  hs.add(face({0, 1, 0}, {1, 0, 0}, {0, 1, 0}, rho, e, "floor_b"));
-  hs.add(face({0, 0, 1}, {0, 1, 0}, {2, 0, 0}, rho, e, "ceiling_a"));
-  hs.add(face({0, 1, 1}, {0, 1, 0}, {1, 0, 0}, rho, e, "ceiling_b"));
-  hs.add(face({0, 0, 0}, {0, 0, 1}, {2, 0, 0}, rho, e, "wall_y0"));
-  hs.add(face({2, 0, 0}, {0, 0, 1}, {0, 1, 0}, rho, e, "wall_x2"));
-  hs.add(face({1, 1, 0}, {1, 0, 0}, {0, 0, 1}, rho, e, "wall_y1_reentrant"));
-  hs.add(face({1, 1, 0}, {0, 0, 1}, {0, 1, 0}, rho, e, "wall_x1_reentrant"));
-  hs.add(face({0, 2, 0}, {1, 0, 0}, {0, 0, 1}, rho, e, "wall_y2"));
-  hs.add(face({0, 0, 0}, {0, 2, 0}, {0, 0, 1}, rho, e, "wall_x0"));
+  hs.add(rect({0, 0, 0}, {2, 0, 0}, {0, 1, 0}, grey(rho), grey(e), "floor_a"));
+  hs.add(rect({0, 1, 0}, {1, 0, 0}, {0, 1, 0}, grey(rho), grey(e), "floor_b"));
+  hs.add(rect({0, 0, 1}, {0, 1, 0}, {2, 0, 0}, grey(rho), grey(e), "ceiling_a"));
+  hs.add(rect({0, 1, 1}, {0, 1, 0}, {1, 0, 0}, grey(rho), grey(e), "ceiling_b"));
+  hs.add(rect({0, 0, 0}, {0, 0, 1}, {2, 0, 0}, grey(rho), grey(e), "wall_y0"));
+  hs.add(rect({2, 0, 0}, {0, 0, 1}, {0, 1, 0}, grey(rho), grey(e), "wall_x2"));
+  hs.add(rect({1, 1, 0}, {1, 0, 0}, {0, 0, 1}, grey(rho), grey(e), "wall_y1_reentrant"));
+  hs.add(rect({1, 1, 0}, {0, 0, 1}, {0, 1, 0}, grey(rho), grey(e), "wall_x1_reentrant"));
+  hs.add(rect({0, 2, 0}, {1, 0, 0}, {0, 0, 1}, grey(rho), grey(e), "wall_y2"));
+  hs.add(rect({0, 0, 0}, {0, 2, 0}, {0, 0, 1}, grey(rho), grey(e), "wall_x0"));
   const ReferenceTracer tracer(hs.scene, hs.hierarchy);
   const auto surf = tracer.surfaces(samples(3000), seeded(4));
   ASSERT_EQ(surf.size(), 10u);
@@ -138,11 +134,11 @@ TEST(ReferenceClosedRooms, RoomWithABlockCountsTheHiddenFootprint) {
   // A block over [0.4, 0.6]^2, 0.5 high, standing on the floor: five outward faces, no
   // bottom, like the Cornell box's blocks.
   const Vec3 dx{0.2, 0, 0}, dy{0, 0.2, 0}, dz{0, 0, 0.5};
-  hs.add(face({0.4, 0.4, 0.5}, dx, dy, rho, e, "block_top"));  // normal +z
-  hs.add(face({0.4, 0.4, 0}, dx, dz, rho, e, "block_y0"));     // normal -y
-  hs.add(face({0.4, 0.6, 0}, dz, dx, rho, e, "block_y1"));     // normal +y
-  hs.add(face({0.4, 0.4, 0}, dz, dy, rho, e, "block_x0"));     // normal -x
-  hs.add(face({0.6, 0.4, 0}, dy, dz, rho, e, "block_x1"));     // normal +x
+  hs.add(rect({0.4, 0.4, 0.5}, dx, dy, grey(rho), grey(e), "block_top"));  // normal +z
+  hs.add(rect({0.4, 0.4, 0}, dx, dz, grey(rho), grey(e), "block_y0"));     // normal -y
+  hs.add(rect({0.4, 0.6, 0}, dz, dx, grey(rho), grey(e), "block_y1"));     // normal +y
+  hs.add(rect({0.4, 0.4, 0}, dz, dy, grey(rho), grey(e), "block_x0"));     // normal -x
+  hs.add(rect({0.6, 0.4, 0}, dy, dz, grey(rho), grey(e), "block_x1"));     // normal +x
   const ReferenceTracer tracer(hs.scene, hs.hierarchy);
   const auto surf = tracer.surfaces(samples(4000), seeded(8));
   for (const auto& s : surf) {
@@ -164,20 +160,10 @@ struct DirectCase {
 
 TEST(ReferenceDirect, AreaLightMatchesLambertsPointToPolygonFactor) {
   HandScene hs;
-  Rect light;
-  light.origin = {0.2, 0.3, 1.0};
   // Tilted, facing down: edge_u x edge_v = (0.04, 0, -0.2).
-  light.edge_u = {0, 0.4, 0};
-  light.edge_v = {0.5, 0, 0.1};
-  light.rho = {0, 0, 0};
-  light.emission = {10, 5, 1};
+  const Rect light = rect({0.2, 0.3, 1.0}, {0, 0.4, 0}, {0.5, 0, 0.1}, grey(0), {10, 5, 1});
   hs.add(light);
-  Rect floor;
-  floor.origin = {-2, -2, 0};
-  floor.edge_u = {4, 0, 0};
-  floor.edge_v = {0, 4, 0};
-  floor.rho = {0, 0, 0};
-  hs.add(floor);
+  hs.add(rect({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, grey(0)));  // the floor
   const auto& poly = hs.scene.polygons[0].vertices;
   ASSERT_LT(rad::meshing::cross(poly[1] - poly[0], poly[2] - poly[0]).z, 0);
 
@@ -212,11 +198,7 @@ TEST(ReferenceDirect, AreaLightMatchesLambertsPointToPolygonFactor) {
 // ------------------------------------------------------------------ point lights ----
 TEST(ReferenceDirect, PointLightIsIntensityTimesCosineOverDistanceSquared) {
   HandScene hs;
-  Rect floor;
-  floor.origin = {-2000, -2000, 0};
-  floor.edge_u = {4000, 0, 0};
-  floor.edge_v = {0, 4000, 0};
-  floor.rho = {0.6, 0.5, 0.4};
+  const Rect floor = rect({-2000, -2000, 0}, {4000, 0, 0}, {0, 4000, 0}, {0.6, 0.5, 0.4});
   hs.add(floor);
   hs.scene.unit = "mm";
   hs.scene.meters_per_unit = 0.001;
@@ -247,19 +229,9 @@ TEST(ReferenceDirect, PointLightIsIntensityTimesCosineOverDistanceSquared) {
 
 TEST(ReferenceDirect, OccluderBlocksThePointLightAndBackFacesAreBlack) {
   HandScene hs;
-  Rect floor;
-  floor.origin = {-2, -2, 0};
-  floor.edge_u = {4, 0, 0};
-  floor.edge_v = {0, 4, 0};
-  floor.rho = {0, 0, 0};
-  hs.add(floor);
+  hs.add(rect({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, grey(0)));  // the floor
   // A grey plate facing up at z = 1 over [-0.5, 0.5]^2: its back is towards the floor.
-  Rect plate;
-  plate.origin = {-0.5, -0.5, 1};
-  plate.edge_u = {1, 0, 0};
-  plate.edge_v = {0, 1, 0};
-  plate.rho = {0.8, 0.8, 0.8};
-  hs.add(plate);
+  hs.add(rect({-0.5, -0.5, 1}, {1, 0, 0}, {0, 1, 0}, grey(0.8)));
   rad::meshing::PointLight L;
   L.position = {0, 0, 2};
   L.power_W = 50;
@@ -281,21 +253,8 @@ TEST(ReferenceSurfaces, HiddenPartOfAFloorCountsWithZero) {
   // half, lit from above by a point light far away: the floor's mean radiosity is the
   // right half's only, i.e. half of what a floor without the box gets at its right half.
   HandScene hs;
-  Rect floor;
-  floor.origin = {0, 0, 0};
-  floor.edge_u = {2, 0, 0};
-  floor.edge_v = {0, 1, 0};
-  floor.rho = {0.5, 0.5, 0.5};
-  floor.name = "floor";
-  hs.add(floor);
-  auto face = [&](Vec3 o, Vec3 u, Vec3 v) {
-    Rect r;
-    r.origin = o;
-    r.edge_u = u;
-    r.edge_v = v;
-    r.rho = {0, 0, 0};
-    hs.add(r);
-  };
+  hs.add(rect({0, 0, 0}, {2, 0, 0}, {0, 1, 0}, grey(0.5), {}, "floor"));
+  auto face = [&](Vec3 o, Vec3 u, Vec3 v) { hs.add(rect(o, u, v, grey(0))); };
   const double h = 0.5;
   face({0, 0, h}, {1, 0, 0}, {0, 1, 0});    // top, +z
   face({0, 0, 0}, {1, 0, 0}, {0, 0, h});    // y = 0, normal -y
@@ -319,13 +278,7 @@ TEST(ReferenceSurfaces, HiddenPartOfAFloorCountsWithZero) {
 TEST(ReferenceImage, CameraConventionsRowZeroAtTheTop) {
   HandScene hs;
   // An emitter (rho 0) in the plane z = 0 facing +z, in the upper half of the view.
-  Rect light;
-  light.origin = {-0.45, 0.2, 0};
-  light.edge_u = {0.9, 0, 0};
-  light.edge_v = {0, 0.6, 0};
-  light.rho = {0, 0, 0};
-  light.emission = {kPi, 2 * kPi, 0};
-  hs.add(light);
+  hs.add(rect({-0.45, 0.2, 0}, {0.9, 0, 0}, {0, 0.6, 0}, grey(0), {kPi, 2 * kPi, 0}));
   const ReferenceTracer tracer(hs.scene, hs.hierarchy);
   rad::solver::ImageOptions o;
   o.camera.eye = {0, 0, 2};

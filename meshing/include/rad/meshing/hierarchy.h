@@ -74,4 +74,9 @@ MeshingOptions resolve_options(const Scene& scene, MeshingOptions options);
 /// 1e8 elements.
 Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options);
 
+/// The input triangulation (triangle_vertices, triangle_polygon) for code that needs the
+/// scene's surfaces but no mesh, e.g. the reference path tracer: build_hierarchy with
+/// unbounded sizes, so the patches and elements are one per convex piece and cost nothing.
+Hierarchy build_input_triangulation(const Scene& scene);
+
 }  // namespace rad::meshing
