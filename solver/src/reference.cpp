@@ -781,15 +781,12 @@ ImageReference ReferenceTracer::image(const ImageOptions& o, const ReferenceStop
   img.se.resize(3 * npx);
   img.coverage.assign(npx, 0);
   img.emitter.assign(npx, 0);
-  double num = 0, den = 0;
   std::uint64_t spp = std::numeric_limits<std::uint64_t>::max();
   for (std::size_t p = 0; p < npx; ++p) {
     for (int k = 0; k < 3; ++k) {
       img.rgb[3 * p + k] = static_cast<float>(acc[p].mean(k));
       const double e = acc[p].n > 1 ? acc[p].se(k) : 0.0;
       img.se[3 * p + k] = static_cast<float>(e);
-      num += e * e;
-      den += acc[p].mean(k) * acc[p].mean(k);
     }
     spp = std::min(spp, acc[p].n);
     double t = 0;
@@ -799,7 +796,6 @@ ImageReference ReferenceTracer::image(const ImageOptions& o, const ReferenceStop
     img.emitter[p] = img.coverage[p] && I.tris[static_cast<std::size_t>(hit)].emitter_pdf_area > 0 ? 1 : 0;
   }
   img.samples_per_pixel = npx ? spp : 0;
-  img.rel_error = den > 0 ? std::sqrt(num / den) : 0.0;
   return img;
 }
 

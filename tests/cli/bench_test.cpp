@@ -171,6 +171,11 @@ TEST(CliBench, SelfConvergenceReferenceStaysAnOption) {
   }
   const Result bad = run(dir, "bench '" + scene + "' --quick --reference fine --out '" + out.string() + "'");
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  for (const char* flags : {"--patch-sizes 40,x", "--patch-sizes 0", "--reference-rel-error 0",
+                            "--reference-point-samples 0"}) {
+    const Result b = run(dir, "bench '" + scene + "' --quick " + flags + " --out '" + out.string() + "'");
+    EXPECT_EQ(b.exit_code, 2) << flags << "\n" << b.err;
+  }
   if (!HasFailure()) fs::remove_all(dir);
 }
 

@@ -112,8 +112,7 @@ struct ImageReference {
   std::vector<float> se;         ///< its standard error per pixel and channel
   std::vector<unsigned char> coverage;  ///< 1 where the pixel centre sees a front face
   std::vector<unsigned char> emitter;   ///< 1 where the pixel centre sees an emitting front face
-  std::uint64_t samples_per_pixel = 0;
-  double rel_error = 0;          ///< sqrt(sum se^2) / sqrt(sum L^2)
+  std::uint64_t samples_per_pixel = 0;  ///< (its noise sqrt(sum se^2) / sqrt(sum L^2): ReferenceRun)
 };
 
 /// What a stage did, for its summary line.
