@@ -576,8 +576,11 @@ RunResult run_in_child(const std::function<void(RunResult&)>& body) {
   return r;
 }
 
-solver::SolverSettings make_settings(const Config& c, int threads) {
+// The bake's defaults: the visibility method `auto` picks for the scene.
+solver::SolverSettings make_settings(const Config& c, int threads, const meshing::Scene& scene,
+                                     const meshing::Hierarchy& hierarchy) {
   solver::SolverSettings s;
+  s.form_factors.visibility = solver::automatic_visibility(scene, hierarchy);
   s.solver = c.solver.kind;
   s.tolerance = c.solver.tolerance;
   s.threads = threads;
@@ -618,7 +621,7 @@ Baked bake(const std::string& scene_path, const std::string& unit, const Config&
   mo.patch_size = c.patch_size;
   mo.element_size = c.element_size;
   b.hierarchy = meshing::build_hierarchy(b.scene, mo);
-  b.solution = solver::solve(b.scene, b.hierarchy, make_settings(c, threads));
+  b.solution = solver::solve(b.scene, b.hierarchy, make_settings(c, threads, b.scene, b.hierarchy));
   b.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   b.cpu_seconds = cpu_seconds_now() - cpu0;
   return b;

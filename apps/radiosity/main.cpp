@@ -29,6 +29,7 @@
 #include "bench_command.h"
 #include "cli_common.h"
 #include "reference_command.h"
+#include "viewfactors_command.h"
 
 namespace fs = std::filesystem;
 using rad::meshing::Camera;
@@ -44,6 +45,15 @@ std::string fmt_double(double v, int precision = 6) {
   s.precision(precision);
   s << v;
   return s.str();
+}
+
+// The summary's visibility line: how the pairs got their visibility, and the bound.
+std::string visibility_line(const rad::solver::RowVisibilityStats& v) {
+  const uint64_t pairs = v.clear + v.exact + v.rays;
+  if (pairs == 0) return "";
+  return "  visibility        " + std::to_string(v.clear) + " pairs clear (V = 1), " +
+         std::to_string(v.exact) + " exact past occluders, " + std::to_string(v.rays) +
+         " by rays; row error bound max " + fmt_double(v.max_row_bound, 3) + "\n";
 }
 
 std::string fmt_g17(double v) { return rad::app::format_g(v, 17); }
@@ -71,7 +81,8 @@ struct BakeArgs {
   double tolerance = 0;
   int max_iterations = 0;
   int visibility_rays = 0;
-  double ff_tolerance = 1e-3;
+  double ff_tolerance = 1e-5;
+  std::string visibility = "auto";
   std::string form_factors = "raycast";
   int hemicube_res = 0;
   bool hemicube_jitter = false;
@@ -141,6 +152,9 @@ int run_bake(const BakeArgs& a) {
 
   const auto t1 = Clock::now();
   rad::meshing::Hierarchy hierarchy = rad::meshing::build_hierarchy(scene, mopt);
+  sopt.form_factors.visibility = a.visibility == "auto"
+                                     ? rad::solver::automatic_visibility(scene, hierarchy)
+                                     : rad::solver::parse_visibility_method(a.visibility);
   const double mesh_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   if (!a.quiet) {
     std::cerr << "meshed " << scene.polygons.size() << " polygons into " << hierarchy.patches.size()
@@ -218,6 +232,7 @@ int run_bake(const BakeArgs& a) {
       {"settings.tolerance", fmt_g17(sopt.tolerance)},
       {"settings.max_iterations", std::to_string(sopt.max_iterations)},
       {"settings.visibility_rays", std::to_string(sopt.form_factors.visibility_rays)},
+      {"settings.visibility", rad::solver::to_string(sopt.form_factors.visibility)},
       {"settings.ff_tolerance", fmt_g17(sopt.form_factors.quadrature_tolerance)},
       {"settings.seed", std::to_string(sopt.form_factors.seed)},
       {"settings.form_factors", rad::solver::to_string(sopt.form_factors.method)},
@@ -268,9 +283,15 @@ int run_bake(const BakeArgs& a) {
             << "  elements          " << r.elements << "\n"
             << "  form factors      " << r.form_factors_stored << " stored (patch -> element, "
             << r.form_factor_diagnostics.bytes_per_form_factor << " bytes each), "
-            << rad::solver::to_string(sopt.form_factors.method) << "\n"
+            << rad::solver::to_string(sopt.form_factors.method)
+            << (sopt.form_factors.method == rad::solver::FormFactorMethod::raycast
+                    ? " (visibility " + rad::solver::to_string(sopt.form_factors.visibility) +
+                          (a.visibility == "auto" ? ", auto" : "") + ")"
+                    : std::string())
+            << "\n"
             << "  rays cast         " << r.rays_cast << " ("
             << fmt_double(r.form_factor_diagnostics.rays_per_second / 1e6, 3) << " M rays/s)\n"
+            << visibility_line(r.form_factor_diagnostics.visibility)
             << "  row sums          max " << fmt_double(r.form_factor_diagnostics.max_row_sum, 6)
             << ", deviation from 1: max " << fmt_double(r.form_factor_diagnostics.max_row_sum_deviation, 3)
             << " mean " << fmt_double(r.form_factor_diagnostics.mean_row_sum_deviation, 3)
@@ -388,53 +409,6 @@ int run_render(const RenderArgs& a, int argc, char** argv) {
 
 }  // namespace
 
-namespace {
-
-// `radiosity viewfactors`: the surface-to-surface view-factor matrix as CSV.
-struct ViewFactorArgs {
-  std::string scene, output, unit = "m", method = "raycast";
-  double patch_size = 0, element_size = 0;
-  int visibility_rays = 0, hemicube_res = 0;
-  bool jitter = false;
-  uint64_t seed = 1;
-};
-
-int run_viewfactors(const ViewFactorArgs& a) {
-  rad::meshing::Scene scene = rad::meshing::load_scene(a.scene, a.unit);
-  rad::meshing::validate_scene(scene);
-  for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
-  rad::meshing::MeshingOptions mopt;
-  mopt.patch_size = a.patch_size;
-  mopt.element_size = a.element_size;
-  mopt = rad::meshing::resolve_options(scene, mopt);
-  const rad::meshing::Hierarchy h = rad::meshing::build_hierarchy(scene, mopt);
-  rad::solver::FormFactorSettings ff;
-  ff.method = rad::solver::parse_form_factor_method(a.method);
-  ff.visibility_rays = a.visibility_rays > 0 ? a.visibility_rays
-                                             : scene.settings.visibility_rays.value_or(ff.visibility_rays);
-  if (a.hemicube_res > 0) ff.hemicube_resolution = a.hemicube_res;
-  ff.hemicube_jitter = a.jitter;
-  ff.seed = a.seed;
-  const rad::solver::ViewFactorMatrix m = rad::solver::compute_view_factors(scene, h, ff);
-  fs::path out(a.output);
-  if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
-  rad::solver::write_view_factors_csv(m, out);
-  double max_sum = 0;
-  for (const auto& row : m.F) {
-    double s = 0;
-    for (double v : row) s += v;
-    max_sum = std::max(max_sum, s);
-  }
-  std::cout << "view factors: " << m.surfaces.size() << " surfaces, " << h.patches.size() << " patches, "
-            << h.elements.size() << " elements, " << rad::solver::to_string(ff.method) << ", "
-            << m.rays_cast << " rays in " << fmt_double(m.seconds, 3) << " s; max row sum "
-            << fmt_double(max_sum, 7) << "\n"
-            << "wrote " << a.output << "\n";
-  return 0;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{
       "radiosity: view-independent diffuse global illumination.\n"
@@ -469,8 +443,13 @@ int main(int argc, char** argv) {
                        "Ray cast: relative error budget of each form factor's quadrature")
       ->check(CLI::Range(1e-9, 0.5))
       ->capture_default_str();
+  bake_cmd->add_option("--visibility", bake.visibility,
+                       "Ray cast: exact (occluded pairs integrated past their occluders), rays, or auto "
+                       "(exact when the mean reflectance is >= 0.9)")
+      ->check(CLI::IsMember({"auto", "exact", "rays"}))
+      ->capture_default_str();
   bake_cmd->add_option("--visibility-rays", bake.visibility_rays,
-                       "Shadow rays per patch-element pair, at most (default 16)")
+                       "Ray cast: shadow rays per pair by rays (default 16)")
       ->check(CLI::Range(1, 4096));
   bake_cmd->add_option("--threads", bake.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   bake_cmd->add_option("--seed", bake.seed, "Seed of the sample patterns")->capture_default_str();
@@ -552,27 +531,7 @@ int main(int argc, char** argv) {
   view_cmd->add_option("solution", view_in, "Solution file (.vtp)")->required();
   view_cmd->add_option("--camera", view_camera, "Start from this stored camera");
 
-  ViewFactorArgs vf;
-  auto* viewfactors_cmd = app.add_subcommand(
-      "viewfactors", "Surface-to-surface view factors F(i -> j) of a scene's named surfaces as CSV");
-  viewfactors_cmd->add_option("scene", vf.scene, "Scene file: .toml or .obj with .mtl")->required();
-  viewfactors_cmd->add_option("-o,--output", vf.output, "CSV to write")->required();
-  viewfactors_cmd->add_option("--unit", vf.unit, "Length unit of a bare .obj")->capture_default_str();
-  viewfactors_cmd->add_option("--form-factors", vf.method, "raycast or hemicube")
-      ->check(CLI::IsMember({"raycast", "hemicube"}))
-      ->capture_default_str();
-  viewfactors_cmd->add_option("--visibility-rays", vf.visibility_rays,
-                              "Raycast: shadow rays per patch-element pair, at most (default 16)")
-      ->check(CLI::Range(1, 4096));
-  viewfactors_cmd->add_option("--hemicube-res", vf.hemicube_res, "Hemicube: pixels along the top face (default 256)")
-      ->check(CLI::Range(2, 8192));
-  viewfactors_cmd->add_flag("--hemicube-jitter", vf.jitter, "Hemicube: jitter each pixel's ray");
-  viewfactors_cmd->add_option("--patch-size", vf.patch_size, "Largest patch edge, scene units")
-      ->check(CLI::PositiveNumber);
-  viewfactors_cmd->add_option("--element-size", vf.element_size, "Largest element edge, scene units")
-      ->check(CLI::PositiveNumber);
-  viewfactors_cmd->add_option("--seed", vf.seed, "Seed of the sample patterns")->capture_default_str();
-
+  const rad::app::ViewFactorsCommand viewfactors = rad::app::add_viewfactors_command(app);
   const rad::app::ReferenceCommand reference = rad::app::add_reference_command(app);
 
   try {
@@ -605,7 +564,7 @@ int main(int argc, char** argv) {
       }
       return rad::app::run_bench(bench);
     }
-    if (*viewfactors_cmd) return run_viewfactors(vf);
+    if (*viewfactors.command) return viewfactors.run();
     if (*reference.command) return reference.run();
     if (*export_cmd) {
       if (fs::path(export_out).extension() != ".ply") {

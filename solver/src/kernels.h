@@ -2,6 +2,7 @@
 // Internal geometric kernels shared by the solver's translation units. Not installed:
 // the public entry points live in rad/solver/form_factor.h.
 #include <cmath>
+#include <vector>
 
 #include "rad/meshing/vec3.h"
 
@@ -89,6 +90,40 @@ int clip_to_half_space(const Vec3* in, int count, const Vec3& p, const Vec3& n, 
 /// normal `n`): to the plane when p projects inside it, else to the nearest edge.
 double distance_to_convex_polygon(const Vec3& p, const Vec3* poly, int count, const Vec3& n);
 
+/// Whether the convex hulls of the point sets a and b meet (GJK), closer than `eps`
+/// counting as meeting. Conservative: undecided cases say true.
+bool hulls_intersect(const Vec3* a, int na, const Vec3* b, int nb, double eps);
+
+/// Whether the triangle t[0..2] can block a segment from a point of the convex polygon
+/// `a` (na vertices, unit normal a_normal, the side it faces) to a point of `b`, both in
+/// front of each other: false when it lies on or behind either plane, or when both
+/// polygons lie on one side of its plane (to `eps`, a length), or when it misses the
+/// convex hull of both (the shaft; hulls_intersect). Conservative: true may still block
+/// nothing; false never blocks anything.
+bool may_block(const Vec3* t, const Vec3* a, int na, const Vec3& a_normal, const Vec3* b, int nb,
+               const Vec3& b_normal, double eps);
+
+/// Most convex pieces the visible part of a polygon may split into before
+/// occluded_point_to_polygon gives up (ShadowScratch::overflow).
+constexpr int kMaxShadowPieces = 256;
+
+/// Reused buffers of occluded_point_to_polygon (one per thread).
+struct ShadowScratch {
+  std::vector<Vec3> verts, next_verts, rem, buf, buf2, buf3;
+  std::vector<int> start, next_start;
+  bool overflow = false;  ///< set when the pieces passed kMaxShadowPieces (result invalid)
+};
+
+/// The form factor from the differential area at x (unit normal n) to the part of the
+/// convex polygon `poly` (np vertices, unit normal poly_normal, facing x) that x sees past
+/// the triangles `tris` (3 * ntris vertices): the polygon minus the central projections
+/// from x of each triangle's part between x and the polygon's plane, cut into convex
+/// pieces, each integrated by Lambert's formula (point_to_polygon). Exact to rounding.
+/// Sets s.overflow (and returns 0) when the pieces exceed kMaxShadowPieces.
+double occluded_point_to_polygon(const Vec3& x, const Vec3& n, const Vec3* poly, int np,
+                                 const Vec3& poly_normal, const Vec3* tris, int ntris,
+                                 ShadowScratch& s);
+
 /// What element_to_polygon did, for tests and the cost tables.
 struct QuadratureStats {
   int kernel_evaluations = 0;
@@ -110,8 +145,16 @@ double one_point_ratio(double tolerance);
 /// Triangles, and the fan of an element with more than 4 vertices, are quads with a
 /// collapsed edge. `tolerance`: the relative error budget per element that picks the
 /// rules and the splitting (FormFactorSettings::quadrature_tolerance).
+/// With `occluders` (3 * occluder_count triangle vertices), the mean of
+/// occluded_point_to_polygon instead -- the exact occluded factor -- with the rules
+/// picked by h over the smaller of the distances to the shooter and to the nearest
+/// occluder (a shadow moves across the shooter on that scale). `scratch` must then be
+/// given; its overflow flag reports a visible region too fragmented to follow (the result
+/// is then invalid).
 double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, const Vec3* poly,
                           int np, const Vec3& poly_normal, double plane_eps,
-                          QuadratureStats* stats = nullptr, double tolerance = 1e-5);
+                          QuadratureStats* stats = nullptr, double tolerance = 1e-5,
+                          const Vec3* occluders = nullptr, int occluder_count = 0,
+                          ShadowScratch* scratch = nullptr);
 
 }  // namespace rad::solver::detail

@@ -1,11 +1,12 @@
 // One row of the ray-cast form-factor matrix: patch -> every element that can see it.
 //
 // F(A_j -> patch) is Lambert's exact point kernel integrated over the receiving element
-// by adaptive quadrature (kernels.h element_to_polygon); visibility is a fraction of
-// stratified shadow rays between the two surfaces. Elements are taken in blocks: the
-// culling and quadrature of a whole block first, then its shadow rays traced together
-// (full 16-wide packets of neighbouring pairs), then the pairs whose first rays disagree
-// continue, again together.
+// by adaptive quadrature (kernels.h element_to_polygon). Visibility: the input triangles
+// that may block the pair are found first (a box query on the BVH, plane tests and a GJK
+// shaft test); a pair with none has V = 1 exactly; one with some is integrated with the
+// occluded kernel (the patch minus the shadows, occlusion.cpp) or, with the rays method,
+// gets `rays` stratified shadow rays, all of a block's rays traced together. Elements are
+// taken in blocks of kBlock, in parallel.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -34,6 +35,8 @@ constexpr int kBlock = 512;
 // area of the surface whose plane it is: coplanar pieces of different input polygons
 // (a floor split in two) have centroid distances at rounding level and must not couple.
 constexpr double kPlaneEps = 1e-7;
+constexpr double kPi = 3.14159265358979323846;
+
 
 // Largest distance from an element's centroid to its vertices.
 double elem_radius(const meshing::Hierarchy& h, const meshing::Element& e) {
@@ -45,21 +48,34 @@ double elem_radius(const meshing::Hierarchy& h, const meshing::Element& e) {
   return std::sqrt(r2);
 }
 
-// A pair that passed the culling and has an unoccluded F > 0, waiting for its shadow rays.
+// Largest number of candidate occluders a pair is integrated with exactly; beyond it
+// (a cluttered shaft) the shadow pieces would multiply, and rays are cheaper.
+constexpr int kMaxExactOccluders = 24;
+
+// A row sum above 1 + this is scaled back to 1 (see the end of patch_row).
+constexpr double kRowSumGuard = 1e-3;
+
+// How a pair's visibility is found.
+enum class Vis : uint8_t {
+  clear,  // no input triangle can block it: V = 1 exactly, no rays
+  exact,  // occluded quadrature against its candidate occluders
+  rays,   // stratified shadow rays, the kernel-weighted fraction
+};
+
+// A pair that passed the culling and has an unoccluded F > 0, waiting for its visibility.
 struct Pair {
   int element;
-  double f;        // (A_j / A_p) F(A_j -> patch), unoccluded; < 0: not computed yet
+  double f;        // (A_j / A_p) F(A_j -> patch): unoccluded, then (exact) occluded; < 0: not yet
   bool elem_front; // every element vertex in front of the patch's plane
   double d_cc, e_radius;  // centroid distance to the patch's centroid, element radius
   uint64_t hash;   // of (seed, patch, element): the pair's sample scrambles
-  bool close;      // takes the full ray count whatever the first rays say
-  bool sampled;    // has rays (false: a sliver overlap, V = 1)
+  Vis vis;
+  bool sampled;    // has sampling polygons (false: a sliver overlap, V = 1)
   int elem_first, elem_count;    // its sampling polygon on the element, in Scratch::poly
   int patch_first, patch_count;  // on the patch (patch_count 0: the whole patch)
+  int occ_first, occ_count;      // its candidate occluders, in Scratch::occ (3 vertices each)
   SurfacePlane elem_plane;
-  int ray_first, ray_count;      // first-round rays in Scratch::from/to/hit
-  int more_first;                // second-round rays in Scratch::from2/to2/hit2 (-1: none)
-  int seen;                      // first-round rays unoccluded
+  int ray_first;                 // its rays in Scratch::from/to/hit (-1: none)
   double v;                      // visibility once decided
 };
 
@@ -67,12 +83,15 @@ struct Pair {
 struct Scratch {
   std::vector<Pair> pairs;
   std::vector<Vec3> poly;
-  std::vector<Vec3> from, to, from2, to2;
-  std::vector<uint8_t> hit, hit2;
-  std::vector<const SurfacePlane*> planes, planes2;
+  std::vector<Vec3> from, to;
+  std::vector<uint8_t> hit;
+  std::vector<const SurfacePlane*> planes;
   std::vector<int> far;  // pairs whose F is the centroid rule, batched
   std::vector<Vec3> far_pts, far_normals;
   std::vector<double> far_f;
+  std::vector<int> box, candidates;  // triangles near a receiving patch; those that may block
+  std::vector<Vec3> occ;             // per pair, the vertices of its candidate occluders
+  detail::ShadowScratch shadow;
 };
 
 // Kernel-weighted visibility sums over n rays: w = cos_e cos_p / r^4 of each ray.
@@ -124,7 +143,8 @@ void sample_rays(const ConvexSampler& elem, const ConvexSampler& patch, uint64_t
 
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
                                        int patch, int rays, uint64_t seed,
-                                       double quadrature_tolerance) {
+                                       double quadrature_tolerance, VisibilityMethod method,
+                                       RowVisibilityStats* stats) {
   if (!(quadrature_tolerance > 0 && quadrature_tolerance < 1))
     throw std::invalid_argument("patch_row: quadrature tolerance must be in (0, 1)");
   if (patch < 0 || patch >= static_cast<int>(hierarchy.patches.size()))
@@ -146,28 +166,37 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   ConvexSampler full_patch;
   const bool patch_ok = full_patch.init(corners, nc);
   if (!patch_ok) return {};
+  Vec3 patch_lo = corners[0], patch_hi = corners[0];
+  for (int k = 1; k < nc; ++k) {
+    patch_lo = {std::min(patch_lo.x, corners[k].x), std::min(patch_lo.y, corners[k].y), std::min(patch_lo.z, corners[k].z)};
+    patch_hi = {std::max(patch_hi.x, corners[k].x), std::max(patch_hi.y, corners[k].y), std::max(patch_hi.z, corners[k].z)};
+  }
+  const auto& tri_v = hierarchy.triangle_vertices;
+  const auto& tri_poly = hierarchy.triangle_polygon;
 
   const int n = static_cast<int>(hierarchy.elements.size());
   const int blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<FormFactorEntry>> parts(static_cast<size_t>(blocks));
+  std::vector<RowVisibilityStats> part_stats(static_cast<size_t>(blocks));
 
-  const int first_rays = std::min(rays, 4);
   const double one_point = detail::one_point_ratio(quadrature_tolerance);
   const int m = rays > 0 ? detail::net_digits(rays) : 2;
 
-  // (A_j / A_p) F(A_j -> patch) of every pair of the block still without it (f < 0) and
-  // not found hidden (v != 0): Lambert's point kernel averaged over the element by
-  // adaptive quadrature (the centroid alone is off by O((h/d)^2) for close pairs). A far
-  // element wholly in front -- its diameter over a lower bound of its distance to the
-  // patch below the quadrature's one-point threshold -- is what the quadrature would
-  // integrate by the centroid rule anyway: those are done without its set-up, their
-  // centroids 4 at a time in the vectorised kernel.
-  auto unoccluded = [&](Scratch& S, Vec3* elem_pts) {
+  // (A_j / A_p) F(A_j -> patch) of every pair of the block still without it (f < 0):
+  // Lambert's point kernel averaged over the element by adaptive quadrature (the centroid
+  // alone is off by O((h/d)^2) for close pairs) -- past the pair's candidate occluders
+  // for an exact pair. A far element wholly in front with no occluders -- its diameter
+  // over a lower bound of its distance to the patch below the quadrature's one-point
+  // threshold -- is what the quadrature would integrate by the centroid rule anyway:
+  // those are done without its set-up, their centroids 4 at a time in the vectorised
+  // kernel.
+  auto integrate = [&](Scratch& S, Vec3* elem_pts) {
     S.far.clear();
     for (size_t i = 0; i < S.pairs.size(); ++i) {
       Pair& pr = S.pairs[i];
-      if (!(pr.f < 0) || pr.v == 0.0) continue;
-      if (pr.elem_front && pr.d_cc - patch_radius > 0 &&
+      if (!(pr.f < 0)) continue;
+      const bool exact = pr.vis == Vis::exact;
+      if (!exact && pr.elem_front && pr.d_cc - patch_radius > 0 &&
           2 * pr.e_radius < one_point * (pr.d_cc - patch_radius)) {
         S.far.push_back(static_cast<int>(i));
         continue;
@@ -183,9 +212,20 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         for (int k = 0; k < ne; ++k)
           elem_pts[k] = hierarchy.vertices[static_cast<size_t>(e.vertices[static_cast<size_t>(k)])];
       }
-      pr.f = e.area * inv_area *
-             detail::element_to_polygon(pts, ne, e.normal, corners, nc, P.normal, eps_p, nullptr,
-                                        quadrature_tolerance);
+      S.shadow.overflow = false;
+      const double mean = detail::element_to_polygon(
+          pts, ne, e.normal, corners, nc, P.normal, eps_p, nullptr, quadrature_tolerance,
+          exact ? &S.occ[static_cast<size_t>(pr.occ_first) * 3] : nullptr, exact ? pr.occ_count : 0,
+          exact ? &S.shadow : nullptr);
+      if (exact && S.shadow.overflow) {
+        // Too fragmented to follow exactly: its rays, in round 2, with the unoccluded F.
+        pr.vis = Vis::rays;
+        pr.f = e.area * inv_area *
+               detail::element_to_polygon(pts, ne, e.normal, corners, nc, P.normal, eps_p, nullptr,
+                                          quadrature_tolerance);
+        continue;
+      }
+      pr.f = e.area * inv_area * mean;
     }
     const size_t nf = S.far.size();
     if (nf == 0) return;
@@ -211,7 +251,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
     Scratch& S = scratch;
     Vec3 elem_pts[kMaxCorners];
     Vec3 clipped[2 * kMaxCorners];
-    ConvexSampler elem_sampler, clipped_patch;
+    ConvexSampler elem_sampler, clipped_patch, es, ps;
 
     for (int b = r.begin(); b != r.end(); ++b) {
       S.pairs.clear();
@@ -219,14 +259,13 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       S.from.clear();
       S.to.clear();
       S.planes.clear();
+      S.occ.clear();
+      RowVisibilityStats& st = part_stats[static_cast<size_t>(b)];
       const int end = std::min(n, (b + 1) * kBlock);
 
-      // Round 1, per element of the block: culling, the unoccluded F by quadrature, and
-      // the first rays (4, one per quadrant of both surfaces; the full count for a close
-      // pair). The rays of the whole block are traced together afterwards, in full
-      // 16-wide packets of neighbouring elements' rays: one pair's 4 rays alone would
-      // leave three quarters of a packet empty.
-      int verdict_patch = -1;
+      // Per element of the block: culling, the facing parts, and the pair's candidate
+      // occluders (the receiving patch's first, then the element's own).
+      int verdict_patch = -1, candidate_patch = -1;
       for (int j = b * kBlock; j < end; ++j) {
         const meshing::Element& e = hierarchy.elements[static_cast<size_t>(j)];
         // Same input polygon: coplanar, F = 0 (for a non-convex polygon, split into
@@ -236,8 +275,8 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         // patch's convex outline, in its plane): one that lies wholly behind the shooter's
         // plane, or with the shooter wholly behind its own, is skipped with all its
         // elements -- the tests below would reject each of them.
-        if (e.patch != verdict_patch && e.patch >= 0 &&
-            e.patch < static_cast<int>(hierarchy.patches.size())) {
+        const bool has_patch = e.patch >= 0 && e.patch < static_cast<int>(hierarchy.patches.size());
+        if (e.patch != verdict_patch && has_patch) {
           verdict_patch = e.patch;
           const meshing::Patch& Q = hierarchy.patches[static_cast<size_t>(e.patch)];
           const int last = std::min(end, Q.first_element + Q.element_count);
@@ -284,22 +323,20 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         }
         if (!any_front) continue;
 
-        const double d_cc = length(e.centroid - P.centroid);
         Pair pr{};
         pr.element = j;
         pr.elem_front = elem_front;
-        pr.d_cc = d_cc;
+        pr.d_cc = length(e.centroid - P.centroid);
         pr.e_radius = e_radius;
-        // With shadow rays the unoccluded F waits for the first rays: a pair they find
-        // wholly hidden needs no quadrature.
         pr.f = -1.0;
         pr.v = 1.0;
+        pr.vis = Vis::clear;
+        pr.ray_first = -1;
         pr.elem_count = 0;
-        pr.more_first = -1;
         if (rays > 0) {
-          // Ray ends only on the parts of each surface that face the other: a ray from
-          // behind the patch's plane (or to behind the element's) carries no energy, and
-          // counting it would bias V (it may pass through the surface it starts on).
+          // The parts of each surface that face the other: ray ends are sampled there (a
+          // ray from behind the patch's plane, or to behind the element's, carries no
+          // energy, and counting it would bias V), and the shaft test uses them.
           bool ok;
           pr.elem_first = static_cast<int>(S.poly.size());
           if (elem_front) {
@@ -312,7 +349,6 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
             if (ok) S.poly.insert(S.poly.end(), clipped, clipped + mc);
           }
           pr.elem_count = static_cast<int>(S.poly.size()) - pr.elem_first;
-          const ConvexSampler* patch_sampler = &full_patch;
           pr.patch_first = static_cast<int>(S.poly.size());
           pr.patch_count = 0;
           if (ok && !all_front) {
@@ -323,122 +359,169 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
               S.poly.insert(S.poly.end(), clipped, clipped + mc);
               pr.patch_count = mc;
             }
-            patch_sampler = &clipped_patch;
           }
           // Degenerate overlap (a sliver at rounding level): its F is negligible; keep the
           // unoccluded value rather than inventing a visibility.
           pr.sampled = ok;
           if (ok) {
-            // A pair that is close next to its size (either surface's diameter above the
-            // distance between them) subtends a wide cone: 4 agreeing rays can miss an
-            // occluder that hides part of it, so it always takes the full count.
-            // (The distance to the patch is at least |c_e - c_p| - patch_radius: most pairs
-            // are decided by that bound alone.)
-            const double reach = 2 * std::max(patch_radius, e_radius);
-            pr.close = d_cc - patch_radius <= reach &&
-                       reach > detail::distance_to_convex_polygon(e.centroid, corners, nc, P.normal);
+            // The receiving patch's candidate occluders, once per patch: the input
+            // triangles in the box of both patches that may block a segment between them.
+            if (e.patch != candidate_patch || !has_patch) {
+              candidate_patch = e.patch;
+              S.candidates.clear();
+              S.box.clear();
+              Vec3 lo = patch_lo, hi = patch_hi;
+              const std::vector<Vec3>* qc = nullptr;
+              Vec3 qn{0, 0, 0};
+              int qpoly = -1;
+              if (has_patch) {
+                const meshing::Patch& Q = hierarchy.patches[static_cast<size_t>(e.patch)];
+                qc = &Q.corners;
+                qn = Q.normal;
+                qpoly = Q.polygon;
+              }
+              // Without a patch (never in a built hierarchy) the element itself.
+              std::vector<Vec3> own;
+              if (!qc) {
+                own.assign(elem_pts, elem_pts + ne);
+                qc = &own;
+                qn = e.normal;
+                qpoly = e.polygon;
+              }
+              for (const Vec3& c : *qc) {
+                lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+                hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+              }
+              vis.triangles_in_box(lo, hi, S.box);
+              const double eps = 1e-9 * length(hi - lo);
+              for (int t : S.box) {
+                const int tp = tri_poly[static_cast<size_t>(t)];
+                if (tp == P.polygon || tp == qpoly) continue;
+                if (detail::may_block(&tri_v[3 * static_cast<size_t>(t)], corners, nc, P.normal,
+                                      qc->data(), static_cast<int>(qc->size()), qn, eps))
+                  S.candidates.push_back(t);
+              }
+            }
+            // The element's own candidates among them, against the parts that face.
+            pr.occ_first = static_cast<int>(S.occ.size() / 3);
+            if (!S.candidates.empty()) {
+              const Vec3* ep = &S.poly[static_cast<size_t>(pr.elem_first)];
+              const Vec3* pp = pr.patch_count > 0 ? &S.poly[static_cast<size_t>(pr.patch_first)] : corners;
+              const int pn = pr.patch_count > 0 ? pr.patch_count : nc;
+              const double eps = 1e-9 * (pr.d_cc + patch_radius + e_radius);
+              // The box of the two facing parts: a triangle wholly outside it blocks nothing.
+              Vec3 lo = ep[0], hi = ep[0];
+              auto grow = [&](const Vec3& c) {
+                lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+                hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+              };
+              for (int k = 1; k < pr.elem_count; ++k) grow(ep[k]);
+              for (int k = 0; k < pn; ++k) grow(pp[k]);
+              lo = lo - Vec3{eps, eps, eps};
+              hi = hi + Vec3{eps, eps, eps};
+              for (int t : S.candidates) {
+                const Vec3* tv = &tri_v[3 * static_cast<size_t>(t)];
+                bool outside = false;
+                for (int a = 0; a < 3 && !outside; ++a) {
+                  const double t0 = tv[0][a], t1 = tv[1][a], t2 = tv[2][a];
+                  outside = std::max({t0, t1, t2}) < lo[a] || std::min({t0, t1, t2}) > hi[a];
+                }
+                if (outside) continue;
+                if (detail::may_block(tv, ep, pr.elem_count, e.normal, pp, pn, P.normal, eps))
+                  S.occ.insert(S.occ.end(), tv, tv + 3);
+              }
+            }
+            pr.occ_count = static_cast<int>(S.occ.size() / 3) - pr.occ_first;
+            if (pr.occ_count > 0)
+              pr.vis = (method == VisibilityMethod::exact && pr.occ_count <= kMaxExactOccluders)
+                           ? Vis::exact
+                           : Vis::rays;
             pr.hash = detail::hash3(seed, static_cast<uint64_t>(patch), static_cast<uint64_t>(j));
             pr.elem_plane = {e.centroid, e.normal};
-            pr.ray_first = static_cast<int>(S.from.size());
-            pr.ray_count = pr.close ? rays : first_rays;
-            sample_rays(elem_sampler, *patch_sampler, pr.hash, m, 0, pr.ray_count, S.from, S.to);
           }
         }
         S.pairs.push_back(pr);
       }
       if (S.pairs.empty()) continue;
       auto& out = parts[static_cast<size_t>(b)];
-      if (rays <= 0) {
-        unoccluded(S, elem_pts);
-        for (const Pair& pr : S.pairs) {
-          const float value = static_cast<float>(pr.f);
-          if (value > 0) out.push_back({pr.element, value});
-        }
-        continue;
-      }
 
-      // The start plane of each ray, for the coplanarity filter (pointers into S.pairs,
-      // which no longer grows).
-      for (const Pair& pr : S.pairs)
-        if (pr.sampled) S.planes.insert(S.planes.end(), static_cast<size_t>(pr.ray_count), &pr.elem_plane);
-      S.hit.resize(S.from.size());
-      vis.count_visible_batch(S.from.data(), S.to.data(), static_cast<int>(S.from.size()),
-                              S.planes.data(), &patch_plane, S.hit.data());
+      // F of every pair: unoccluded (clear and ray pairs), or exactly occluded.
+      integrate(S, elem_pts);
 
-      // Round 2: pairs whose first rays disagree (or that are close) continue the same
-      // stratified sequence to `rays`, again traced together.
-      S.from2.clear();
-      S.to2.clear();
-      S.planes2.clear();
+      // The ray pairs' rays (and those of exact pairs that fell back, their visible region
+      // too fragmented), traced together in full 16-wide packets of neighbouring pairs.
       for (Pair& pr : S.pairs) {
-        if (!pr.sampled) continue;
-        int seen = 0;
-        for (int i = 0; i < pr.ray_count; ++i) seen += S.hit[static_cast<size_t>(pr.ray_first + i)];
-        pr.seen = seen;
-        if (!pr.close && seen == 0) pr.v = 0.0;  // hidden: no quadrature either
-      }
-      unoccluded(S, elem_pts);
-      ConvexSampler es, ps;
-      for (Pair& pr : S.pairs) {
-        if (pr.v == 0.0) continue;
-        if (!(pr.f > 0)) {
-          pr.v = 0.0;
-          continue;
-        }
-        if (!pr.sampled) continue;
-        if (!pr.close && pr.seen == pr.ray_count) continue;  // v = 1
-        if (pr.ray_count >= rays) continue;               // weighted below
-        // Re-create the pair's samplers from the polygons kept in round 1.
+        if (pr.vis != Vis::rays || pr.ray_first >= 0 || !pr.sampled) continue;
         es.init(&S.poly[static_cast<size_t>(pr.elem_first)], pr.elem_count);
         const ConvexSampler* psp = &full_patch;
         if (pr.patch_count > 0) {
           ps.init(&S.poly[static_cast<size_t>(pr.patch_first)], pr.patch_count);
           psp = &ps;
         }
-        pr.more_first = static_cast<int>(S.from2.size());
-        sample_rays(es, *psp, pr.hash, m, pr.ray_count, rays, S.from2, S.to2);
-        S.planes2.insert(S.planes2.end(), static_cast<size_t>(rays - pr.ray_count), &pr.elem_plane);
+        pr.ray_first = static_cast<int>(S.from.size());
+        sample_rays(es, *psp, pr.hash, m, 0, rays, S.from, S.to);
       }
-      if (!S.from2.empty()) {
-        S.hit2.resize(S.from2.size());
-        vis.count_visible_batch(S.from2.data(), S.to2.data(), static_cast<int>(S.from2.size()),
-                                S.planes2.data(), &patch_plane, S.hit2.data());
+      if (!S.from.empty()) {
+        // The start plane of each ray, for the coplanarity filter (pointers into S.pairs,
+        // which no longer grows).
+        for (const Pair& pr : S.pairs)
+          if (pr.ray_first >= 0) S.planes.insert(S.planes.end(), static_cast<size_t>(rays), &pr.elem_plane);
+        S.hit.resize(S.from.size());
+        vis.count_visible_batch(S.from.data(), S.to.data(), static_cast<int>(S.from.size()),
+                                S.planes.data(), &patch_plane, S.hit.data());
       }
 
-      // Visibility of an undecided pair as it enters F: the kernel-weighted mean of its
-      // ray visibilities, V = sum_i K_i v_i / sum_i K_i, K_i = cos_e cos_p / r^4 of ray i,
+      // Visibility of a ray pair as it enters F: the kernel-weighted mean of its ray
+      // visibilities, V = sum_i K_i v_i / sum_i K_i, K_i = cos_e cos_p / r^4 of ray i,
       // not the plain fraction of rays. F = F_unoccluded * V is exact only with the
       // weighted mean (V is the fraction of the pair's *energy* that gets through); the
       // plain fraction weights the ray ends uniformly, which biases partly hidden pairs
-      // whose kernel varies across them.
+      // whose kernel varies across them. Every ray pair takes all `rays` rays: deciding
+      // on the first few and stopping is what biased the rows (docs/conventions.md).
       for (Pair& pr : S.pairs) {
-        if (!pr.sampled || pr.v == 0.0) continue;
-        int seen = pr.seen;
-        if (!pr.close && seen == pr.ray_count && pr.more_first < 0) continue;  // v = 1
+        if (pr.vis == Vis::clear || !pr.sampled) {
+          ++st.clear;
+          continue;
+        }
+        if (pr.vis == Vis::exact) {
+          ++st.exact;
+          st.exact_bound += quadrature_tolerance * std::max(pr.f, 0.0);
+          continue;
+        }
+        ++st.rays;
         const Vec3& en = pr.elem_plane.normal;
         double wsum = 0, vsum = 0;
         const size_t f1 = static_cast<size_t>(pr.ray_first);
-        add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], pr.ray_count, en, P.normal, wsum, vsum);
-        int total = pr.ray_count;
-        if (pr.more_first >= 0) {
-          const size_t f2 = static_cast<size_t>(pr.more_first);
-          const int more = rays - pr.ray_count;
-          add_weights(&S.from2[f2], &S.to2[f2], &S.hit2[f2], more, en, P.normal, wsum, vsum);
-          for (int i = 0; i < more; ++i) seen += S.hit2[f2 + static_cast<size_t>(i)];
-          total += more;
-        }
+        add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], rays, en, P.normal, wsum, vsum);
+        int seen = 0;
+        for (int i = 0; i < rays; ++i) seen += S.hit[f1 + static_cast<size_t>(i)];
         // All weights 0 (ray ends at rounding level of the planes): the plain fraction.
-        pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / total
+        pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / rays
                                                      : std::min(1.0, vsum / wsum);
+        // Its standard error, as of independent rays (stratified ones do better): with a
+        // 1/N floor, so that a pair whose rays all agree is not taken as certain.
+        const double var = (pr.v * (1 - pr.v) + 1.0 / rays) / rays;
+        st.ray_variance += pr.f * pr.f * var;
       }
       for (const Pair& pr : S.pairs) {
-        if (!(pr.v > 0)) continue;
+        if (!(pr.v > 0) || !(pr.f > 0)) continue;
         const float value = static_cast<float>(pr.f * pr.v);
         if (value > 0) out.push_back({pr.element, value});
       }
     }
   });
 
+  if (stats) {
+    RowVisibilityStats total;
+    for (const RowVisibilityStats& st : part_stats) {
+      total.clear += st.clear;
+      total.exact += st.exact;
+      total.rays += st.rays;
+      total.exact_bound += st.exact_bound;
+      total.ray_variance += st.ray_variance;
+    }
+    *stats = total;
+  }
   size_t total = 0;
   for (const auto& p : parts) total += p.size();
   std::vector<FormFactorEntry> row;
@@ -448,10 +531,12 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
     row.insert(row.end(), p.begin(), p.end());
     for (const FormFactorEntry& f : p) sum += f.value;
   }
-  // Energy conservation: no patch can send more than it emits. A sum above 1 can only
-  // come from quadrature error on near-singular pairs (contact, a tiny patch next to a
-  // huge element) plus float storage; scale it back so the solver never creates energy.
-  if (sum > 1.0) {
+  // No scaling of a row that came out a little above 1: in a closed scene a row sum is 1
+  // to the quadrature's tolerance, and scaling down the rows above 1 (by rounding or
+  // rays) but not those below is what turned noise into a loss of energy
+  // (docs/conventions.md). Only a sum far above any such error -- a failed quadrature,
+  // which no test has produced -- is scaled back, so that the solver never creates energy.
+  if (sum > 1.0 + kRowSumGuard) {
     const double s = 1.0 / sum;
     for (FormFactorEntry& f : row) f.value = static_cast<float>(f.value * s);
   }

@@ -97,6 +97,7 @@ class Progressive {
       const std::vector<bool> stored(has_row_.begin(), has_row_.end());
       r.form_factor_diagnostics = form_factor_diagnostics(pb_.h, rows_, stored);
       r.form_factor_diagnostics.rays_cast = r.rays_cast;
+      r.form_factor_diagnostics.visibility = pb_.engine.visibility_stats();
       r.form_factor_diagnostics.rays_per_second = ff_seconds_ > 0 ? double(r.rays_cast) / ff_seconds_ : 0.0;
     }
     r.history = std::move(history_);

@@ -152,12 +152,22 @@ class ConvexSampler {
   bool init(const Vec3* pts, int count) {
     n_ = count;
     for (int k = 0; k < count; ++k) v_[k] = pts[k];
+    bilinear_ = false;
     if (count == 4) {
-      // Bilinear map as v0 + e1 u + e3 v + c u v (fewer operations per sample).
+      // A parallelogram (c = 0): the bilinear map v0 + e1 u + e3 v + c u v, uniform in
+      // area, fewer operations per sample. Any other quad -- a trapezoid cut from an
+      // element by a plane, a general mesh quad -- takes the area-weighted fan below: the
+      // bilinear map's density varies across it (by the ratio of its parallel sides for a
+      // trapezoid), which would bias every estimate that takes the ray ends as uniform.
       e1_ = v_[1] - v_[0];
       e3_ = v_[3] - v_[0];
       c_ = v_[2] - v_[3] - v_[1] + v_[0];
-      return length(cross(v_[2] - v_[0], v_[3] - v_[1])) > 0;
+      area_ = 0.5 * length(cross(v_[2] - v_[0], v_[3] - v_[1]));
+      if (!(area_ > 0)) return false;
+      if (dot(c_, c_) <= 1e-20 * (dot(e1_, e1_) + dot(e3_, e3_))) {
+        bilinear_ = true;
+        return true;
+      }
     }
     double total = 0;
     for (int k = 1; k + 1 < count; ++k) {
@@ -165,13 +175,15 @@ class ConvexSampler {
       cdf_[k] = total;
     }
     if (!(total > 0)) return false;
+    area_ = 0.5 * total;
     for (int k = 1; k + 1 < count; ++k) cdf_[k] /= total;
     cdf_[count - 2] = 1.0;
     return true;
   }
 
+  /// Uniform in area: a stratum of the square maps to a compact piece of the polygon.
   Vec3 sample(double u, double v) const {
-    if (n_ == 4) return v_[0] + e1_ * u + e3_ * v + c_ * (u * v);
+    if (bilinear_) return v_[0] + e1_ * u + e3_ * v + c_ * (u * v);
     int k = 1;
     double lo = 0;
     while (k < n_ - 2 && u >= cdf_[k]) lo = cdf_[k++];
@@ -182,11 +194,16 @@ class ConvexSampler {
     return v_[0] * (1 - su) + v_[k] * (su * (1 - v)) + v_[k + 1] * (su * v);
   }
 
+  /// The polygon's area (valid after a successful init).
+  double area() const { return area_; }
+
  private:
   Vec3 e1_, e3_, c_;
   Vec3 v_[2 * kMaxCorners];
   double cdf_[2 * kMaxCorners];  // [1, n_ - 2] set by init (no zeroing: built per pair)
+  double area_ = 0;
   int n_ = 0;
+  bool bilinear_ = false;
 };
 
 }  // namespace rad::solver::detail

@@ -337,6 +337,7 @@ Solution finish_matrix_solution(const Problem& pb, const GatherMatrix& G, std::v
   r.solve_seconds = std::max(0.0, seconds_since(pb.start) - G.ff_seconds);
   r.form_factor_diagnostics = G.diagnostics;
   r.form_factor_diagnostics.rays_cast = r.rays_cast;
+  r.form_factor_diagnostics.visibility = pb.engine.visibility_stats();
   r.form_factor_diagnostics.rays_per_second = G.ff_seconds > 0 ? double(r.rays_cast) / G.ff_seconds : 0.0;
   Solution sol;
   sol.radiosity = std::move(B);

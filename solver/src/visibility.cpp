@@ -143,6 +143,7 @@ struct Visibility::Impl {
   std::string last_error;
   mutable std::array<CounterSlot, kCounterSlots> counters;
   double tolerance = 0;  // how far from its plane a hit still counts as on it
+  const float* vertices = nullptr;  // the BVH's vertex buffer (owned by the geometry)
 
   Impl() = default;
   Impl(const Impl&) = delete;
@@ -313,6 +314,7 @@ Visibility::Visibility(const meshing::Hierarchy& hierarchy) : impl_(std::make_un
     const double reach = std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), std::abs(hi.x),
                                    std::abs(hi.y), std::abs(hi.z)});
     impl_->tolerance = 1e-6 * length(hi - lo) + 4 * std::numeric_limits<float>::epsilon() * reach;
+    impl_->vertices = vertices;
     rtcCommitGeometry(geom);
     rtcAttachGeometry(impl_->scene, geom);
     rtcReleaseGeometry(geom);
@@ -375,6 +377,48 @@ int Visibility::count_visible_batch(const Vec3* from, const Vec3* to, int count,
   if (to_plane && filter_plane(*to_plane, context.n[0], context.d[0])) context.planes = 1;
   context.segment_planes = from_planes;
   return impl_->trace(from, to, count, context, out);
+}
+
+namespace {
+
+struct BoxQuery {
+  const float* vertices;  // the BVH's own vertex buffer (3 floats per vertex, 3 per triangle)
+  double lo[3], hi[3];
+  std::vector<int>* out;
+};
+
+bool box_query(RTCPointQueryFunctionArguments* args) {
+  const auto* q = static_cast<const BoxQuery*>(args->userPtr);
+  const float* v = q->vertices + 9 * static_cast<size_t>(args->primID);
+  for (int a = 0; a < 3; ++a) {
+    const double mn = std::min({double(v[a]), double(v[3 + a]), double(v[6 + a])});
+    const double mx = std::max({double(v[a]), double(v[3 + a]), double(v[6 + a])});
+    if (mn > q->hi[a] || mx < q->lo[a]) return false;
+  }
+  q->out->push_back(static_cast<int>(args->primID));
+  return false;  // the query's radius is unchanged
+}
+
+}  // namespace
+
+void Visibility::triangles_in_box(const Vec3& lo, const Vec3& hi, std::vector<int>& out) const {
+  if (!impl_->vertices) return;
+  // The point query visits every primitive whose bounds meet a sphere: the box's
+  // circumscribed one; the callback keeps those whose own box meets the query box.
+  const double pad = 2 * impl_->tolerance;
+  BoxQuery q{impl_->vertices, {lo.x - pad, lo.y - pad, lo.z - pad}, {hi.x + pad, hi.y + pad, hi.z + pad}, &out};
+  const Vec3 c = (lo + hi) * 0.5;
+  RTCPointQuery query;
+  query.x = static_cast<float>(c.x);
+  query.y = static_cast<float>(c.y);
+  query.z = static_cast<float>(c.z);
+  query.time = 0.0f;
+  // Widened by a relative ulp margin: the sphere is in float.
+  const double r = 0.5 * length(hi - lo) + pad;
+  query.radius = static_cast<float>(r * (1 + 1e-6) + 1e-6 * length(c));
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(impl_->scene, &query, &context, box_query, &q);
 }
 
 uint64_t Visibility::rays_cast() const {

@@ -26,6 +26,7 @@ using rad::test::slurp;
 struct Matrix {
   std::vector<std::string> names;
   std::map<std::string, std::map<std::string, double>> F;
+  std::map<std::string, double> area;
 };
 
 Matrix parse_csv(const std::string& text) {
@@ -37,11 +38,15 @@ Matrix parse_csv(const std::string& text) {
   std::string cell;
   std::getline(head, cell, ',');
   EXPECT_EQ(cell, "surface");
+  std::getline(head, cell, ',');
+  EXPECT_EQ(cell, "area");
   while (std::getline(head, cell, ',')) m.names.push_back(cell);
   while (std::getline(in, line)) {
     std::istringstream row(line);
     std::string name;
     std::getline(row, name, ',');
+    std::getline(row, cell, ',');
+    m.area[name] = std::stod(cell);
     for (const auto& col : m.names) {
       std::getline(row, cell, ',');
       m.F[name][col] = std::stod(cell);
@@ -130,16 +135,19 @@ TEST_F(ViewFactors, PartlyHiddenBoxHidesExactlyHalf) {
     std::printf("%s: F(floor -> ceiling) = %.6f (exact %.6f)\n", method.c_str(),
                 m.F.at("floor").at("ceiling"), kC11 / 2);
     EXPECT_NEAR(m.F.at("floor").at("ceiling"), kC11 / 2, tol * kC11 / 2) << method;
-    // Closed: rows sum to 1 (the plate's two sides see the two halves of the box). With
-    // an occluder each pair's visibility is its own 16-ray estimate, so the sums are not
-    // held to 1 by construction: measured -2e-4 .. -4e-4 (raycast, 10 x 10 elements a face;
-    // the ratio estimator of each pair's V is biased by O(1/rays)); the hemicube's are 1 by
-    // construction up to float sums (every pixel hits a front face).
+    // Closed: rows sum to 1 (the plate's two sides see the two halves of the box). The
+    // ray cast's partly hidden pairs are integrated exactly past the plate (the default
+    // visibility), so its rows are 1 to the quadrature (measured 1e-7; with 16 rays a
+    // pair they were -2e-4 .. -4e-4); the hemicube's are 1 by construction up to float
+    // sums (every pixel hits a front face).
     for (const auto& i : m.names) {
       double sum = 0;
       for (const auto& j : m.names) sum += m.F.at(i).at(j);
-      EXPECT_NEAR(sum, 1.0, method == "raycast" ? 2e-3 : 1e-5) << method << " " << i;
+      EXPECT_NEAR(sum, 1.0, 1e-5) << method << " " << i;
     }
+    // The area column: the box's faces are 1 x 1, the plate's sides 1 x 0.5.
+    EXPECT_NEAR(m.area.at("floor"), 1.0, 1e-12);
+    EXPECT_NEAR(m.area.at("plate_top"), 0.5, 1e-12);
     // The bottom of the plate faces the floor, its top the ceiling.
     EXPECT_GT(m.F.at("floor").at("plate_bottom"), 0.1);
     EXPECT_EQ(m.F.at("floor").at("plate_top"), 0.0);

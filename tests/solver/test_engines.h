@@ -59,6 +59,7 @@ class CachedEngine final : public FormFactorEngine {
     return r;
   }
   uint64_t rays_cast() const override { return inner_->rays_cast(); }
+  rad::solver::RowVisibilityStats visibility_stats() const override { return inner_->visibility_stats(); }
   const rad::solver::Visibility& visibility() const override { return inner_->visibility(); }
   rad::solver::FormFactorMethod method() const override { return inner_->method(); }
 

@@ -64,9 +64,8 @@ TEST(SolverFormFactor, ParallelSquaresMatchHowellC11AtEveryElementSize) {
     const auto row = patch_row(hs.hierarchy, vis, 0, 16, 7);
     const double f = row_sum_to(hs, row, 1);
     EXPECT_NEAR(f, exact, 1e-5 * exact) << n;
-    // No occluder: pairs far next to their size cast the 4 first rays only, close pairs
-    // (size above distance: all of them here) the full 16.
-    EXPECT_EQ(vis.rays_cast(), 16u * n * n);
+    // No occluder: no triangle can block any pair, V = 1 exactly, no rays at all.
+    EXPECT_EQ(vis.rays_cast(), 0u);
   }
 }
 
@@ -205,11 +204,11 @@ TEST(SolverFormFactor, CullsPairsThatCannotSeeEachOther) {
   const auto row = patch_row(hs.hierarchy, vis, 0, 16, 1);
   ASSERT_EQ(row.size(), 4u);
   for (const auto& f : row) EXPECT_EQ(hs.rect_of_element(f.element), 4);
-  // No effort on culled pairs: 4 rays for each of the 4 facing elements only.
-  EXPECT_EQ(vis.rays_cast(), 16u);
+  // No effort on culled pairs, and none on the facing ones: nothing stands between.
+  EXPECT_EQ(vis.rays_cast(), 0u);
   // rays <= 0: unoccluded factors, no rays at all.
   const auto unoccluded = patch_row(hs.hierarchy, vis, 0, 0, 1);
-  EXPECT_EQ(vis.rays_cast(), 16u);
+  EXPECT_EQ(vis.rays_cast(), 0u);
   ASSERT_EQ(unoccluded.size(), row.size());
   for (size_t k = 0; k < row.size(); ++k) EXPECT_EQ(unoccluded[k].value, row[k].value);
 }

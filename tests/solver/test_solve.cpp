@@ -278,7 +278,10 @@ TEST(SolverReport, ResidualIsSmallAtConvergenceAndFieldsAreFilled) {
     EXPECT_EQ(r.input_polygons, 9);
     EXPECT_EQ(r.patches, 6 * 4 + 1 + 4 + 4);
     EXPECT_EQ(r.elements, 6 * 64 + 4 + 16 + 16);
+    // Rays (the library's default) for the blocks' partly hidden pairs only.
     EXPECT_GT(r.rays_cast, 0u);
+    EXPECT_GT(r.form_factor_diagnostics.visibility.rays, 0u);
+    EXPECT_EQ(r.rays_cast, 16 * r.form_factor_diagnostics.visibility.rays);
     EXPECT_GT(r.form_factors_stored, 0u);
     EXPECT_GT(r.form_factor_seconds, 0.0);
     EXPECT_GE(r.solve_seconds, 0.0);
@@ -330,7 +333,8 @@ TEST(SolverReport, ResultDoesNotDependOnThreadCount) {
 
 // Form factors and the radiosity equation are scale-free: the same box in metres and in
 // millimetres gives the same B (W/m^2) and the same powers (W). Only float rounding of
-// the BVH and of the rows differs.
+// the BVH and of the rows differs, and the adaptive quadrature's split decisions it can
+// flip (each within the 1e-5 tolerance of a pair).
 TEST(SolverReport, SceneUnitDoesNotChangeTheSolution) {
   HandScene m = cornellish(4);
   HandScene mm = m;
@@ -353,7 +357,7 @@ TEST(SolverReport, SceneUnitDoesNotChangeTheSolution) {
   EXPECT_NEAR(a.report.absorbed_power, b.report.absorbed_power, 1e-5 * a.report.absorbed_power);
   for (size_t j = 0; j < a.radiosity.size(); ++j)
     for (int c = 0; c < 3; ++c)
-      EXPECT_NEAR(a.radiosity[j][c], b.radiosity[j][c], 1e-5 * (1 + a.radiosity[j][c]));
+      EXPECT_NEAR(a.radiosity[j][c], b.radiosity[j][c], 3e-5 * (1 + a.radiosity[j][c]));
 }
 
 TEST(SolverReport, DarkSceneIsTriviallyConverged) {

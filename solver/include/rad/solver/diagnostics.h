@@ -32,6 +32,9 @@ struct FormFactorDiagnostics {
   /// light.
   double weighted_reciprocity_error = 0;
   int worst_reciprocity_patch[2] = {-1, -1};  ///< the pair that gave it
+  /// Filled by the caller (engine.visibility_stats()): pairs by how their visibility was
+  /// found, and the largest bound over rows on the error visibility adds to a row sum.
+  RowVisibilityStats visibility;
   uint64_t rays_cast = 0;             ///< filled by the caller (engine.rays_cast())
   double rays_per_second = 0;         ///< filled by the caller (rays / form-factor seconds)
 };

@@ -67,6 +67,11 @@ class Visibility {
   /// Segments tested so far by all the queries above, all threads together.
   uint64_t rays_cast() const;
 
+  /// Appends to `out` the index (into Hierarchy::triangle_vertices / 3) of every input
+  /// triangle whose bounding box meets the box [lo, hi] (closed, widened by the plane
+  /// tolerance): the candidates that may block a segment inside that box. Thread-safe.
+  void triangles_in_box(const Vec3& lo, const Vec3& hi, std::vector<int>& out) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -78,8 +83,30 @@ struct FormFactorEntry {
   float value;
 };
 
+/// How patch_row finds the visibility of a pair that some input triangle may block.
+enum class VisibilityMethod {
+  exact,  ///< the occluded point-to-polygon factor (shadows clipped away), integrated
+  rays,   ///< stratified shadow rays, the kernel-weighted visible fraction
+};
+
+/// What patch_row did about visibility, summed over the pairs of a row (or of many).
+struct RowVisibilityStats {
+  uint64_t clear = 0;  ///< pairs no triangle can block: V = 1 exactly, no rays
+  uint64_t exact = 0;  ///< pairs integrated exactly past their candidate occluders
+  uint64_t rays = 0;   ///< pairs by shadow rays (method rays, or too many occluders)
+  /// Bounds on the error the visibility adds to the row sum: the exact pairs' quadrature
+  /// budget (tolerance x F, summed: a worst case), and the ray pairs' variance
+  /// (sum F^2 var(V), var(V) = (V (1 - V) + 1/N) / N: independent rays with a floor).
+  double exact_bound = 0;
+  double ray_variance = 0;
+  /// Over many rows (FormFactorEngine::visibility_stats): the largest row bound
+  /// exact_bound + 3 sqrt(ray_variance), and the rows counted.
+  double max_row_bound = 0;
+  uint64_t rows = 0;
+};
+
 /// The row F(patch -> element j) for every element j that can see `patch`:
-/// F_pj = (A_j / A_p) * F(A_j -> patch) * visibility(j, patch). F(A_j -> patch) is the mean
+/// F_pj = (A_j / A_p) * F(A_j -> patch) with visibility. F(A_j -> patch) is the mean
 /// over the element of Lambert's point-to-polygon factor, by adaptive quadrature
 /// (one point for a far pair, 2x2 / 3x3 Gauss points as the pair gets closer relative to
 /// the element's size, then error-controlled splitting, forced across the footprint of a
@@ -90,18 +117,24 @@ struct FormFactorEntry {
 ///
 /// Skipped (no entry): elements of the patch's own input polygon (coplanar, F = 0),
 /// elements with no vertex in front of the patch's plane, elements whose plane has every
-/// patch corner behind it. Visibility: 4 rays first, one per quadrant of both the element
-/// and the patch (randomised Sobol' points); if they agree the fraction is 0 or 1 --
-/// unless the pair is close (either surface's diameter above their distance), where 4
-/// rays can miss a partial occluder and the full count is always cast -- otherwise the
-/// same stratified pattern continues up to `rays` in total and the fraction is taken.
-/// Ray ends are sampled on the parts of the element and the patch in front of each
-/// other's planes. `rays` <= 0: no shadow rays, visibility 1 (unoccluded form factors).
-/// A row whose sum exceeds 1 (possible only by float storage) is scaled back to 1.
-/// Entries are sorted by element and never zero. Deterministic in (`seed`, patch,
-/// element), whatever the thread count.
+/// patch corner behind it.
+///
+/// Visibility: the input triangles that may block a segment between the pair's facing
+/// parts are found first (a box query on the BVH, then plane tests; detail::may_block).
+/// None (most pairs): V = 1 exactly, no rays. Some, with `method` exact and at most 24
+/// of them: the point kernel becomes the factor to the part of the patch each point sees
+/// past them (occluded_point_to_polygon), integrated by the error-controlled rules --
+/// exact to the quadrature tolerance. Otherwise `rays` stratified shadow rays between
+/// the facing parts (randomised Sobol' points, deterministic in (`seed`, patch, element)
+/// whatever the thread count), V their kernel-weighted mean. `rays` <= 0: no visibility
+/// at all (unoccluded form factors). The row is not rescaled (only a sum above 1 + 1e-3,
+/// which only a failed quadrature could give, is scaled back to 1). Entries are sorted
+/// by element and never zero. `stats` (may be null) receives the pair counts and bounds.
+/// (The default method is rays, as in FormFactorSettings.)
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
                                        int patch, int rays, uint64_t seed,
-                                       double quadrature_tolerance = 1e-5);
+                                       double quadrature_tolerance = 1e-5,
+                                       VisibilityMethod method = VisibilityMethod::rays,
+                                       RowVisibilityStats* stats = nullptr);
 
 }  // namespace rad::solver

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
 #include "rad/solver/form_factor.h"
 
 namespace rad::solver {
@@ -16,13 +17,30 @@ enum class FormFactorMethod {
   hemicube,  ///< hemicube at each patch, its pixels traced with Embree
 };
 
+/// "exact" / "rays" <-> VisibilityMethod. parse throws std::invalid_argument.
+VisibilityMethod parse_visibility_method(const std::string& name);
+std::string to_string(VisibilityMethod method);
+
+/// The visibility method `auto` picks: exact when the area-weighted mean reflectance
+/// (largest channel) of the scene's elements is at least kExactVisibilityReflectance,
+/// rays otherwise. The solution amplifies a row-sum error by about 1 / (1 - rho): rays
+/// leave rows ~1e-4 off where pairs are partly hidden, harmless below rho = 0.9 (the mesh
+/// dominates there: the Cornell box is 0.99% off with exact and 1.01% with rays, at 4x the
+/// form-factor time), the largest error above (docs/performance.md).
+constexpr double kExactVisibilityReflectance = 0.9;
+VisibilityMethod automatic_visibility(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy);
+
 /// "raycast" / "hemicube" <-> FormFactorMethod. parse throws std::invalid_argument.
 FormFactorMethod parse_form_factor_method(const std::string& name);
 std::string to_string(FormFactorMethod method);
 
 struct FormFactorSettings {
   FormFactorMethod method = FormFactorMethod::raycast;
-  int visibility_rays = 16;      ///< raycast: shadow rays per pair, at most; <= 0: unoccluded
+  int visibility_rays = 16;      ///< raycast: shadow rays per ray pair; <= 0: unoccluded
+  /// raycast: how pairs that something may block get their visibility (patch_row). The
+  /// library's default is the fast one; `bake` picks by automatic_visibility(), and
+  /// `viewfactors` uses exact.
+  VisibilityMethod visibility = VisibilityMethod::rays;
   int hemicube_resolution = 256; ///< hemicube: pixels along the top face's edge
   bool hemicube_jitter = false;  ///< hemicube: jitter each pixel's ray within the pixel
   uint64_t seed = 1;             ///< sample patterns (results are reproducible)
@@ -40,6 +58,10 @@ class FormFactorEngine {
   virtual std::vector<FormFactorEntry> row(int patch) const = 0;
   /// Rays traced so far (shadow rays, hemicube pixels), all threads together.
   virtual uint64_t rays_cast() const = 0;
+  /// What the rows computed so far did about visibility (raycast; zeros otherwise):
+  /// pairs by kind, summed, and in max_row_bound the largest bound over rows of
+  /// exact_bound + 3 sqrt(ray_variance).
+  virtual RowVisibilityStats visibility_stats() const { return {}; }
   /// Segment visibility over the scene, for point lights and diagnostics.
   virtual const Visibility& visibility() const = 0;
   virtual FormFactorMethod method() const = 0;

@@ -3,6 +3,7 @@
 // factors of the element hierarchy summed up to the scene's named surfaces.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,17 +21,31 @@ struct ViewFactorMatrix {
   /// other surface of the scene. 0 for a surface without area.
   std::vector<std::vector<double>> F;
   uint64_t rays_cast = 0;
+  RowVisibilityStats visibility;  ///< how the pairs got their visibility (raycast)
   double seconds = 0;  ///< wall time of the rows, BVH build included
 };
 
+/// Checks that need no reference: row sums (1 for a surface of a closed scene) and
+/// reciprocity, |A_i F_ij - A_j F_ji| / max(A_i F_ij, A_j F_ji) over the pairs whose
+/// larger side is above 1e-9 of the smaller area (and weighted by the exchange).
+struct ViewFactorChecks {
+  double max_row_sum = 0, min_row_sum = 0;  ///< over surfaces with area
+  double max_reciprocity_error = 0, weighted_reciprocity_error = 0;
+  std::string worst_pair[2];
+};
+ViewFactorChecks view_factor_checks(const ViewFactorMatrix& m);
+
 /// Every patch's row with the engine for `settings`, summed per surface. Rows run in
 /// parallel (the caller's task arena).
+/// `progress` (may be empty) is called from the calling thread with (rows done, rows).
 ViewFactorMatrix compute_view_factors(const meshing::Scene& scene,
                                       const meshing::Hierarchy& hierarchy,
-                                      const FormFactorSettings& settings);
+                                      const FormFactorSettings& settings,
+                                      const std::function<void(int, int)>& progress = {});
 
-/// CSV: a header `surface,<name>,...`, then one line per surface `<name>,F_i0,F_i1,...`
-/// (9 significant digits; names quoted when they hold a comma, quote or newline).
+/// CSV: a header `surface,area,<name>,...`, then one line per surface
+/// `<name>,A_i,F_i0,F_i1,...` (A_i in scene units^2; 9 significant digits; names quoted
+/// when they hold a comma, quote or newline).
 /// Written atomically (meshing::write_atomically). Throws std::runtime_error on I/O errors.
 void write_view_factors_csv(const ViewFactorMatrix& m, const std::filesystem::path& path);
 

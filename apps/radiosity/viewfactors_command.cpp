@@ -1,0 +1,142 @@
+// `radiosity viewfactors SCENE -o F.csv`: flags in, compute_view_factors
+// (rad/solver/view_factors.h) run in a bounded task arena with progress, the CSV written
+// atomically, a summary of cost and of the checks that need no reference (row sums, 1
+// in a closed scene; reciprocity A_i F_ij = A_j F_ji).
+#include "viewfactors_command.h"
+
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "format.h"
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/view_factors.h"
+
+namespace fs = std::filesystem;
+
+namespace rad::app {
+namespace {
+
+struct Args {
+  std::string scene, output, unit = "m", method = "raycast", visibility = "exact";
+  double patch_size = 0, element_size = 0, ff_tolerance = 1e-5;
+  int visibility_rays = 0, hemicube_res = 0, threads = 0;
+  bool jitter = false, quiet = false;
+  uint64_t seed = 1;
+};
+Args g_args;
+
+std::string g(double v, int digits = 3) { return format_g(v, digits); }
+
+}  // namespace
+
+int ViewFactorsCommand::run() const {
+  const Args& a = g_args;
+  meshing::Scene scene = meshing::load_scene(a.scene, a.unit);
+  meshing::validate_scene(scene);
+  for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+  meshing::MeshingOptions mopt;
+  mopt.patch_size = a.patch_size;
+  mopt.element_size = a.element_size;
+  mopt = meshing::resolve_options(scene, mopt);
+  const meshing::Hierarchy h = meshing::build_hierarchy(scene, mopt);
+  solver::FormFactorSettings ff;
+  ff.method = solver::parse_form_factor_method(a.method);
+  ff.visibility = solver::parse_visibility_method(a.visibility);
+  ff.visibility_rays = a.visibility_rays > 0 ? a.visibility_rays
+                                             : scene.settings.visibility_rays.value_or(ff.visibility_rays);
+  ff.quadrature_tolerance = a.ff_tolerance;
+  if (a.hemicube_res > 0) ff.hemicube_resolution = a.hemicube_res;
+  ff.hemicube_jitter = a.jitter;
+  ff.seed = a.seed;
+
+  const bool tty = isatty(STDERR_FILENO);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0;
+  bool printed = false;
+  auto progress = [&](int done, int total) {
+    if (a.quiet) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (done < total && std::chrono::duration<double>(now - last).count() < (tty ? 0.25 : 5.0)) return;
+    last = now;
+    const double el = std::chrono::duration<double>(now - t0).count();
+    const double left = done > 0 ? el * (total - done) / done : -1;
+    std::cerr << (tty ? "\r" : "") << "  view factors  row " << done << "/" << total << "  "
+              << g(el) << " s" << (done < total && left >= 0 ? ", ~" + g(left) + " s left" : "")
+              << (tty ? "   " : "\n") << std::flush;
+    printed = true;
+  };
+  if (!a.quiet)
+    std::cerr << "meshed " << scene.polygons.size() << " polygons into " << h.patches.size()
+              << " patches and " << h.elements.size() << " elements\n";
+  solver::ViewFactorMatrix m;
+  tbb::task_arena arena(a.threads > 0 ? a.threads : static_cast<int>(tbb::task_arena::automatic));
+  arena.execute([&] { m = solver::compute_view_factors(scene, h, ff, progress); });
+  if (printed && tty) std::cerr << "\n";
+
+  fs::path out(a.output);
+  if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
+  solver::write_view_factors_csv(m, out);
+  const solver::ViewFactorChecks c = solver::view_factor_checks(m);
+  const auto& v = m.visibility;
+  std::cout << "view factors: " << m.surfaces.size() << " surfaces, " << h.patches.size() << " patches, "
+            << h.elements.size() << " elements, " << solver::to_string(ff.method);
+  if (ff.method == solver::FormFactorMethod::raycast)
+    std::cout << " (visibility " << solver::to_string(ff.visibility) << ", quadrature tolerance "
+              << g(ff.quadrature_tolerance) << ")";
+  std::cout << ", " << m.rays_cast << " rays in " << g(m.seconds, 4) << " s\n";
+  if (v.clear + v.exact + v.rays > 0)
+    std::cout << "  pairs         " << v.clear << " clear (V = 1), " << v.exact << " exact past occluders, "
+              << v.rays << " by rays; row error bound max " << g(v.max_row_bound) << "\n";
+  std::cout << "  row sums      max " << g(c.max_row_sum, 7) << ", min " << g(c.min_row_sum, 7)
+            << " (1 for a surface that sees only the scene: a closed one)\n"
+            << "  reciprocity   max |A_i F_ij - A_j F_ji| / max(A_i F_ij, A_j F_ji) = "
+            << g(c.max_reciprocity_error) << " (" << c.worst_pair[0] << ", " << c.worst_pair[1]
+            << "), weighted " << g(c.weighted_reciprocity_error) << "\n"
+            << "wrote " << a.output << "\n";
+  return 0;
+}
+
+ViewFactorsCommand add_viewfactors_command(CLI::App& app) {
+  Args& a = g_args;
+  auto* c = app.add_subcommand(
+      "viewfactors", "Surface-to-surface view factors F(i -> j) of a scene's named surfaces as CSV");
+  c->add_option("scene", a.scene, "Scene file: .toml or .obj with .mtl")->required();
+  c->add_option("-o,--output", a.output, "CSV to write: surface, area, then F(i -> j) per surface")
+      ->required();
+  c->add_option("--unit", a.unit, "Length unit of a bare .obj")->capture_default_str();
+  c->add_option("--form-factors", a.method, "raycast or hemicube")
+      ->check(CLI::IsMember({"raycast", "hemicube"}))
+      ->capture_default_str();
+  c->add_option("--visibility", a.visibility,
+                "Raycast: exact (occluded pairs integrated past their occluders) or rays")
+      ->check(CLI::IsMember({"exact", "rays"}))
+      ->capture_default_str();
+  c->add_option("--visibility-rays", a.visibility_rays,
+                "Raycast: shadow rays per pair by rays (default 16)")
+      ->check(CLI::Range(1, 4096));
+  c->add_option("--ff-tolerance", a.ff_tolerance, "Raycast: relative error budget of each form factor's quadrature")
+      ->check(CLI::Range(1e-9, 0.5))
+      ->capture_default_str();
+  c->add_option("--hemicube-res", a.hemicube_res, "Hemicube: pixels along the top face (default 256)")
+      ->check(CLI::Range(2, 8192));
+  c->add_flag("--hemicube-jitter", a.jitter, "Hemicube: jitter each pixel's ray");
+  c->add_option("--patch-size", a.patch_size, "Largest patch edge, scene units")->check(CLI::PositiveNumber);
+  c->add_option("--element-size", a.element_size, "Largest element edge, scene units")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--seed", a.seed, "Seed of the sample patterns")->capture_default_str();
+  c->add_option("--threads", a.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  c->add_flag("-q,--quiet", a.quiet, "No progress output");
+  return {c};
+}
+
+}  // namespace rad::app
