@@ -27,7 +27,7 @@ namespace rad::app {
 namespace {
 
 struct Args {
-  std::string scene, output, unit = "m", method = "raycast", visibility = "exact";
+  std::string scene, output, unit = "m", method = "raycast", visibility = "rays";
   double patch_size = 0, element_size = 0, ff_tolerance = 1e-5;
   int visibility_rays = 0, hemicube_res = 0, threads = 0;
   bool jitter = false, quiet = false;
@@ -118,7 +118,8 @@ ViewFactorsCommand add_viewfactors_command(CLI::App& app) {
       ->check(CLI::IsMember({"raycast", "hemicube"}))
       ->capture_default_str();
   c->add_option("--visibility", a.visibility,
-                "Raycast: exact (occluded pairs integrated past their occluders) or rays")
+                "Raycast: rays (16 a partly hidden pair) or exact (integrated past the occluders: "
+                "1e-4 on occluded pairs, slow in cluttered scenes)")
       ->check(CLI::IsMember({"exact", "rays"}))
       ->capture_default_str();
   c->add_option("--visibility-rays", a.visibility_rays,

@@ -126,7 +126,7 @@ TEST_F(ViewFactors, PartlyHiddenBoxHidesExactlyHalf) {
     // docs/performance.md) at resolution 64 (aliasing ~3e-3), to keep the test short.
     const std::string extra =
         method == "hemicube" ? " --form-factors hemicube --element-size 0.125 --hemicube-res 64"
-                             : " --element-size 0.1";
+                             : " --element-size 0.1 --visibility exact";
     ASSERT_EQ(run_vf("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() + "'" + extra, &out), 0)
         << out;
     const Matrix m = parse_csv(slurp(dir_ / "F.csv"));
@@ -136,8 +136,8 @@ TEST_F(ViewFactors, PartlyHiddenBoxHidesExactlyHalf) {
                 m.F.at("floor").at("ceiling"), kC11 / 2);
     EXPECT_NEAR(m.F.at("floor").at("ceiling"), kC11 / 2, tol * kC11 / 2) << method;
     // Closed: rows sum to 1 (the plate's two sides see the two halves of the box). The
-    // ray cast's partly hidden pairs are integrated exactly past the plate (the default
-    // visibility), so its rows are 1 to the quadrature (measured 1e-7; with 16 rays a
+    // ray cast's partly hidden pairs are integrated exactly past the plate (--visibility
+    // exact), so its rows are 1 to the quadrature (measured 1e-7; with 16 rays a
     // pair they were -2e-4 .. -4e-4); the hemicube's are 1 by construction up to float
     // sums (every pixel hits a front face).
     for (const auto& i : m.names) {

@@ -25,8 +25,9 @@ std::string to_string(VisibilityMethod method);
 /// (largest channel) of the scene's elements is at least kExactVisibilityReflectance,
 /// rays otherwise. The solution amplifies a row-sum error by about 1 / (1 - rho): rays
 /// leave rows ~1e-4 off where pairs are partly hidden, harmless below rho = 0.9 (the mesh
-/// dominates there: the Cornell box is 0.99% off with exact and 1.01% with rays, at 4x the
-/// form-factor time), the largest error above (docs/performance.md).
+/// dominates there: the Cornell box is 0.99% off the reference with exact and 1.01% with
+/// rays, for many times the form-factor time), the largest error above
+/// (docs/performance.md).
 constexpr double kExactVisibilityReflectance = 0.9;
 VisibilityMethod automatic_visibility(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy);
 
@@ -38,8 +39,8 @@ struct FormFactorSettings {
   FormFactorMethod method = FormFactorMethod::raycast;
   int visibility_rays = 16;      ///< raycast: shadow rays per ray pair; <= 0: unoccluded
   /// raycast: how pairs that something may block get their visibility (patch_row). The
-  /// library's default is the fast one; `bake` picks by automatic_visibility(), and
-  /// `viewfactors` uses exact.
+  /// library's default is the fast one; `bake` picks by automatic_visibility(),
+  /// `viewfactors` uses rays unless asked.
   VisibilityMethod visibility = VisibilityMethod::rays;
   int hemicube_resolution = 256; ///< hemicube: pixels along the top face's edge
   bool hemicube_jitter = false;  ///< hemicube: jitter each pixel's ray within the pixel
