@@ -30,7 +30,7 @@ struct Args {
   std::string scene, output, unit = "m", method = "raycast", visibility = "rays";
   double patch_size = 0, element_size = 0, ff_tolerance = 1e-5;
   int visibility_rays = 0, hemicube_res = 0, threads = 0;
-  bool jitter = false, quiet = false;
+  bool jitter = false, quiet = false, enclosure = false;
   uint64_t seed = 1;
 };
 Args g_args;
@@ -83,10 +83,12 @@ int ViewFactorsCommand::run() const {
   arena.execute([&] { m = solver::compute_view_factors(scene, h, ff, progress); });
   if (printed && tty) std::cerr << "\n";
 
+  const solver::ViewFactorChecks c = solver::view_factor_checks(m);
+  int sweeps = 0;
+  const solver::ViewFactorMatrix written = a.enclosure ? solver::enclosure_corrected(m, 1e-12, &sweeps) : m;
   fs::path out(a.output);
   if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
-  solver::write_view_factors_csv(m, out);
-  const solver::ViewFactorChecks c = solver::view_factor_checks(m);
+  solver::write_view_factors_csv(written, out);
   const auto& v = m.visibility;
   std::cout << "view factors: " << m.surfaces.size() << " surfaces, " << h.patches.size() << " patches, "
             << h.elements.size() << " elements, " << solver::to_string(ff.method);
@@ -101,8 +103,17 @@ int ViewFactorsCommand::run() const {
             << " (1 for a surface that sees only the scene: a closed one)\n"
             << "  reciprocity   max |A_i F_ij - A_j F_ji| / max(A_i F_ij, A_j F_ji) = "
             << g(c.max_reciprocity_error) << " (" << c.worst_pair[0] << ", " << c.worst_pair[1]
-            << "), weighted " << g(c.weighted_reciprocity_error) << "\n"
-            << "wrote " << a.output << "\n";
+            << "), weighted " << g(c.weighted_reciprocity_error) << "\n";
+  if (a.enclosure) {
+    double change = 0;
+    for (size_t i = 0; i < m.F.size(); ++i)
+      for (size_t j = 0; j < m.F.size(); ++j) change = std::max(change, std::abs(written.F[i][j] - m.F[i][j]));
+    const solver::ViewFactorChecks cc = solver::view_factor_checks(written);
+    std::cout << "  enclosure correction (written; the lines above are the raw matrix): " << sweeps
+              << " sweeps, largest change of an F " << g(change) << "; row sums " << g(cc.min_row_sum, 10)
+              << " .. " << g(cc.max_row_sum, 10) << ", reciprocity " << g(cc.max_reciprocity_error) << "\n";
+  }
+  std::cout << "wrote " << a.output << "\n";
   return 0;
 }
 
@@ -135,6 +146,9 @@ ViewFactorsCommand add_viewfactors_command(CLI::App& app) {
   c->add_option("--element-size", a.element_size, "Largest element edge, scene units")
       ->check(CLI::PositiveNumber);
   c->add_option("--seed", a.seed, "Seed of the sample patterns")->capture_default_str();
+  c->add_flag("--enclosure-correction", a.enclosure,
+              "Closed scenes: write the matrix adjusted so that rows sum to 1 and A_i F_ij = A_j F_ji "
+              "(symmetric rescaling; the summary reports the raw matrix too)");
   c->add_option("--threads", a.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   c->add_flag("-q,--quiet", a.quiet, "No progress output");
   return {c};

@@ -104,6 +104,35 @@ ViewFactorChecks view_factor_checks(const ViewFactorMatrix& m) {
   return c;
 }
 
+ViewFactorMatrix enclosure_corrected(const ViewFactorMatrix& m, double tolerance, int* iterations) {
+  ViewFactorMatrix out = m;
+  const size_t n = m.surfaces.size();
+  std::vector<std::vector<double>> G(n, std::vector<double>(n, 0.0));
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < n; ++j)
+      if (m.area[i] > 0 && m.area[j] > 0) G[i][j] = 0.5 * (m.area[i] * m.F[i][j] + m.area[j] * m.F[j][i]);
+  std::vector<double> r(n, 1.0);
+  int it = 0;
+  for (; it < 10000; ++it) {
+    double worst = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!(m.area[i] > 0)) continue;
+      double s = 0;
+      for (size_t j = 0; j < n; ++j) s += G[i][j];
+      r[i] = s / m.area[i];
+      worst = std::max(worst, std::abs(r[i] - 1));
+    }
+    if (worst <= tolerance) break;
+    for (size_t i = 0; i < n; ++i)
+      for (size_t j = 0; j < n; ++j)
+        if (G[i][j] > 0 && r[i] > 0 && r[j] > 0) G[i][j] /= std::sqrt(r[i] * r[j]);
+  }
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < n; ++j) out.F[i][j] = m.area[i] > 0 ? G[i][j] / m.area[i] : 0.0;
+  if (iterations) *iterations = it;
+  return out;
+}
+
 void write_view_factors_csv(const ViewFactorMatrix& m, const std::filesystem::path& path) {
   meshing::write_atomically(path, [&](const std::filesystem::path& tmp) {
     std::ofstream out(tmp, std::ios::binary);

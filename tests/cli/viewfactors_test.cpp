@@ -163,3 +163,28 @@ TEST_F(ViewFactors, BadMethodIsAnInputError) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(ViewFactors, EnclosureCorrectionWritesAClosedReciprocalMatrix) {
+  const fs::path scene = write_box("");
+  std::string out;
+  ASSERT_EQ(run_vf("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() +
+                       "' --visibility-rays 4 --enclosure-correction -q",
+                   &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("enclosure correction"), std::string::npos) << out;
+  const Matrix m = parse_csv(slurp(dir_ / "F.csv"));
+  for (const auto& i : m.names) {
+    double sum = 0;
+    for (const auto& j : m.names) {
+      sum += m.F.at(i).at(j);
+      // 9 significant digits in the file.
+      EXPECT_NEAR(m.area.at(i) * m.F.at(i).at(j), m.area.at(j) * m.F.at(j).at(i), 1e-8);
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-8) << i;
+  }
+}
+
+}  // namespace

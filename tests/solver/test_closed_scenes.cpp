@@ -18,6 +18,7 @@
 #include "rad/solver/form_factors.h"
 #include "rad/solver/reference.h"
 #include "rad/solver/solve.h"
+#include "rad/solver/view_factors.h"
 #include "rooms.h"
 #include "sampling.h"
 
@@ -365,6 +366,45 @@ TEST(RaySampling, TrapezoidIsSampledUniformly) {
   my /= n;
   // Area centroid of the trapezoid: y = (1/3)(b1 + 2 b2)/(b1 + b2) = (3 + 2)/(3*4) = 5/12.
   EXPECT_NEAR(my, 5.0 / 12, 2e-3);
+}
+
+}  // namespace
+
+namespace {
+
+// The enclosure correction (optional, `viewfactors --enclosure-correction`): a closed room's
+// noisy ray-cast matrix made closed and reciprocal, zeros kept, and no further from the
+// exact matrix than the raw one was.
+TEST(EnclosureCorrection, ClosesAndSymmetrisesARaysMatrix) {
+  const HandScene hs = rad::test::l_room(4, 2, grey(0.5), grey(1.0));
+  rad::solver::FormFactorSettings rays, exact;
+  rays.visibility = VisibilityMethod::rays;
+  rays.visibility_rays = 4;
+  exact.visibility = VisibilityMethod::exact;
+  const auto raw = rad::solver::compute_view_factors(hs.scene, hs.hierarchy, rays);
+  const auto ref = rad::solver::compute_view_factors(hs.scene, hs.hierarchy, exact);
+  int sweeps = 0;
+  const auto fixed = rad::solver::enclosure_corrected(raw, 1e-12, &sweeps);
+  EXPECT_GT(sweeps, 0);
+  const auto c = rad::solver::view_factor_checks(fixed);
+  EXPECT_NEAR(c.max_row_sum, 1.0, 1e-11);
+  EXPECT_NEAR(c.min_row_sum, 1.0, 1e-11);
+  EXPECT_LT(c.max_reciprocity_error, 1e-9);
+  double raw_err = 0, fixed_err = 0;
+  const size_t n = raw.F.size();
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < n; ++j) {
+      if (raw.F[i][j] == 0) EXPECT_EQ(fixed.F[i][j], 0.0);
+      EXPECT_GE(fixed.F[i][j], 0.0);
+      raw_err = std::max(raw_err, std::abs(raw.F[i][j] - ref.F[i][j]));
+      fixed_err = std::max(fixed_err, std::abs(fixed.F[i][j] - ref.F[i][j]));
+    }
+  EXPECT_GT(raw_err, 1e-5);  // 4 rays a pair: visibly noisy
+  EXPECT_LT(fixed_err, 1.5 * raw_err);
+  // The raw matrix itself, exact visibility: closed without any correction.
+  const auto cr = rad::solver::view_factor_checks(ref);
+  EXPECT_NEAR(cr.max_row_sum, 1.0, 1e-5);
+  EXPECT_NEAR(cr.min_row_sum, 1.0, 1e-5);
 }
 
 }  // namespace

@@ -35,6 +35,16 @@ struct ViewFactorChecks {
 };
 ViewFactorChecks view_factor_checks(const ViewFactorMatrix& m);
 
+/// Enclosure correction for a closed scene (View3D's and EnergyPlus's practice): the
+/// exchange matrix G_ij = A_i F_ij is made symmetric ((G + G^T) / 2) and then scaled
+/// symmetrically, G_ij <- G_ij / sqrt(r_i r_j) with r_i = sum_j G_ij / A_i, until every
+/// row sums to 1 within `tolerance`: reciprocity and closure both hold, zeros stay zero,
+/// entries stay non-negative. Surfaces without area are left out. `iterations` (may be
+/// null) receives the sweeps taken. Meant for closed scenes only: an open one has rows
+/// below 1 by nature, and scaling them up would be wrong.
+ViewFactorMatrix enclosure_corrected(const ViewFactorMatrix& m, double tolerance = 1e-12,
+                                     int* iterations = nullptr);
+
 /// Every patch's row with the engine for `settings`, summed per surface. Rows run in
 /// parallel (the caller's task arena).
 /// `progress` (may be empty) is called from the calling thread with (rows done, rows).
