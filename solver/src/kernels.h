@@ -146,11 +146,13 @@ double one_point_ratio(double tolerance);
 /// collapsed edge. `tolerance`: the relative error budget per element that picks the
 /// rules and the splitting (FormFactorSettings::quadrature_tolerance).
 /// With `occluders` (3 * occluder_count triangle vertices), the mean of
-/// occluded_point_to_polygon instead -- the exact occluded factor -- with the rules
-/// picked by h over the smaller of the distances to the shooter and to the nearest
-/// occluder (a shadow moves across the shooter on that scale). `scratch` must then be
-/// given; its overflow flag reports a visible region too fragmented to follow (the result
-/// is then invalid).
+/// occluded_point_to_polygon instead -- the exact occluded factor -- by the
+/// error-controlled rules (the occluded integrand has kinks where a shadow's corner
+/// crosses the shooter's edge, so the fixed rules' r^(2n) law does not hold), except a
+/// cell whose h over the smaller of its distances to the shooter and to the nearest
+/// occluder is below the square of the one-point threshold (the centroid rule's error is
+/// first order across a kink). `scratch` must then be given; its overflow flag reports a
+/// visible region too fragmented to follow (the result is then invalid).
 double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, const Vec3* poly,
                           int np, const Vec3& poly_normal, double plane_eps,
                           QuadratureStats* stats = nullptr, double tolerance = 1e-5,

@@ -208,11 +208,6 @@ namespace {
 // ~10^3 with the anisotropic split, most of them split without a kernel evaluation).
 constexpr int kMaxDepth = 30;
 constexpr int kMaxCells = 6000;
-// An occluded pair (exact visibility) stops at 64 cells: its error estimate does not
-// settle where a shadow edge sweeps across a cell (a kink at every level), and the few
-// pairs touching an occluder ran to the 6000 above -- half the Cornell box's time -- for
-// an error that the closed rooms' row sums (1e-6) show is already negligible at 64.
-constexpr int kMaxOccludedCells = 6000;
 
 struct Shooter {
   const Vec3* poly;
@@ -309,8 +304,6 @@ struct Integrator {
   mutable bool in_clip = false;
   mutable bool density_set = false;
   mutable double first_area = 0;
-  int min_depth = 0;  // cells are split at least this deep
-  int max_cells = kMaxCells;
 
   // The rule for a cell from r = h / d (its diameter over its centroid's distance to the
   // shooter): 1..3 for the Gauss rules, 0 for the error-controlled path. The distance d
@@ -491,7 +484,7 @@ struct Integrator {
     const int o = pick_rule(v, n, r);
     // A forced split needs a shooter edge within half the cell's width of its plane and
     // over it, i.e. d <= 1.25 h: impossible below r = 0.8, so far cells skip the test.
-    if (r >= 0.5 && depth < kMaxDepth && cells < max_cells) {
+    if (r >= 0.5 && depth < kMaxDepth && cells < kMaxCells) {
       const int axis = forced_split(v);
       if (axis >= 0) return halve(v, axis, depth);
     }
@@ -515,9 +508,8 @@ struct Integrator {
     // run to the budget. With 2^-depth the refinement stops a few levels down and the
     // error left sums to ~kRelTol of the element (geometric over the levels).
     const double budget = density * first_area * std::ldexp(1.0, -depth);
-    if (depth >= kMaxDepth || cells >= max_cells ||
-        (depth >= min_depth &&
-         std::abs(q3 - q2) <= th.rel_tol * (std::abs(q3) + budget) + kAbsTol * area))
+    if (depth >= kMaxDepth || cells >= kMaxCells ||
+        std::abs(q3 - q2) <= th.rel_tol * (std::abs(q3) + budget) + kAbsTol * area)
       return q3;
     const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
     const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
@@ -563,7 +555,6 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
   Integrator in{{poly, np, poly_normal, poly[0], plane_eps, centroid, std::sqrt(radius2),
                  occluders, occluder_count, scratch},
                 recv_normal, stats, cached};
-  if (occluder_count > 0) in.max_cells = kMaxOccludedCells;
   double integral = 0, area = 0;
   if (nr == 4) {
     integral = in.cell(recv, 0);
