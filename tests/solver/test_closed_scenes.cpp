@@ -302,8 +302,8 @@ TEST(OccludedViewFactor, WallBetweenPlatesToOneInTenThousand) {
 // The rows with rays scatter about 1 in a closed room, above as often as below: their
 // signed mean is within its noise of 0. Before, (a) the 4-ray decision set a pair to 0
 // or 1 on its first rays and (b) rows above 1 were scaled back while rows below were
-// not; both made the mean negative, -3e-5 at 16 rays in this room (B 3% low at rho
-// 0.999), many times its noise.
+// not; both made the mean negative, -3e-5 .. -1.2e-4 at 16 rays in the L, U and pillar
+// rooms (B 3-11% low at rho 0.999), many times its noise.
 TEST(RayVisibility, RowsScatterAboutOneWithoutBias) {
   const HandScene hs = rad::test::pillar_room(4, 2, grey(0.5), grey(1.0));
   rad::solver::RowVisibilityStats st;
