@@ -160,6 +160,14 @@ TEST_F(ViewFactors, BadMethodIsAnInputError) {
                 "' --form-factors radiance"),
             0);
   EXPECT_FALSE(fs::exists(dir_ / "F.csv"));
+  // A visibility method that does not exist, or a negative thread count: exit 2, no file.
+  for (const std::string bad : {" --visibility fast", " --threads -1", " --ff-tolerance 0"}) {
+    std::string out;
+    EXPECT_EQ(run_vf("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() + "'" + bad, &out),
+              2)
+        << bad << ": " << out;
+    EXPECT_FALSE(fs::exists(dir_ / "F.csv")) << bad;
+  }
 }
 
 }  // namespace
