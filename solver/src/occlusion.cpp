@@ -48,33 +48,26 @@ bool do_simplex(Vec3* s, int& n, Vec3& d) {
   if (n == 3) {
     const Vec3 a = s[2], b = s[1], c = s[0];
     const Vec3 ab = b - a, ac = c - a, ao = a * -1.0, abc = cross(ab, ac);
+    // The origin beyond edge (a, q) -- or, past its end, nearest a alone.
+    auto toward_edge = [&](const Vec3& q, const Vec3& aq) {
+      if (same(aq, ao)) {
+        s[0] = q;
+        s[1] = a;
+        n = 2;
+        d = cross(cross(aq, ao), aq);
+      } else {
+        s[0] = a;
+        n = 1;
+        d = ao;
+      }
+    };
     if (same(cross(abc, ac), ao)) {
-      if (same(ac, ao)) {
-        s[0] = c;
-        s[1] = a;
-        n = 2;
-        d = cross(cross(ac, ao), ac);
-      } else if (same(ab, ao)) {
-        s[0] = b;
-        s[1] = a;
-        n = 2;
-        d = cross(cross(ab, ao), ab);
-      } else {
-        s[0] = a;
-        n = 1;
-        d = ao;
-      }
+      if (same(ac, ao))
+        toward_edge(c, ac);
+      else
+        toward_edge(b, ab);
     } else if (same(cross(ab, abc), ao)) {
-      if (same(ab, ao)) {
-        s[0] = b;
-        s[1] = a;
-        n = 2;
-        d = cross(cross(ab, ao), ab);
-      } else {
-        s[0] = a;
-        n = 1;
-        d = ao;
-      }
+      toward_edge(b, ab);
     } else if (same(abc, ao)) {
       d = abc;
     } else if (dot(abc, ao) == 0) {
@@ -88,7 +81,7 @@ bool do_simplex(Vec3* s, int& n, Vec3& d) {
     if (!(dot(d, d) > 0)) return true;
     return false;
   }
-  // Tetrahedron a (newest), b, c, d0.
+  // Tetrahedron a (newest), b, c, e.
   const Vec3 a = s[3], b = s[2], c = s[1], e = s[0];
   const Vec3 ao = a * -1.0;
   const Vec3 abc = cross(b - a, c - a), acd = cross(c - a, e - a), adb = cross(e - a, b - a);
@@ -165,13 +158,12 @@ bool may_block(const Vec3* t, const Vec3* a, int na, const Vec3& a_normal, const
     neg |= d < -eps;
   }
   if (!(pos && neg)) return false;
-  // Last, the shaft itself: the triangle must meet the convex hull of both polygons.
+  // Last, the shaft itself: the triangle must meet the convex hull of both polygons
+  // (each at most 2 kMaxCorners vertices: clipped once).
   Vec3 hull[4 * kMaxCorners];
-  const int nh = std::min(na, 2 * kMaxCorners) + std::min(nb, 2 * kMaxCorners);
   int k = 0;
   for (int i = 0; i < na && k < 4 * kMaxCorners; ++i) hull[k++] = a[i];
   for (int i = 0; i < nb && k < 4 * kMaxCorners; ++i) hull[k++] = b[i];
-  (void)nh;
   return hulls_intersect(t, 3, hull, k, eps);
 }
 

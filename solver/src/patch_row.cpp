@@ -94,6 +94,25 @@ struct Scratch {
   detail::ShadowScratch shadow;
 };
 
+// An axis-aligned box, grown point by point: the query box of a pair and its test.
+struct Box {
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  void grow(const Vec3* p, int n) {
+    for (int k = 0; k < n; ++k) {
+      lo = {std::min(lo.x, p[k].x), std::min(lo.y, p[k].y), std::min(lo.z, p[k].z)};
+      hi = {std::max(hi.x, p[k].x), std::max(hi.y, p[k].y), std::max(hi.z, p[k].z)};
+    }
+  }
+  // The triangle t[0..2] wholly outside the box widened by eps.
+  bool misses(const Vec3* t, double eps) const {
+    for (int a = 0; a < 3; ++a) {
+      const double t0 = t[0][a], t1 = t[1][a], t2 = t[2][a];
+      if (std::max({t0, t1, t2}) < lo[a] - eps || std::min({t0, t1, t2}) > hi[a] + eps) return true;
+    }
+    return false;
+  }
+};
+
 // Kernel-weighted visibility sums over n rays: w = cos_e cos_p / r^4 of each ray.
 void add_weights(const Vec3* from, const Vec3* to, const uint8_t* hit, int n,
                  const Vec3& elem_normal, const Vec3& patch_normal, double& wsum, double& vsum) {
@@ -166,13 +185,29 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   ConvexSampler full_patch;
   const bool patch_ok = full_patch.init(corners, nc);
   if (!patch_ok) return {};
-  Vec3 patch_lo = corners[0], patch_hi = corners[0];
-  for (int k = 1; k < nc; ++k) {
-    patch_lo = {std::min(patch_lo.x, corners[k].x), std::min(patch_lo.y, corners[k].y), std::min(patch_lo.z, corners[k].z)};
-    patch_hi = {std::max(patch_hi.x, corners[k].x), std::max(patch_hi.y, corners[k].y), std::max(patch_hi.z, corners[k].z)};
-  }
+  Box patch_box;
+  patch_box.grow(corners, nc);
   const auto& tri_v = hierarchy.triangle_vertices;
   const auto& tri_poly = hierarchy.triangle_polygon;
+
+  // The candidate occluders of a receiving polygon q (nq corners, normal qn, of input
+  // polygon qpoly: the receiving patch, once per patch) into `out`: the input triangles
+  // in the box of both that may block a segment between them (`box`: scratch).
+  auto find_candidates = [&](std::vector<int>& box, std::vector<int>& out, const Vec3* q, int nq,
+                             const Vec3& qn, int qpoly) {
+    out.clear();
+    box.clear();
+    Box b = patch_box;
+    b.grow(q, nq);
+    vis.triangles_in_box(b.lo, b.hi, box);
+    const double eps = 1e-9 * length(b.hi - b.lo);
+    for (int t : box) {
+      const int tp = tri_poly[static_cast<size_t>(t)];
+      if (tp == P.polygon || tp == qpoly) continue;
+      if (detail::may_block(&tri_v[3 * static_cast<size_t>(t)], corners, nc, P.normal, q, nq, qn, eps))
+        out.push_back(t);
+    }
+  };
 
   const int n = static_cast<int>(hierarchy.elements.size());
   const int blocks = (n + kBlock - 1) / kBlock;
@@ -364,70 +399,32 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
           // unoccluded value rather than inventing a visibility.
           pr.sampled = ok;
           if (ok) {
-            // The receiving patch's candidate occluders, once per patch: the input
-            // triangles in the box of both patches that may block a segment between them.
-            if (e.patch != candidate_patch || !has_patch) {
+            // The receiving patch's candidate occluders, once per patch (an element
+            // without a patch, which no built hierarchy has, stands for itself).
+            if (!has_patch) {
+              candidate_patch = -1;
+              find_candidates(S.box, S.candidates, elem_pts, ne, e.normal, e.polygon);
+            } else if (e.patch != candidate_patch) {
               candidate_patch = e.patch;
-              S.candidates.clear();
-              S.box.clear();
-              Vec3 lo = patch_lo, hi = patch_hi;
-              const std::vector<Vec3>* qc = nullptr;
-              Vec3 qn{0, 0, 0};
-              int qpoly = -1;
-              if (has_patch) {
-                const meshing::Patch& Q = hierarchy.patches[static_cast<size_t>(e.patch)];
-                qc = &Q.corners;
-                qn = Q.normal;
-                qpoly = Q.polygon;
-              }
-              // Without a patch (never in a built hierarchy) the element itself.
-              std::vector<Vec3> own;
-              if (!qc) {
-                own.assign(elem_pts, elem_pts + ne);
-                qc = &own;
-                qn = e.normal;
-                qpoly = e.polygon;
-              }
-              for (const Vec3& c : *qc) {
-                lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
-                hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
-              }
-              vis.triangles_in_box(lo, hi, S.box);
-              const double eps = 1e-9 * length(hi - lo);
-              for (int t : S.box) {
-                const int tp = tri_poly[static_cast<size_t>(t)];
-                if (tp == P.polygon || tp == qpoly) continue;
-                if (detail::may_block(&tri_v[3 * static_cast<size_t>(t)], corners, nc, P.normal,
-                                      qc->data(), static_cast<int>(qc->size()), qn, eps))
-                  S.candidates.push_back(t);
-              }
+              const meshing::Patch& Q = hierarchy.patches[static_cast<size_t>(e.patch)];
+              find_candidates(S.box, S.candidates, Q.corners.data(), static_cast<int>(Q.corners.size()),
+                              Q.normal, Q.polygon);
             }
-            // The element's own candidates among them, against the parts that face.
+            // The element's own candidates among them, against the parts that face (and
+            // inside their box).
             pr.occ_first = static_cast<int>(S.occ.size() / 3);
             if (!S.candidates.empty()) {
               const Vec3* ep = &S.poly[static_cast<size_t>(pr.elem_first)];
               const Vec3* pp = pr.patch_count > 0 ? &S.poly[static_cast<size_t>(pr.patch_first)] : corners;
               const int pn = pr.patch_count > 0 ? pr.patch_count : nc;
               const double eps = 1e-9 * (pr.d_cc + patch_radius + e_radius);
-              // The box of the two facing parts: a triangle wholly outside it blocks nothing.
-              Vec3 lo = ep[0], hi = ep[0];
-              auto grow = [&](const Vec3& c) {
-                lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
-                hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
-              };
-              for (int k = 1; k < pr.elem_count; ++k) grow(ep[k]);
-              for (int k = 0; k < pn; ++k) grow(pp[k]);
-              lo = lo - Vec3{eps, eps, eps};
-              hi = hi + Vec3{eps, eps, eps};
+              Box pair_box;
+              pair_box.grow(ep, pr.elem_count);
+              pair_box.grow(pp, pn);
               for (int t : S.candidates) {
                 const Vec3* tv = &tri_v[3 * static_cast<size_t>(t)];
-                bool outside = false;
-                for (int a = 0; a < 3 && !outside; ++a) {
-                  const double t0 = tv[0][a], t1 = tv[1][a], t2 = tv[2][a];
-                  outside = std::max({t0, t1, t2}) < lo[a] || std::min({t0, t1, t2}) > hi[a];
-                }
-                if (outside) continue;
-                if (detail::may_block(tv, ep, pr.elem_count, e.normal, pp, pn, P.normal, eps))
+                if (!pair_box.misses(tv, eps) &&
+                    detail::may_block(tv, ep, pr.elem_count, e.normal, pp, pn, P.normal, eps))
                   S.occ.insert(S.occ.end(), tv, tv + 3);
               }
             }

@@ -72,9 +72,7 @@ inline HandScene pillar_room(int el, int pa, Rgb rho, Rgb e) {
 inline HandScene doorway_rooms(int el, int pa, Rgb rho, Rgb e) {
   HandScene hs;
   const double t = 0.25, W = 2 + t, d0 = 0.25, d1 = 0.75;
-  auto add = [&](Vec3 o, Vec3 u, Vec3 v, Vec3 n, int scale = 1) {
-    hs.add(room_face(o, u, v, n, el * scale, pa * scale, rho, e));
-  };
+  auto add = [&](Vec3 o, Vec3 u, Vec3 v, Vec3 n) { hs.add(room_face(o, u, v, n, el, pa, rho, e)); };
   for (double z : {0.0, 1.0}) {
     const Vec3 n{0, 0, z == 0 ? 1.0 : -1.0};
     add({0, 0, z}, {1, 0, 0}, {0, 1, 0}, n);

@@ -111,9 +111,9 @@ TEST_P(ClosedRoom, EverySurfaceIsEOverOneMinusRhoAndRowsSumToOne) {
 
 INSTANTIATE_TEST_SUITE_P(Rooms, ClosedRoom,
                          ::testing::Combine(::testing::Values(0, 1, 2, 3), ::testing::Values(0.9, 0.99, 0.999)),
-                         [](const auto& info) {
-                           const double rho = std::get<1>(info.param);
-                           return std::string(kRooms[std::get<0>(info.param)].name) + "_rho" +
+                         [](const auto& param_info) {
+                           const double rho = std::get<1>(param_info.param);
+                           return std::string(kRooms[std::get<0>(param_info.param)].name) + "_rho" +
                                   (rho == 0.9 ? "90" : rho == 0.99 ? "99" : "999");
                          });
 
@@ -161,25 +161,12 @@ TEST(ClosedRoomEnergy, PointLightInsideIsAllAbsorbed) {
 // An open room (no ceiling) against the independent path tracer, which shares nothing
 // with the form factors: the visibility at the open top is exact as inside.
 TEST(OpenRoom, AgreesWithThePathTracedReference) {
-  HandScene hs = rad::test::make_box(1.0, 6, 3, grey(0.9), grey(1.0));
-  // Drop the ceiling (face 5): rebuild without it.
+  // The unit box's floor and four walls (make_box's frames without the ceiling).
   HandScene open;
-  {
-    const Vec3 ex{1, 0, 0}, ey{0, 1, 0}, ez{0, 0, 1}, o{0, 0, 0};
-    const Vec3 f[5][3] = {{o, ey, ez}, {o + ex, ez, ey}, {o, ez, ex}, {o + ey, ex, ez}, {o, ex, ey}};
-    for (const auto& q : f) {
-      rad::test::Rect r;
-      r.origin = q[0];
-      r.edge_u = q[1];
-      r.edge_v = q[2];
-      r.elements_u = r.elements_v = 6;
-      r.patches_u = r.patches_v = 3;
-      r.rho = grey(0.9);
-      r.emission = grey(1.0);
-      open.add(r);
-    }
-  }
-  (void)hs;
+  const Vec3 ex{1, 0, 0}, ey{0, 1, 0}, ez{0, 0, 1}, o{0, 0, 0};
+  const Vec3 faces[5][3] = {{o, ey, ez}, {o + ex, ez, ey}, {o, ez, ex}, {o + ey, ex, ez}, {o, ex, ey}};
+  for (const auto& q : faces)
+    open.add(rad::test::room_face(q[0], q[1], q[2], rad::meshing::cross(q[1], q[2]), 6, 3, grey(0.9), grey(1.0)));
   const auto sol = rad::solver::solve(open.scene, open.hierarchy, settings(SolverKind::gauss_seidel));
   rad::solver::ReferenceTracer tracer(open.scene, open.hierarchy);
   rad::solver::ReferenceStop stop;
@@ -394,7 +381,9 @@ TEST(EnclosureCorrection, ClosesAndSymmetrisesARaysMatrix) {
   const size_t n = raw.F.size();
   for (size_t i = 0; i < n; ++i)
     for (size_t j = 0; j < n; ++j) {
-      if (raw.F[i][j] == 0) EXPECT_EQ(fixed.F[i][j], 0.0);
+      if (raw.F[i][j] == 0) {
+        EXPECT_EQ(fixed.F[i][j], 0.0);
+      }
       EXPECT_GE(fixed.F[i][j], 0.0);
       raw_err = std::max(raw_err, std::abs(raw.F[i][j] - ref.F[i][j]));
       fixed_err = std::max(fixed_err, std::abs(fixed.F[i][j] - ref.F[i][j]));
