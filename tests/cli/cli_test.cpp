@@ -299,5 +299,9 @@ TEST_F(Cli, MalformedNumbersInFlagsAreInputErrors) {
   r = run("bench '" + scene + "' --element-sizes 40,abc --out '" + (dir_ / "b").string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("'abc' is not a positive number"), std::string::npos) << r.err;
+  // A visibility method that does not exist: named, exit 2, nothing written.
+  r = run("bake '" + obj.string() + "' -o '" + (dir_ / "v.vtp").string() + "' --visibility fast -q");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--visibility"), std::string::npos) << r.err;
   EXPECT_EQ(files_except({"s.mtl", "s.obj", "s.vtp"}), std::vector<std::string>{});
 }
