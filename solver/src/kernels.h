@@ -100,8 +100,9 @@ bool hulls_intersect(const Vec3* a, int na, const Vec3* b, int nb, double eps);
 /// polygons lie on one side of its plane (to `eps`, a length), or when it misses the
 /// convex hull of both (the shaft; hulls_intersect). Conservative: true may still block
 /// nothing; false never blocks anything.
+/// `shaft` false: the plane tests only (cheaper, still conservative).
 bool may_block(const Vec3* t, const Vec3* a, int na, const Vec3& a_normal, const Vec3* b, int nb,
-               const Vec3& b_normal, double eps);
+               const Vec3& b_normal, double eps, bool shaft = true);
 
 /// Most convex pieces the visible part of a polygon may split into before
 /// occluded_point_to_polygon gives up (ShadowScratch::overflow).
@@ -112,6 +113,7 @@ struct ShadowScratch {
   std::vector<Vec3> verts, next_verts, rem, buf, buf2, buf3;
   std::vector<int> start, next_start;
   bool overflow = false;  ///< set when the pieces passed kMaxShadowPieces (result invalid)
+  int shadowed = 0;       ///< calls whose polygon some shadow overlapped (the caller resets it)
 };
 
 /// The form factor from the differential area at x (unit normal n) to the part of the

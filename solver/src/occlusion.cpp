@@ -131,7 +131,7 @@ bool hulls_intersect(const Vec3* a, int na, const Vec3* b, int nb, double eps) {
 }
 
 bool may_block(const Vec3* t, const Vec3* a, int na, const Vec3& a_normal, const Vec3* b, int nb,
-               const Vec3& b_normal, double eps) {
+               const Vec3& b_normal, double eps, bool shaft) {
   // On or behind either surface's plane: every segment between them leaves that plane
   // into its front (or runs inside it, a set of measure zero), so it cannot meet t.
   auto behind = [&](const Vec3& p0, const Vec3& n) {
@@ -158,6 +158,7 @@ bool may_block(const Vec3* t, const Vec3* a, int na, const Vec3& a_normal, const
     neg |= d < -eps;
   }
   if (!(pos && neg)) return false;
+  if (!shaft) return true;
   // Last, the shaft itself: the triangle must meet the convex hull of both polygons
   // (each at most 2 kMaxCorners vertices: clipped once).
   Vec3 hull[4 * kMaxCorners];
@@ -202,10 +203,50 @@ bool contains(const Vec3* p, int np, const Vec3* q, int nq, const Vec3& normal) 
   return true;
 }
 
+// Drops the vertices of the closed polygon p[0..n) that lie within sqrt(tol2) of the
+// vertex kept before them (cyclically); returns the count left. A clip through a vertex,
+// or a shadow corner on the polygon's plane, leaves such pairs a rounding error apart:
+// the "edge" between them has a direction of pure noise, and a test or a split by its
+// line (`separated`, the subtraction below) would cut a convex region along a random
+// line -- what made visible area appear inside shadows.
+int drop_repeats(Vec3* p, int n, double tol2) {
+  int m = 0;
+  for (int k = 0; k < n; ++k) {
+    if (m > 0) {
+      const Vec3 d = p[k] - p[m - 1];
+      if (dot(d, d) <= tol2) continue;
+    }
+    p[m++] = p[k];
+  }
+  while (m > 1) {
+    const Vec3 d = p[m - 1] - p[0];
+    if (dot(d, d) > tol2) break;
+    --m;
+  }
+  return m;
+}
+
 // Splits the convex polygon `in` by the plane dot(m, x - a) = 0 into the part with
 // dot >= 0 (`pos`) and the part with dot <= 0 (`neg`), in one pass; returns their counts.
 void split(const Vec3* in, int n, const Vec3& a, const Vec3& m, Vec3* pos, int& np_, Vec3* neg,
-           int& nn) {
+           int& nn, double tol2) {
+  // Each output as drop_repeats would leave it, without a second pass: a vertex within
+  // sqrt(tol2) of the one before it is not emitted, and the last is dropped while it
+  // repeats the first.
+  auto emit = [tol2](Vec3* out, int& count, const Vec3& v) {
+    if (count > 0) {
+      const Vec3 d = v - out[count - 1];
+      if (dot(d, d) <= tol2) return;
+    }
+    out[count++] = v;
+  };
+  auto close = [tol2](const Vec3* out, int& count) {
+    while (count > 1) {
+      const Vec3 d = out[count - 1] - out[0];
+      if (dot(d, d) > tol2) break;
+      --count;
+    }
+  };
   np_ = nn = 0;
   Vec3 prev = in[n - 1];
   double dp = dot(m, prev - a);
@@ -214,16 +255,18 @@ void split(const Vec3* in, int n, const Vec3& a, const Vec3& m, Vec3* pos, int& 
     const double dc = dot(m, cur - a);
     if ((dp >= 0) != (dc >= 0)) {
       const Vec3 x = prev + (cur - prev) * (dp / (dp - dc));
-      pos[np_++] = x;
-      neg[nn++] = x;
+      emit(pos, np_, x);
+      emit(neg, nn, x);
     }
     if (dc >= 0)
-      pos[np_++] = cur;
+      emit(pos, np_, cur);
     else
-      neg[nn++] = cur;
+      emit(neg, nn, cur);
     prev = cur;
     dp = dc;
   }
+  close(pos, np_);
+  close(neg, nn);
 }
 
 }  // namespace
@@ -239,6 +282,9 @@ double occluded_point_to_polygon(const Vec3& x, const Vec3& n, const Vec3* poly,
   double scale2 = 0;
   for (int k = 0; k < np; ++k) scale2 = std::max(scale2, dot(poly[k] - x, poly[k] - x));
   const double eps = 1e-12 * std::sqrt(scale2);
+  // Vertices closer than this are one (drop_repeats): 1e-9 of the scale, far above the
+  // rounding of the projections and clips (~1e-14 of it), far below any real edge.
+  const double tol2 = 1e-18 * scale2;
 
   // The visible region: convex pieces in the polygon's plane (CCW about poly_normal),
   // stored one after the other (s.verts, piece i from s.start[i] to s.start[i + 1]).
@@ -290,11 +336,14 @@ double occluded_point_to_polygon(const Vec3& x, const Vec3& n, const Vec3* poly,
       const double di = inside ? d[i] : dot(poly_normal, src[i] - p0);
       shadow[i] = x + (src[i] - x) * (dx / (dx - di));
     }
+    m = drop_repeats(shadow, m, tol2);
+    if (m < 3) continue;
     const double sa = dot(newell(shadow, m), poly_normal);
     if (!(std::abs(sa) > 1e-24 * scale2)) continue;  // seen edge-on: no shadow
     if (sa < 0) std::reverse(shadow, shadow + m);
     // Quick outcomes: the shadow misses the polygon, or covers all of it.
     if (separated(outline, np, shadow, m, poly_normal)) continue;
+    ++s.shadowed;
     if (contains(shadow, m, outline, np, poly_normal)) return 0.0;
 
     // Every piece minus the shadow: the parts of the piece outside each shadow edge in
@@ -321,7 +370,7 @@ double occluded_point_to_polygon(const Vec3& x, const Vec3& n, const Vec3* poly,
         const Vec3 inward = cross(poly_normal, shadow[e + 1 == m ? 0 : e + 1] - a);
         if (!(dot(inward, inward) > 0)) continue;
         int in_n, out_n;
-        split(s.buf.data(), rn, a, inward, s.buf2.data(), in_n, s.buf3.data(), out_n);
+        split(s.buf.data(), rn, a, inward, s.buf2.data(), in_n, s.buf3.data(), out_n, tol2);
         if (out_n >= 3) {
           s.next_verts.insert(s.next_verts.end(), s.buf3.begin(), s.buf3.begin() + out_n);
           s.next_start.push_back(static_cast<int>(s.next_verts.size()));

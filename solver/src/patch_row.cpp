@@ -52,6 +52,10 @@ double elem_radius(const meshing::Hierarchy& h, const meshing::Element& e) {
 // (a cluttered shaft) the shadow pieces would multiply, and rays are cheaper.
 constexpr int kMaxExactOccluders = 24;
 
+// With rays, the most candidates that survive the cheap tests for which a pair is still
+// given the shaft test (beyond, it takes its rays: see the candidate loop).
+constexpr int kShaftTests = 2;
+
 // A row sum above 1 + this is scaled back to 1 (see the end of patch_row).
 constexpr double kRowSumGuard = 1e-3;
 
@@ -76,7 +80,18 @@ struct Pair {
   int occ_first, occ_count;      // its candidate occluders, in Scratch::occ (3 vertices each)
   SurfacePlane elem_plane;
   int ray_first;                 // its rays in Scratch::from/to/hit (-1: none)
+  int nrays;                     // how many (every ray pair takes all `rays`)
   double v;                      // visibility once decided
+};
+
+// An input triangle that may block some segment between the patch and a receiving
+// patch, with its plane (unit normal, offset) and on which sides of it the patch's
+// corners lie (bit 0: in front, bit 1: behind), for the per-element tests.
+struct Candidate {
+  int triangle;
+  Vec3 normal;
+  double offset;
+  uint8_t patch_side;
 };
 
 // Per worker thread, reused across blocks and rows: no allocation per pair.
@@ -89,7 +104,8 @@ struct Scratch {
   std::vector<int> far;  // pairs whose F is the centroid rule, batched
   std::vector<Vec3> far_pts, far_normals;
   std::vector<double> far_f;
-  std::vector<int> box, candidates;  // triangles near a receiving patch; those that may block
+  std::vector<int> box;               // triangles near a receiving patch
+  std::vector<Candidate> candidates;  // those that may block it
   std::vector<Vec3> occ;             // per pair, the vertices of its candidate occluders
   detail::ShadowScratch shadow;
 };
@@ -193,7 +209,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   // The candidate occluders of a receiving polygon q (nq corners, normal qn, of input
   // polygon qpoly: the receiving patch, once per patch) into `out`: the input triangles
   // in the box of both that may block a segment between them (`box`: scratch).
-  auto find_candidates = [&](std::vector<int>& box, std::vector<int>& out, const Vec3* q, int nq,
+  auto find_candidates = [&](std::vector<int>& box, std::vector<Candidate>& out, const Vec3* q, int nq,
                              const Vec3& qn, int qpoly) {
     out.clear();
     box.clear();
@@ -204,8 +220,23 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
     for (int t : box) {
       const int tp = tri_poly[static_cast<size_t>(t)];
       if (tp == P.polygon || tp == qpoly) continue;
-      if (detail::may_block(&tri_v[3 * static_cast<size_t>(t)], corners, nc, P.normal, q, nq, qn, eps))
-        out.push_back(t);
+      const Vec3* tv = &tri_v[3 * static_cast<size_t>(t)];
+      // The shaft test (GJK) here only for exact visibility, where every candidate costs
+      // in each kernel evaluation; for rays the plane tests (the elements' few GJK tests
+      // come after): on the office the patch-level GJK tests cost a quarter of the
+      // form-factor time and saved fewer rays than that.
+      if (!detail::may_block(tv, corners, nc, P.normal, q, nq, qn, eps, method == VisibilityMethod::exact)) continue;
+      Candidate c;
+      c.triangle = t;
+      c.normal = normalized(cross(tv[1] - tv[0], tv[2] - tv[0]));
+      c.offset = dot(c.normal, tv[0]);
+      c.patch_side = 0;
+      for (int k = 0; k < nc; ++k) {
+        const double d = dot(c.normal, corners[k]) - c.offset;
+        if (d > eps) c.patch_side |= 1;
+        if (d < -eps) c.patch_side |= 2;
+      }
+      out.push_back(c);
     }
   };
 
@@ -367,6 +398,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         pr.v = 1.0;
         pr.vis = Vis::clear;
         pr.ray_first = -1;
+        pr.nrays = 0;
         pr.elem_count = 0;
         if (rays > 0) {
           // The parts of each surface that face the other: ray ends are sampled there (a
@@ -415,17 +447,70 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
             pr.occ_first = static_cast<int>(S.occ.size() / 3);
             if (!S.candidates.empty()) {
               const Vec3* ep = &S.poly[static_cast<size_t>(pr.elem_first)];
-              const Vec3* pp = pr.patch_count > 0 ? &S.poly[static_cast<size_t>(pr.patch_first)] : corners;
-              const int pn = pr.patch_count > 0 ? pr.patch_count : nc;
+              const bool patch_was_clipped = pr.patch_count > 0;
+              const Vec3* pp = patch_was_clipped ? &S.poly[static_cast<size_t>(pr.patch_first)] : corners;
+              const int pn = patch_was_clipped ? pr.patch_count : nc;
               const double eps = 1e-9 * (pr.d_cc + patch_radius + e_radius);
               Box pair_box;
               pair_box.grow(ep, pr.elem_count);
               pair_box.grow(pp, pn);
-              for (int t : S.candidates) {
-                const Vec3* tv = &tri_v[3 * static_cast<size_t>(t)];
-                if (!pair_box.misses(tv, eps) &&
-                    detail::may_block(tv, ep, pr.elem_count, e.normal, pp, pn, P.normal, eps))
+              // may_block's tests in order of cost, its plane tests against the element's
+              // and the patch's planes already passed by the receiving patch (the same
+              // planes): the box, then whether the candidate's plane separates the two
+              // facing parts (the patch's side cached per candidate), then the shaft
+              // (GJK against the hull of both, built once per element).
+              auto straddles = [&](const Candidate& c) {
+                bool pos, neg;
+                if (patch_was_clipped) {
+                  pos = neg = false;
+                  for (int k = 0; k < pn; ++k) {
+                    const double d = dot(c.normal, pp[k]) - c.offset;
+                    pos |= d > eps;
+                    neg |= d < -eps;
+                  }
+                } else {
+                  pos = (c.patch_side & 1) != 0;
+                  neg = (c.patch_side & 2) != 0;
+                }
+                for (int k = 0; k < pr.elem_count && !(pos && neg); ++k) {
+                  const double d = dot(c.normal, ep[k]) - c.offset;
+                  pos |= d > eps;
+                  neg |= d < -eps;
+                }
+                return pos && neg;
+              };
+              Vec3 hull[4 * kMaxCorners];
+              int nh = 0;
+              for (int k = 0; k < pr.elem_count && nh < 4 * kMaxCorners; ++k) hull[nh++] = ep[k];
+              for (int k = 0; k < pn && nh < 4 * kMaxCorners; ++k) hull[nh++] = pp[k];
+              auto in_shaft = [&](const Vec3* tv) { return detail::hulls_intersect(tv, 3, hull, nh, eps); };
+              if (method == VisibilityMethod::exact) {
+                for (const Candidate& c : S.candidates) {
+                  const Vec3* tv = &tri_v[3 * static_cast<size_t>(c.triangle)];
+                  if (!pair_box.misses(tv, eps) && straddles(c) && in_shaft(tv)) S.occ.insert(S.occ.end(), tv, tv + 3);
+                }
+              } else {
+                // Rays need only whether anything may block, not what: the cheap tests
+                // on every candidate, the shaft test (GJK, ~10x their cost, about that of
+                // a few rays) only when at most kShaftTests remain -- past that the rays
+                // are cheaper than proving the pair clear. A clear pair that takes rays
+                // gets V = 1 from them exactly (every ray visible).
+                int near[kShaftTests + 1], count = 0;
+                for (const Candidate& c : S.candidates) {
+                  const Vec3* tv = &tri_v[3 * static_cast<size_t>(c.triangle)];
+                  if (pair_box.misses(tv, eps) || !straddles(c)) continue;
+                  near[count++] = c.triangle;
+                  if (count > kShaftTests) break;
+                }
+                bool blocked = count > kShaftTests;
+                for (int k = 0; k < count && !blocked; ++k)
+                  blocked = in_shaft(&tri_v[3 * static_cast<size_t>(near[k])]);
+                // One stand-in occluder marks the pair as a ray pair (the rays do not use
+                // its vertices).
+                if (blocked) {
+                  const Vec3* tv = &tri_v[3 * static_cast<size_t>(near[0])];
                   S.occ.insert(S.occ.end(), tv, tv + 3);
+                }
               }
             }
             pr.occ_count = static_cast<int>(S.occ.size() / 3) - pr.occ_first;
@@ -456,13 +541,14 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
           psp = &ps;
         }
         pr.ray_first = static_cast<int>(S.from.size());
-        sample_rays(es, *psp, pr.hash, m, 0, rays, S.from, S.to);
+        pr.nrays = rays;
+        sample_rays(es, *psp, pr.hash, m, 0, pr.nrays, S.from, S.to);
       }
       if (!S.from.empty()) {
         // The start plane of each ray, for the coplanarity filter (pointers into S.pairs,
         // which no longer grows).
         for (const Pair& pr : S.pairs)
-          if (pr.ray_first >= 0) S.planes.insert(S.planes.end(), static_cast<size_t>(rays), &pr.elem_plane);
+          if (pr.ray_first >= 0) S.planes.insert(S.planes.end(), static_cast<size_t>(pr.nrays), &pr.elem_plane);
         S.hit.resize(S.from.size());
         vis.count_visible_batch(S.from.data(), S.to.data(), static_cast<int>(S.from.size()),
                                 S.planes.data(), &patch_plane, S.hit.data());
@@ -489,15 +575,16 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         const Vec3& en = pr.elem_plane.normal;
         double wsum = 0, vsum = 0;
         const size_t f1 = static_cast<size_t>(pr.ray_first);
-        add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], rays, en, P.normal, wsum, vsum);
+        const int nr = pr.nrays;
+        add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], nr, en, P.normal, wsum, vsum);
         int seen = 0;
-        for (int i = 0; i < rays; ++i) seen += S.hit[f1 + static_cast<size_t>(i)];
+        for (int i = 0; i < nr; ++i) seen += S.hit[f1 + static_cast<size_t>(i)];
         // All weights 0 (ray ends at rounding level of the planes): the plain fraction.
-        pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / rays
+        pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / nr
                                                      : std::min(1.0, vsum / wsum);
         // Its standard error, as of independent rays (stratified ones do better): with a
         // 1/N floor, so that a pair whose rays all agree is not taken as certain.
-        const double var = (pr.v * (1 - pr.v) + 1.0 / rays) / rays;
+        const double var = (pr.v * (1 - pr.v) + 1.0 / nr) / nr;
         st.ray_variance += pr.f * pr.f * var;
       }
       for (const Pair& pr : S.pairs) {

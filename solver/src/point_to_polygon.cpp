@@ -217,8 +217,11 @@ struct Shooter {
   double plane_eps;
   Vec3 centroid;  // of the corners, with the largest corner distance: bounds on the
   double radius;  // distance from a cell to the shooter without computing it
-  const Vec3* occ = nullptr;  // occluding triangles (3 vertices each), or none
-  int nocc = 0;
+  // Occluding triangles (3 vertices each), or none: those that may block the cell being
+  // integrated (mutable: narrowed cell by cell, restored on the way back up).
+  mutable const Vec3* occ = nullptr;
+  mutable int nocc = 0;
+  mutable const int* occ_id = nullptr;  // the original index of each (nullptr: 0..nocc-1)
   ShadowScratch* shadow = nullptr;
 };
 
@@ -299,11 +302,154 @@ struct Integrator {
     return front ? (back ? 2 : 1) : 0;
   }
 
+  // The occluders that reach the receiver's plane: there the integrand jumps (a point on
+  // one side of the occluder sees past it, one on the other side does not), a line no
+  // rule resolves by splitting (the error along it halves per level with the cell, as
+  // does its budget). Cells that such a line crosses are cut at the occluder's plane, as
+  // at the shooter's; the pieces are smooth. Per occluder: its plane (unit normal, point)
+  // and its trace on the receiver's plane (a segment), computed once per pair.
+  static constexpr int kMaxCuts = 32;
+  struct Cut {
+    Vec3 normal, point, a, b;  // plane; the trace's ends
+    double eps;
+    int occluder;  // its index in the pair's occluders
+  };
+  Cut* cuts = nullptr;  // kMaxCuts of them (per-thread storage), when there are occluders
+  int ncuts = 0;
+  mutable uint32_t cut_done = 0;  // bit k: this cell is already one side of cut k
+  mutable uint32_t active = ~0u;  // bit k: the pair's occluder k may block this cell
+
+  // The occluders that may block the cell v[0..n) (may_block against the shooter), into
+  // sub / ids; returns their count (s.nocc when none drops out).
+  int narrow(const Vec3* v, int n, Vec3* sub, int* ids) const {
+    int m = 0;
+    const double eps = 1e-9 * (s.radius + length(v[0] - s.centroid));
+    for (int k = 0; k < s.nocc; ++k) {
+      const Vec3* t = s.occ + 3 * k;
+      if (!may_block(t, v, n, recv_normal, s.poly, s.np, s.normal, eps)) continue;
+      sub[3 * m] = t[0];
+      sub[3 * m + 1] = t[1];
+      sub[3 * m + 2] = t[2];
+      ids[m++] = s.occ_id ? s.occ_id[k] : k;
+    }
+    return m;
+  }
+
+  // The traces of the occluders on the plane of the receiver (through `origin`).
+  void find_cuts(const Vec3& origin, double scale) {
+    ncuts = 0;
+    cut_done = 0;
+    active = ~0u;
+    const double eps = 1e-9 * scale;
+    for (int k = 0; k < s.nocc && ncuts < kMaxCuts; ++k) {
+      const Vec3* t = s.occ + 3 * k;
+      const Vec3 nt = cross(t[1] - t[0], t[2] - t[0]);
+      const double len = length(nt);
+      if (!(len > 0)) continue;
+      double d[3];
+      for (int i = 0; i < 3; ++i) d[i] = dot(recv_normal, t[i] - origin);
+      // The trace: vertices in the plane, and the crossings of edges that straddle it.
+      Vec3 pts[3];
+      int m = 0;
+      for (int i = 0; i < 3 && m < 3; ++i) {
+        const int j = (i + 1) % 3;
+        if (std::abs(d[i]) <= eps) pts[m++] = t[i];
+        else if ((d[i] > eps && d[j] < -eps) || (d[i] < -eps && d[j] > eps))
+          pts[m++] = t[i] + (t[j] - t[i]) * (d[i] / (d[i] - d[j]));
+      }
+      if (m < 2) continue;  // misses the plane, or touches it at a point
+      Vec3 a = pts[0], b = pts[1];
+      if (m == 3) {  // the widest pair
+        double best = dot(b - a, b - a);
+        for (int i = 0; i < 3; ++i)
+          for (int j = i + 1; j < 3; ++j)
+            if (dot(pts[j] - pts[i], pts[j] - pts[i]) > best) {
+              best = dot(pts[j] - pts[i], pts[j] - pts[i]);
+              a = pts[i];
+              b = pts[j];
+            }
+      }
+      if (!(length(b - a) > eps)) continue;
+      // A triangle lying in the receiver's plane cuts nothing (the pair culling drops it).
+      const Vec3 nu = nt * (1.0 / len);
+      if (std::abs(dot(nu, recv_normal)) > 1 - 1e-12) continue;
+      cuts[ncuts++] = {nu, t[0], a, b, eps, k};
+    }
+  }
+
+  // Whether an active occluder meets the shaft between the cell and the shooter both
+  // shrunk by 1% about their centroids: one that only touches the shaft's boundary (a
+  // wall standing on the cell's edge, a face in contact with the shooter) does not.
+  bool blocks_inside(const Vec3* v, int n) const {
+    Vec3 c{0, 0, 0};
+    for (int k = 0; k < n; ++k) c += v[k];
+    c = c / n;
+    Vec3 cs[4], ps[kMaxCorners];
+    for (int k = 0; k < n && k < 4; ++k) cs[k] = c + (v[k] - c) * 0.99;
+    for (int k = 0; k < s.np; ++k) ps[k] = s.centroid + (s.poly[k] - s.centroid) * 0.99;
+    const double eps = -1e-9 * (s.radius + length(c - s.centroid));
+    for (int k = 0; k < s.nocc; ++k)
+      if (may_block(s.occ + 3 * k, cs, std::min(n, 4), recv_normal, ps, s.np, s.normal, eps)) return true;
+    return false;
+  }
+
+  // The first cut not yet applied whose trace passes through the cell (its plane
+  // separating the cell's vertices, the trace within the cell's reach); -1: none.
+  int cut_through(const Vec3* v, int n) const {
+    if (ncuts == 0) return -1;
+    Vec3 c{0, 0, 0};
+    for (int k = 0; k < n; ++k) c += v[k];
+    c = c / n;
+    double r2 = 0;
+    for (int k = 0; k < n; ++k) r2 = std::max(r2, dot(v[k] - c, v[k] - c));
+    for (int k = 0; k < ncuts; ++k) {
+      if (cut_done & (1u << k)) continue;
+      const Cut& q = cuts[k];
+      if (!(active & (1u << q.occluder))) continue;  // cannot block this cell
+      bool pos = false, neg = false;
+      for (int i = 0; i < n; ++i) {
+        const double d = dot(q.normal, v[i] - q.point);
+        pos |= d > q.eps;
+        neg |= d < -q.eps;
+      }
+      if (!pos || !neg) continue;
+      // The trace's segment against the cell's bounding circle.
+      const Vec3 ab = q.b - q.a;
+      const double t = std::min(1.0, std::max(0.0, dot(c - q.a, ab) / dot(ab, ab)));
+      const Vec3 w = q.a + ab * t - c;
+      if (dot(w, w) <= r2 * (1 + 1e-9)) return k;
+    }
+    return -1;
+  }
+
+  // The cell cut at cut k's plane: both sides, each a fan of collapsed quads.
+  double cut_cell(const Vec3* v, int n, int k, int depth) const {
+    const Cut& q = cuts[k];
+    Vec3 side_poly[2 * kMaxCorners];
+    double sum = 0;
+    const uint32_t saved = cut_done;
+    cut_done |= 1u << k;
+    for (double sign : {1.0, -1.0}) {
+      const int m = clip_to_half_space(v, n, q.point, q.normal * sign, 0.0, side_poly);
+      for (int i = 1; i + 1 < m; ++i) {
+        if (!(0.5 * length(cross(side_poly[i] - side_poly[0], side_poly[i + 1] - side_poly[0])) > min_piece))
+          continue;  // a sliver of rounding width: nothing to integrate
+        const Vec3 t[4] = {side_poly[0], side_poly[i], side_poly[i + 1], side_poly[i + 1]};
+        sum += cell(t, depth + 1);
+      }
+    }
+    cut_done = saved;
+    return sum;
+  }
+
+  double density_floor = 0;  // occluded pairs: the unoccluded kernel at the centroid
+  double min_piece = 0;      // fan pieces of a cut below this area are dropped
+  mutable double budget_area = 0;  // the error budget's area (see `cell`)
+  bool occluded_pair = false;
   mutable int cells = 0;
   mutable double density = 0;
   mutable bool in_clip = false;
   mutable bool density_set = false;
-  mutable double first_area = 0;
 
   // The rule for a cell from r = h / d (its diameter over its centroid's distance to the
   // shooter): 1..3 for the Gauss rules, 0 for the error-controlled path. The distance d
@@ -468,14 +614,54 @@ struct Integrator {
       Vec3 clipped[2 * kMaxCorners];
       const int m = clip_to_half_space(v, n, s.point, s.normal, s.plane_eps, clipped);
       if (m < 3) return 0.0;
+      // The budget's area is then the part in front (the rest integrates to 0).
+      if (occluded_pair && !density_set && depth == 0) {
+        double a = 0;
+        for (int k = 1; k + 1 < m; ++k)
+          a += 0.5 * length(cross(clipped[k] - clipped[0], clipped[k + 1] - clipped[0]));
+        budget_area = a;
+      }
       in_clip = true;
       double sum = 0;
       for (int k = 1; k + 1 < m; ++k) {
+        if (!(0.5 * length(cross(clipped[k] - clipped[0], clipped[k + 1] - clipped[0])) > min_piece))
+          continue;  // a sliver of rounding width (a clip through a vertex)
         const Vec3 t[4] = {clipped[0], clipped[k], clipped[k + 1], clipped[k + 1]};
         sum += cell(t, depth + 1);
       }
       in_clip = false;
       return sum;
+    }
+    // Below the element, only the occluders that may still block this cell: a cell
+    // clear of all of them is integrated as an unoccluded one (its fixed rules, the fast
+    // kernel), and a partly shadowed one evaluates fewer shadows.
+    if (s.nocc > 0 && s.nocc <= kMaxCuts && depth > 0) {
+      Vec3 sub[3 * kMaxCuts];
+      int ids[kMaxCuts];
+      const int m = narrow(v, n, sub, ids);
+      if (m < s.nocc) {
+        const Vec3* occ0 = s.occ;
+        const int n0 = s.nocc;
+        const int* id0 = s.occ_id;
+        const uint32_t active0 = active;
+        uint32_t mask = 0;
+        for (int k = 0; k < m; ++k) mask |= 1u << ids[k];
+        s.occ = sub;
+        s.nocc = m;
+        s.occ_id = ids;
+        active = mask;
+        const double r = cell(v, depth);
+        s.occ = occ0;
+        s.nocc = n0;
+        s.occ_id = id0;
+        active = active0;
+        return r;
+      }
+    }
+    // Across a jump of the occluded integrand: cut there first.
+    if (depth < kMaxDepth) {
+      const int k = cut_through(v, n);
+      if (k >= 0) return cut_cell(v, n, k, depth);
     }
     // Here the cell is in front, or a piece of the cut (treated as in front).
     ++cells;
@@ -491,14 +677,20 @@ struct Integrator {
     double area;
     auto rule = [&](int order) { return quad_rule(v, order, area); };
     if (o > 0) return rule(o);
+    if (s.nocc > 0) s.shadow->shadowed = 0;
     const double q2 = rule(2), q3 = rule(3);
     // The first estimate (the whole element, or its first clipped piece) sets the error
     // budget per unit area, so a
     // cell whose own value is near 0 (along the shooter's plane, where the integrand has
     // a kink) is not refined for an error that cannot matter to the element.
     if (!density_set) {
-      density = std::abs(q3) / std::max(area, 1e-300);
-      first_area = area;
+      // Past occluders, at least the unoccluded kernel at the element's centroid: the
+      // error that matters is relative to what the pair could carry (its unoccluded F,
+      // the bound the diagnostics report against), and a first piece in full shadow
+      // (value 0) would otherwise leave no budget at all -- every sliver along a shadow's
+      // edge refined to the cell limit for a pair worth 1e-8.
+      density = std::max(std::abs(q3) / std::max(area, 1e-300), density_floor);
+      if (!occluded_pair) budget_area = area;
       density_set = true;
     }
     // Allowed: kRelTol of the cell's value plus a share of the element's that halves per
@@ -507,9 +699,21 @@ struct Integrator {
     // rules' relative error there does not shrink with the cell, so those chains would
     // run to the budget. With 2^-depth the refinement stops a few levels down and the
     // error left sums to ~kRelTol of the element (geometric over the levels).
-    const double budget = density * first_area * std::ldexp(1.0, -depth);
+    // The share's area: past occluders, the element's area in front of the shooter (a
+    // first piece of a cut or clip can be a sliver, and a budget from it would be none:
+    // refinement to the cell limit along a shadow line); without, as before, the first
+    // cell's (tighter where a forced split or a clip came first -- what holds the
+    // corner-touching pairs of the doorway rooms' jambs to 1e-5, measured).
+    const double budget = density * budget_area * std::ldexp(1.0, -depth);
+    // An unseen shadow: occluders that may block part of the cell (narrow() kept them) but
+    // no rule point in any shadow. The rules then agree on the unoccluded value whatever
+    // the shadow takes away (a corner of a jamb, a thin shadow between the points: 1.5%
+    // of a pair in the doorway rooms), so the cell is split until it is clear or worth
+    // no more than its error share: a shadow removes at most the cell's whole value.
+    const bool unseen = s.nocc > 0 && s.shadow->shadowed == 0 &&
+                        std::abs(q3) > th.rel_tol * budget + kAbsTol * area && blocks_inside(v, n);
     if (depth >= kMaxDepth || cells >= kMaxCells ||
-        std::abs(q3 - q2) <= th.rel_tol * (std::abs(q3) + budget) + kAbsTol * area)
+        (!unseen && std::abs(q3 - q2) <= th.rel_tol * (std::abs(q3) + budget) + kAbsTol * area))
       return q3;
     const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
     const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
@@ -553,8 +757,28 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
     radius2 = std::max(radius2, dot(e, e));
   }
   Integrator in{{poly, np, poly_normal, poly[0], plane_eps, centroid, std::sqrt(radius2),
-                 occluders, occluder_count, scratch},
+                 occluders, occluder_count, nullptr, scratch},
                 recv_normal, stats, cached};
+  {
+    // The receiver's area: fan pieces below 1e-12 of it are rounding slivers.
+    double a = 0;
+    for (int k = 1; k + 1 < nr; ++k) a += 0.5 * length(cross(recv[k] - recv[0], recv[k + 1] - recv[0]));
+    in.min_piece = 1e-12 * a;
+    in.budget_area = a;
+  }
+  if (occluder_count > 0) {
+    in.occluded_pair = true;
+    Vec3 rc{0, 0, 0};
+    for (int k = 0; k < nr; ++k) rc += recv[k];
+    rc = rc / nr;
+    if (dot(poly_normal, rc - poly[0]) > plane_eps)
+      in.density_floor = point_to_polygon(rc, recv_normal, poly, np);
+    double scale = 0;
+    for (int k = 0; k < nr; ++k) scale = std::max(scale, length(recv[k] - centroid));
+    thread_local Integrator::Cut cut_storage[Integrator::kMaxCuts];
+    in.cuts = cut_storage;
+    in.find_cuts(recv[0], scale + std::sqrt(radius2));
+  }
   double integral = 0, area = 0;
   if (nr == 4) {
     integral = in.cell(recv, 0);

@@ -82,13 +82,12 @@ class ClosedRoom : public ::testing::TestWithParam<std::tuple<int, double>> {};
 TEST_P(ClosedRoom, EverySurfaceIsEOverOneMinusRhoAndRowsSumToOne) {
   const Room& room = kRooms[std::get<0>(GetParam())];
   const double rho = std::get<1>(GetParam()), e = 1.0, exact = e / (1 - rho);
-  // 4 x 4 elements per unit face. The doorway is held to looser bounds, measured, not
-  // the issue's: its jambs (1/4 x 1 faces, elements 1/16 x 1/4) meet the walls, floor
-  // and ceiling at contact edges where the occluded quadrature's error control is still
-  // ~1e-5 per row (max 1.4e-5, B 2.9e-3 low at rho = 0.999): open work (issue 11 note).
-  const bool doorway = std::string(room.name) == "doorway";
+  // 4 x 4 elements per unit face; the issue's bounds for every room. (The doorway's jambs
+  // once needed 4e-3 and 2e-5: a shadow corner between the rule points, now found --
+  // test_occluded_quadrature.cpp. Measured now at rho = 0.999: B within 1.5e-4..6.2e-4,
+  // rows max 2.1e-6..4.3e-6, mean 5.8e-7..1.3e-6.)
   const HandScene hs = room.make(4, 2, grey(rho), grey(e));
-  const double b_tol = doorway ? 4e-3 : 1e-3, row_tol = doorway ? 2e-5 : 1e-5;
+  const double b_tol = 1e-3, row_tol = 1e-5;
   // The default: auto picks exact at these reflectances.
   EXPECT_EQ(rad::solver::automatic_visibility(hs.scene, hs.hierarchy), VisibilityMethod::exact);
   const auto sol = rad::solver::solve(hs.scene, hs.hierarchy, settings(SolverKind::gauss_seidel));
