@@ -203,50 +203,40 @@ bool contains(const Vec3* p, int np, const Vec3* q, int nq, const Vec3& normal) 
   return true;
 }
 
-// Drops the vertices of the closed polygon p[0..n) that lie within sqrt(tol2) of the
-// vertex kept before them (cyclically); returns the count left. A clip through a vertex,
-// or a shadow corner on the polygon's plane, leaves such pairs a rounding error apart:
-// the "edge" between them has a direction of pure noise, and a test or a split by its
-// line (`separated`, the subtraction below) would cut a convex region along a random
-// line -- what made visible area appear inside shadows.
+// Vertices a rounding error apart. A clip through a vertex, or a shadow corner on the
+// polygon's plane, leaves such pairs: the "edge" between them has a direction of pure
+// noise, and a test or a split by its line (`separated`, the subtraction below) would cut
+// a convex region along a random line -- what made visible area appear inside shadows.
+// So a vertex within sqrt(tol2) of the last one kept is not appended (push_distinct), and
+// at the end the last ones are dropped while they repeat the first (close_distinct).
+void push_distinct(Vec3* out, int& count, const Vec3& v, double tol2) {
+  if (count > 0) {
+    const Vec3 d = v - out[count - 1];
+    if (dot(d, d) <= tol2) return;
+  }
+  out[count++] = v;
+}
+void close_distinct(const Vec3* out, int& count, double tol2) {
+  while (count > 1) {
+    const Vec3 d = out[count - 1] - out[0];
+    if (dot(d, d) > tol2) break;
+    --count;
+  }
+}
+
+// The closed polygon p[0..n) without such repeats, in place; returns the count left.
 int drop_repeats(Vec3* p, int n, double tol2) {
   int m = 0;
-  for (int k = 0; k < n; ++k) {
-    if (m > 0) {
-      const Vec3 d = p[k] - p[m - 1];
-      if (dot(d, d) <= tol2) continue;
-    }
-    p[m++] = p[k];
-  }
-  while (m > 1) {
-    const Vec3 d = p[m - 1] - p[0];
-    if (dot(d, d) > tol2) break;
-    --m;
-  }
+  for (int k = 0; k < n; ++k) push_distinct(p, m, p[k], tol2);
+  close_distinct(p, m, tol2);
   return m;
 }
 
 // Splits the convex polygon `in` by the plane dot(m, x - a) = 0 into the part with
-// dot >= 0 (`pos`) and the part with dot <= 0 (`neg`), in one pass; returns their counts.
+// dot >= 0 (`pos`) and the part with dot <= 0 (`neg`), in one pass, each without repeats
+// (as drop_repeats would leave it); returns their counts.
 void split(const Vec3* in, int n, const Vec3& a, const Vec3& m, Vec3* pos, int& np_, Vec3* neg,
            int& nn, double tol2) {
-  // Each output as drop_repeats would leave it, without a second pass: a vertex within
-  // sqrt(tol2) of the one before it is not emitted, and the last is dropped while it
-  // repeats the first.
-  auto emit = [tol2](Vec3* out, int& count, const Vec3& v) {
-    if (count > 0) {
-      const Vec3 d = v - out[count - 1];
-      if (dot(d, d) <= tol2) return;
-    }
-    out[count++] = v;
-  };
-  auto close = [tol2](const Vec3* out, int& count) {
-    while (count > 1) {
-      const Vec3 d = out[count - 1] - out[0];
-      if (dot(d, d) > tol2) break;
-      --count;
-    }
-  };
   np_ = nn = 0;
   Vec3 prev = in[n - 1];
   double dp = dot(m, prev - a);
@@ -255,18 +245,18 @@ void split(const Vec3* in, int n, const Vec3& a, const Vec3& m, Vec3* pos, int& 
     const double dc = dot(m, cur - a);
     if ((dp >= 0) != (dc >= 0)) {
       const Vec3 x = prev + (cur - prev) * (dp / (dp - dc));
-      emit(pos, np_, x);
-      emit(neg, nn, x);
+      push_distinct(pos, np_, x, tol2);
+      push_distinct(neg, nn, x, tol2);
     }
     if (dc >= 0)
-      emit(pos, np_, cur);
+      push_distinct(pos, np_, cur, tol2);
     else
-      emit(neg, nn, cur);
+      push_distinct(neg, nn, cur, tol2);
     prev = cur;
     dp = dc;
   }
-  close(pos, np_);
-  close(neg, nn);
+  close_distinct(pos, np_, tol2);
+  close_distinct(neg, nn, tol2);
 }
 
 }  // namespace

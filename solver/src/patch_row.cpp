@@ -80,7 +80,6 @@ struct Pair {
   int occ_first, occ_count;      // its candidate occluders, in Scratch::occ (3 vertices each)
   SurfacePlane elem_plane;
   int ray_first;                 // its rays in Scratch::from/to/hit (-1: none)
-  int nrays;                     // how many (every ray pair takes all `rays`)
   double v;                      // visibility once decided
 };
 
@@ -398,7 +397,6 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         pr.v = 1.0;
         pr.vis = Vis::clear;
         pr.ray_first = -1;
-        pr.nrays = 0;
         pr.elem_count = 0;
         if (rays > 0) {
           // The parts of each surface that face the other: ray ends are sampled there (a
@@ -445,6 +443,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
             // The element's own candidates among them, against the parts that face (and
             // inside their box).
             pr.occ_first = static_cast<int>(S.occ.size() / 3);
+            bool ray_blocked = false;  // rays: whether anything may block (not what)
             if (!S.candidates.empty()) {
               const Vec3* ep = &S.poly[static_cast<size_t>(pr.elem_first)];
               const bool patch_was_clipped = pr.patch_count > 0;
@@ -502,22 +501,16 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
                   near[count++] = c.triangle;
                   if (count > kShaftTests) break;
                 }
-                bool blocked = count > kShaftTests;
-                for (int k = 0; k < count && !blocked; ++k)
-                  blocked = in_shaft(&tri_v[3 * static_cast<size_t>(near[k])]);
-                // One stand-in occluder marks the pair as a ray pair (the rays do not use
-                // its vertices).
-                if (blocked) {
-                  const Vec3* tv = &tri_v[3 * static_cast<size_t>(near[0])];
-                  S.occ.insert(S.occ.end(), tv, tv + 3);
-                }
+                ray_blocked = count > kShaftTests;
+                for (int k = 0; k < count && !ray_blocked; ++k)
+                  ray_blocked = in_shaft(&tri_v[3 * static_cast<size_t>(near[k])]);
               }
             }
             pr.occ_count = static_cast<int>(S.occ.size() / 3) - pr.occ_first;
-            if (pr.occ_count > 0)
-              pr.vis = (method == VisibilityMethod::exact && pr.occ_count <= kMaxExactOccluders)
-                           ? Vis::exact
-                           : Vis::rays;
+            if (ray_blocked || pr.occ_count > kMaxExactOccluders)
+              pr.vis = Vis::rays;
+            else if (pr.occ_count > 0)
+              pr.vis = Vis::exact;
             pr.hash = detail::hash3(seed, static_cast<uint64_t>(patch), static_cast<uint64_t>(j));
             pr.elem_plane = {e.centroid, e.normal};
           }
@@ -541,14 +534,13 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
           psp = &ps;
         }
         pr.ray_first = static_cast<int>(S.from.size());
-        pr.nrays = rays;
-        sample_rays(es, *psp, pr.hash, m, 0, pr.nrays, S.from, S.to);
+        sample_rays(es, *psp, pr.hash, m, 0, rays, S.from, S.to);
       }
       if (!S.from.empty()) {
         // The start plane of each ray, for the coplanarity filter (pointers into S.pairs,
         // which no longer grows).
         for (const Pair& pr : S.pairs)
-          if (pr.ray_first >= 0) S.planes.insert(S.planes.end(), static_cast<size_t>(pr.nrays), &pr.elem_plane);
+          if (pr.ray_first >= 0) S.planes.insert(S.planes.end(), static_cast<size_t>(rays), &pr.elem_plane);
         S.hit.resize(S.from.size());
         vis.count_visible_batch(S.from.data(), S.to.data(), static_cast<int>(S.from.size()),
                                 S.planes.data(), &patch_plane, S.hit.data());
@@ -575,16 +567,15 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         const Vec3& en = pr.elem_plane.normal;
         double wsum = 0, vsum = 0;
         const size_t f1 = static_cast<size_t>(pr.ray_first);
-        const int nr = pr.nrays;
-        add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], nr, en, P.normal, wsum, vsum);
+        add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], rays, en, P.normal, wsum, vsum);
         int seen = 0;
-        for (int i = 0; i < nr; ++i) seen += S.hit[f1 + static_cast<size_t>(i)];
+        for (int i = 0; i < rays; ++i) seen += S.hit[f1 + static_cast<size_t>(i)];
         // All weights 0 (ray ends at rounding level of the planes): the plain fraction.
-        pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / nr
+        pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / rays
                                                      : std::min(1.0, vsum / wsum);
         // Its standard error, as of independent rays (stratified ones do better): with a
         // 1/N floor, so that a pair whose rays all agree is not taken as certain.
-        const double var = (pr.v * (1 - pr.v) + 1.0 / nr) / nr;
+        const double var = (pr.v * (1 - pr.v) + 1.0 / rays) / rays;
         st.ray_variance += pr.f * pr.f * var;
       }
       for (const Pair& pr : S.pairs) {

@@ -203,6 +203,8 @@ double one_point_ratio(double tolerance) { return Thresholds(tolerance).one_poin
 
 namespace {
 
+double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 * length(cross(b - a, c - a)); }
+
 // Safety nets: splits (2^-30 of the element's size is below any gap a scene in float can
 // hold) and cells per element (a shared edge needs ~10; plates 1e-3 of their size apart
 // ~10^3 with the anisotropic split, most of them split without a kernel evaluation).
@@ -341,7 +343,9 @@ struct Integrator {
     cut_done = 0;
     active = ~0u;
     const double eps = 1e-9 * scale;
-    for (int k = 0; k < s.nocc && ncuts < kMaxCuts; ++k) {
+    // (Bit masks: only the first kMaxCuts occluders can be cut at, and only pairs with at
+    // most kMaxCuts are narrowed.)
+    for (int k = 0; k < s.nocc && k < kMaxCuts; ++k) {
       const Vec3* t = s.occ + 3 * k;
       const Vec3 nt = cross(t[1] - t[0], t[2] - t[0]);
       const double len = length(nt);
@@ -432,7 +436,7 @@ struct Integrator {
     for (double sign : {1.0, -1.0}) {
       const int m = clip_to_half_space(v, n, q.point, q.normal * sign, 0.0, side_poly);
       for (int i = 1; i + 1 < m; ++i) {
-        if (!(0.5 * length(cross(side_poly[i] - side_poly[0], side_poly[i + 1] - side_poly[0])) > min_piece))
+        if (!(triangle_area(side_poly[0], side_poly[i], side_poly[i + 1]) > min_piece))
           continue;  // a sliver of rounding width: nothing to integrate
         const Vec3 t[4] = {side_poly[0], side_poly[i], side_poly[i + 1], side_poly[i + 1]};
         sum += cell(t, depth + 1);
@@ -616,15 +620,13 @@ struct Integrator {
       if (m < 3) return 0.0;
       // The budget's area is then the part in front (the rest integrates to 0).
       if (occluded_pair && !density_set && depth == 0) {
-        double a = 0;
-        for (int k = 1; k + 1 < m; ++k)
-          a += 0.5 * length(cross(clipped[k] - clipped[0], clipped[k + 1] - clipped[0]));
-        budget_area = a;
+        budget_area = 0;
+        for (int k = 1; k + 1 < m; ++k) budget_area += triangle_area(clipped[0], clipped[k], clipped[k + 1]);
       }
       in_clip = true;
       double sum = 0;
       for (int k = 1; k + 1 < m; ++k) {
-        if (!(0.5 * length(cross(clipped[k] - clipped[0], clipped[k + 1] - clipped[0])) > min_piece))
+        if (!(triangle_area(clipped[0], clipped[k], clipped[k + 1]) > min_piece))
           continue;  // a sliver of rounding width (a clip through a vertex)
         const Vec3 t[4] = {clipped[0], clipped[k], clipped[k + 1], clipped[k + 1]};
         sum += cell(t, depth + 1);
@@ -759,13 +761,16 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
   Integrator in{{poly, np, poly_normal, poly[0], plane_eps, centroid, std::sqrt(radius2),
                  occluders, occluder_count, nullptr, scratch},
                 recv_normal, stats, cached};
-  {
-    // The receiver's area: fan pieces below 1e-12 of it are rounding slivers.
-    double a = 0;
-    for (int k = 1; k + 1 < nr; ++k) a += 0.5 * length(cross(recv[k] - recv[0], recv[k + 1] - recv[0]));
-    in.min_piece = 1e-12 * a;
-    in.budget_area = a;
+  // The receiver's area (the mean's denominator; fan pieces below 1e-12 of it are
+  // rounding slivers).
+  double area = 0;
+  if (nr == 4) {
+    area = 0.5 * length(cross(recv[2] - recv[0], recv[3] - recv[1]));
+  } else {
+    for (int k = 1; k + 1 < nr; ++k) area += triangle_area(recv[0], recv[k], recv[k + 1]);
   }
+  in.min_piece = 1e-12 * area;
+  in.budget_area = area;
   if (occluder_count > 0) {
     in.occluded_pair = true;
     Vec3 rc{0, 0, 0};
@@ -779,10 +784,9 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
     in.cuts = cut_storage;
     in.find_cuts(recv[0], scale + std::sqrt(radius2));
   }
-  double integral = 0, area = 0;
+  double integral = 0;
   if (nr == 4) {
     integral = in.cell(recv, 0);
-    area = 0.5 * length(cross(recv[2] - recv[0], recv[3] - recv[1]));
   } else {
     for (int k = 1; k + 1 < nr; ++k) {
       // A triangle as a quad with a collapsed edge (a b c c): the bilinear map's Jacobian
@@ -791,7 +795,6 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
       // edge).
       const Vec3 t[4] = {recv[0], recv[k], recv[k + 1], recv[k + 1]};
       integral += in.cell(t, 0);
-      area += 0.5 * length(cross(recv[k] - recv[0], recv[k + 1] - recv[0]));
     }
   }
   if (!(area > 0) || !std::isfinite(integral)) return 0.0;
