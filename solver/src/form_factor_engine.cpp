@@ -59,11 +59,7 @@ class RaycastEngine final : public FormFactorEngine {
                          s_.visibility, &st);
     const double bound = st.exact_bound + 3 * std::sqrt(st.ray_variance);
     std::lock_guard<std::mutex> lock(mutex_);
-    total_.clear += st.clear;
-    total_.exact += st.exact;
-    total_.rays += st.rays;
-    total_.exact_bound += st.exact_bound;
-    total_.ray_variance += st.ray_variance;
+    total_.add(st);
     total_.max_row_bound = std::max(total_.max_row_bound, bound);
     ++total_.rows;
     return row;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "rad/meshing/vec3.h"
+#include "rad/solver/form_factor.h"
 
 namespace rad::solver::detail {
 
@@ -160,5 +161,13 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
                           QuadratureStats* stats = nullptr, double tolerance = 1e-5,
                           const Vec3* occluders = nullptr, int occluder_count = 0,
                           ShadowScratch* scratch = nullptr);
+
+/// solver::patch_row, with the hidden-pair proof (a pair that one convex piece of an
+/// input polygon covers whole gets V = 0 without rays or quadrature) switched on or off:
+/// off is the plain reference the fast path is tested against.
+std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
+                                       int patch, int rays, uint64_t seed, double quadrature_tolerance,
+                                       VisibilityMethod method, RowVisibilityStats* stats,
+                                       bool prove_hidden);
 
 }  // namespace rad::solver::detail

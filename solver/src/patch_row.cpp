@@ -55,8 +55,12 @@ constexpr int kMaxExactOccluders = 24;
 // With rays, the most candidates that survive the cheap tests for which a pair is still
 // given the shaft test (beyond, it takes its rays: see the candidate loop).
 constexpr int kShaftTests = 2;
+// With the hidden-pair proof: the candidates of a receiving patch whose planes separate it
+// from the shooter, largest piece first, that are tried on each element pair.
+constexpr int kCoverTests = 4;
 
-// A row sum above 1 + this is scaled back to 1 (see the end of patch_row).
+// A row sum above 1 + this (plus the row's own error bound) is scaled back to 1 (see the
+// end of patch_row).
 constexpr double kRowSumGuard = 1e-3;
 
 // How a pair's visibility is found.
@@ -64,6 +68,7 @@ enum class Vis : uint8_t {
   clear,  // no input triangle can block it: V = 1 exactly, no rays
   exact,  // occluded quadrature against its candidate occluders
   rays,   // stratified shadow rays, the kernel-weighted fraction
+  hidden, // one convex piece of an input polygon covers every segment: V = 0 exactly
 };
 
 // A pair that passed the culling and has an unoccluded F > 0, waiting for its visibility.
@@ -91,7 +96,49 @@ struct Candidate {
   Vec3 normal;
   double offset;
   uint8_t patch_side;
+  // The convex piece of its input polygon that it belongs to, in its plane, CCW about
+  // `normal`: the triangle itself, or the convex quad it forms with its neighbour (a quad
+  // polygon is stored as two triangles sharing a diagonal). For the hidden-pair proof.
+  Vec3 piece[4];
+  int piece_n;
 };
+
+// Whether the convex piece c covers every segment between the convex polygons a (na
+// vertices) and b (nb): its plane separates them strictly (margin eps) and every segment
+// between their vertices crosses it inside the piece (by 1000 eps) -- then every
+// segment between the two polygons does, since the crossing points of all of them lie in
+// the hull of the vertex pairs' crossings. Exact (V = 0), not an estimate.
+bool covers(const Candidate& c, const Vec3* a, int na, const Vec3* b, int nb, double eps) {
+  // Inside the piece by 1000 eps (1e-6 of the pair's size): far above the float rounding
+  // of the traced rays, so that a pair proven hidden is one every shadow ray would find
+  // hidden too (the rays are the plain reference it is tested against).
+  const double inside = 1000 * eps;
+  double da[2 * kMaxCorners], db[2 * kMaxCorners];
+  double sa = 0;
+  for (int i = 0; i < na; ++i) {
+    da[i] = dot(c.normal, a[i]) - c.offset;
+    if (i == 0) sa = da[i];
+    if (!(std::abs(da[i]) > eps) || (da[i] > 0) != (sa > 0)) return false;
+  }
+  for (int k = 0; k < nb; ++k) {
+    db[k] = dot(c.normal, b[k]) - c.offset;
+    if (!(std::abs(db[k]) > eps) || (db[k] > 0) == (sa > 0)) return false;
+  }
+  Vec3 edge[4];
+  double len[4];
+  for (int e = 0; e < c.piece_n; ++e) {
+    edge[e] = c.piece[(e + 1) % c.piece_n] - c.piece[e];
+    len[e] = length(edge[e]);
+  }
+  for (int i = 0; i < na; ++i)
+    for (int k = 0; k < nb; ++k) {
+      const double t = da[i] / (da[i] - db[k]);
+      const Vec3 x = a[i] + (b[k] - a[i]) * t;
+      for (int e = 0; e < c.piece_n; ++e)
+        if (!(dot(c.normal, cross(edge[e], x - c.piece[e])) > inside * len[e])) return false;
+    }
+  return true;
+}
 
 // Per worker thread, reused across blocks and rows: no allocation per pair.
 struct Scratch {
@@ -105,6 +152,8 @@ struct Scratch {
   std::vector<double> far_f;
   std::vector<int> box;               // triangles near a receiving patch
   std::vector<Candidate> candidates;  // those that may block it
+  std::vector<int> coverers;          // those whose plane separates it from the shooter
+  bool patch_hidden = false;          // one of them covers it whole
   std::vector<Vec3> occ;             // per pair, the vertices of its candidate occluders
   detail::ShadowScratch shadow;
 };
@@ -175,10 +224,12 @@ void sample_rays(const ConvexSampler& elem, const ConvexSampler& patch, uint64_t
 
 }  // namespace
 
+namespace detail {
+
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
                                        int patch, int rays, uint64_t seed,
                                        double quadrature_tolerance, VisibilityMethod method,
-                                       RowVisibilityStats* stats) {
+                                       RowVisibilityStats* stats, bool prove_hidden) {
   if (!(quadrature_tolerance > 0 && quadrature_tolerance < 1))
     throw std::invalid_argument("patch_row: quadrature tolerance must be in (0, 1)");
   if (patch < 0 || patch >= static_cast<int>(hierarchy.patches.size()))
@@ -208,10 +259,13 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   // The candidate occluders of a receiving polygon q (nq corners, normal qn, of input
   // polygon qpoly: the receiving patch, once per patch) into `out`: the input triangles
   // in the box of both that may block a segment between them (`box`: scratch).
-  auto find_candidates = [&](std::vector<int>& box, std::vector<Candidate>& out, const Vec3* q, int nq,
-                             const Vec3& qn, int qpoly) {
+  auto find_candidates = [&](Scratch& S, const Vec3* q, int nq, const Vec3& qn, int qpoly) {
+    std::vector<int>& box = S.box;
+    std::vector<Candidate>& out = S.candidates;
     out.clear();
     box.clear();
+    S.coverers.clear();
+    S.patch_hidden = false;
     Box b = patch_box;
     b.grow(q, nq);
     vis.triangles_in_box(b.lo, b.hi, box);
@@ -235,8 +289,51 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         if (d > eps) c.patch_side |= 1;
         if (d < -eps) c.patch_side |= 2;
       }
+      // Its convex piece: with the neighbour that shares its diagonal (a b c + a c d, one
+      // plane, a b c d convex), else itself.
+      c.piece_n = 3;
+      c.piece[0] = tv[0];
+      c.piece[1] = tv[1];
+      c.piece[2] = tv[2];
+      for (int nb : {t - 1, t + 1}) {
+        if (nb < 0 || nb >= static_cast<int>(tri_poly.size()) || tri_poly[static_cast<size_t>(nb)] != tp) continue;
+        const Vec3* t0 = nb > t ? tv : &tri_v[3 * static_cast<size_t>(nb)];
+        const Vec3* t1 = nb > t ? &tri_v[3 * static_cast<size_t>(nb)] : tv;
+        if (!(t0[0] == t1[0]) || !(t0[2] == t1[1])) continue;
+        const Vec3 quad[4] = {t0[0], t0[1], t0[2], t1[2]};
+        bool convex = std::abs(dot(c.normal, quad[3]) - c.offset) <= eps;
+        for (int k = 0; k < 4 && convex; ++k)
+          convex = dot(c.normal, cross(quad[(k + 1) % 4] - quad[k], quad[(k + 2) % 4] - quad[(k + 1) % 4])) > 0;
+        if (!convex) continue;
+        for (int k = 0; k < 4; ++k) c.piece[k] = quad[k];
+        c.piece_n = 4;
+        break;
+      }
+      // The hidden-pair proof's candidates: planes that separate the receiving polygon
+      // from the shooter (every element pair inside is then separated too); one whose
+      // piece covers the two whole hides every element of the receiving polygon.
+      if (prove_hidden && c.patch_side != 3) {
+        bool separates = c.patch_side != 0;
+        for (int k = 0; k < nq && separates; ++k) {
+          const double d = dot(c.normal, q[k]) - c.offset;
+          separates = (c.patch_side == 1 && d < -eps) || (c.patch_side == 2 && d > eps);
+        }
+        if (separates) {
+          S.coverers.push_back(static_cast<int>(out.size()));
+          if (!S.patch_hidden && covers(c, q, nq, corners, nc, eps)) S.patch_hidden = true;
+        }
+      }
       out.push_back(c);
     }
+    // Largest piece first: the likeliest to cover an element pair.
+    auto piece_area = [](const Candidate& c) {
+      double a = length(cross(c.piece[1] - c.piece[0], c.piece[2] - c.piece[0]));
+      if (c.piece_n == 4) a += length(cross(c.piece[2] - c.piece[0], c.piece[3] - c.piece[0]));
+      return a;
+    };
+    if (S.coverers.size() > 1 && method == VisibilityMethod::exact)
+      std::stable_sort(S.coverers.begin(), S.coverers.end(),
+                       [&](int x, int y) { return piece_area(out[static_cast<size_t>(x)]) > piece_area(out[static_cast<size_t>(y)]); });
   };
 
   const int n = static_cast<int>(hierarchy.elements.size());
@@ -433,17 +530,17 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
             // without a patch, which no built hierarchy has, stands for itself).
             if (!has_patch) {
               candidate_patch = -1;
-              find_candidates(S.box, S.candidates, elem_pts, ne, e.normal, e.polygon);
+              find_candidates(S, elem_pts, ne, e.normal, e.polygon);
             } else if (e.patch != candidate_patch) {
               candidate_patch = e.patch;
               const meshing::Patch& Q = hierarchy.patches[static_cast<size_t>(e.patch)];
-              find_candidates(S.box, S.candidates, Q.corners.data(), static_cast<int>(Q.corners.size()),
-                              Q.normal, Q.polygon);
+              find_candidates(S, Q.corners.data(), static_cast<int>(Q.corners.size()), Q.normal, Q.polygon);
             }
             // The element's own candidates among them, against the parts that face (and
             // inside their box).
             pr.occ_first = static_cast<int>(S.occ.size() / 3);
             bool ray_blocked = false;  // rays: whether anything may block (not what)
+            bool hidden = false;       // a candidate's piece covers the whole pair
             if (!S.candidates.empty()) {
               const Vec3* ep = &S.poly[static_cast<size_t>(pr.elem_first)];
               const bool patch_was_clipped = pr.patch_count > 0;
@@ -483,7 +580,28 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
               for (int k = 0; k < pr.elem_count && nh < 4 * kMaxCorners; ++k) hull[nh++] = ep[k];
               for (int k = 0; k < pn && nh < 4 * kMaxCorners; ++k) hull[nh++] = pp[k];
               auto in_shaft = [&](const Vec3* tv) { return detail::hulls_intersect(tv, 3, hull, nh, eps); };
-              if (method == VisibilityMethod::exact) {
+              // A candidate whose plane separates the pair may cover it whole (covers():
+              // a wall between two rooms, a block's face between the floor and the
+              // ceiling): then V = 0 exactly, with no rays and no quadrature. Cornell
+              // box: 53% of the pairs exact visibility would integrate, 1.12x faster
+              // (docs/performance.md).
+              if (S.patch_hidden) {
+                hidden = true;
+              } else {
+                // Per element only for exact visibility, where a hidden pair saves its
+                // quadrature past every occluder; with rays the tries cost more than the
+                // rays they save (the office: 22.5 s against 19.3 s).
+                const int tries = method == VisibilityMethod::exact
+                                      ? std::min(kCoverTests, static_cast<int>(S.coverers.size()))
+                                      : 0;
+                for (int k = 0; k < tries && !hidden; ++k) {
+                  const Candidate& c = S.candidates[static_cast<size_t>(S.coverers[static_cast<size_t>(k)])];
+                  hidden = covers(c, ep, pr.elem_count, pp, pn, eps);
+                }
+              }
+              if (hidden) {
+                // V = 0: no occluders, no rays
+              } else if (method == VisibilityMethod::exact) {
                 for (const Candidate& c : S.candidates) {
                   const Vec3* tv = &tri_v[3 * static_cast<size_t>(c.triangle)];
                   if (!pair_box.misses(tv, eps) && straddles(c) && in_shaft(tv)) S.occ.insert(S.occ.end(), tv, tv + 3);
@@ -494,12 +612,12 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
                 // a few rays) only when at most kShaftTests remain -- past that the rays
                 // are cheaper than proving the pair clear. A clear pair that takes rays
                 // gets V = 1 from them exactly (every ray visible).
-                int near[kShaftTests + 1], count = 0;
+                int near[kShaftTests], count = 0;
                 for (const Candidate& c : S.candidates) {
                   const Vec3* tv = &tri_v[3 * static_cast<size_t>(c.triangle)];
                   if (pair_box.misses(tv, eps) || !straddles(c)) continue;
-                  near[count++] = c.triangle;
-                  if (count > kShaftTests) break;
+                  if (count < kShaftTests) near[count] = c.triangle;
+                  if (++count > kShaftTests) break;
                 }
                 ray_blocked = count > kShaftTests;
                 for (int k = 0; k < count && !ray_blocked; ++k)
@@ -507,7 +625,11 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
               }
             }
             pr.occ_count = static_cast<int>(S.occ.size() / 3) - pr.occ_first;
-            if (ray_blocked || pr.occ_count > kMaxExactOccluders)
+            if (hidden) {
+              pr.vis = Vis::hidden;
+              pr.f = 0;  // nothing to integrate
+              pr.v = 0;
+            } else if (ray_blocked || pr.occ_count > kMaxExactOccluders)
               pr.vis = Vis::rays;
             else if (pr.occ_count > 0)
               pr.vis = Vis::exact;
@@ -554,6 +676,10 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       // whose kernel varies across them. Every ray pair takes all `rays` rays: deciding
       // on the first few and stopping is what biased the rows (docs/conventions.md).
       for (Pair& pr : S.pairs) {
+        if (pr.vis == Vis::hidden) {
+          ++st.hidden;
+          continue;
+        }
         if (pr.vis == Vis::clear || !pr.sampled) {
           ++st.clear;
           continue;
@@ -586,17 +712,9 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
     }
   });
 
-  if (stats) {
-    RowVisibilityStats total;
-    for (const RowVisibilityStats& st : part_stats) {
-      total.clear += st.clear;
-      total.exact += st.exact;
-      total.rays += st.rays;
-      total.exact_bound += st.exact_bound;
-      total.ray_variance += st.ray_variance;
-    }
-    *stats = total;
-  }
+  RowVisibilityStats row_stats;
+  for (const RowVisibilityStats& st : part_stats) row_stats.add(st);
+  if (stats) *stats = row_stats;
   size_t total = 0;
   for (const auto& p : parts) total += p.size();
   std::vector<FormFactorEntry> row;
@@ -607,15 +725,29 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
     for (const FormFactorEntry& f : p) sum += f.value;
   }
   // No scaling of a row that came out a little above 1: in a closed scene a row sum is 1
-  // to the quadrature's tolerance, and scaling down the rows above 1 (by rounding or
-  // rays) but not those below is what turned noise into a loss of energy
-  // (docs/conventions.md). Only a sum far above any such error -- a failed quadrature,
+  // to the quadrature's tolerance and the rays' noise, and scaling down the rows above 1
+  // but not those below is what turned noise into a loss of energy (docs/conventions.md).
+  // Only a sum far above any such error -- above 1 + kRowSumGuard plus 6 standard errors
+  // of the row's ray noise and 10 times its exact pairs' budget: a failed quadrature,
   // which no test has produced -- is scaled back, so that the solver never creates energy.
-  if (sum > 1.0 + kRowSumGuard) {
+  // (A fixed 1e-3 was not enough: 16 rays a pair on 0.5 m patches of a 1 m room leave a
+  // row 6e-4 of noise, and scaling back the 5% of rows above 1.001 cost 1e-4 a row.)
+  const double guard =
+      kRowSumGuard + 6 * std::sqrt(row_stats.ray_variance) + 10 * row_stats.exact_bound;
+  if (sum > 1.0 + guard) {
     const double s = 1.0 / sum;
     for (FormFactorEntry& f : row) f.value = static_cast<float>(f.value * s);
   }
   return row;
+}
+
+}  // namespace detail
+
+std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
+                                       int patch, int rays, uint64_t seed,
+                                       double quadrature_tolerance, VisibilityMethod method,
+                                       RowVisibilityStats* stats) {
+  return detail::patch_row(hierarchy, vis, patch, rays, seed, quadrature_tolerance, method, stats, true);
 }
 
 }  // namespace rad::solver

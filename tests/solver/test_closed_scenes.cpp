@@ -286,25 +286,37 @@ TEST(OccludedViewFactor, WallBetweenPlatesToOneInTenThousand) {
 
 // ------------------------------------------------ the ray path, unbiased, and why ----
 // The rows with rays scatter about 1 in a closed room, above as often as below: their
-// signed mean is within its noise of 0. Before, (a) the 4-ray decision set a pair to 0
-// or 1 on its first rays and (b) rows above 1 were scaled back while rows below were
-// not; both made the mean negative, -3e-5 .. -1.2e-4 at 16 rays in the L, U and pillar
-// rooms (B 3-11% low at rho 0.999), many times its noise.
+// signed mean, over 16 seeds of the whole room, is within its noise of 0. Before, (a) the
+// 4-ray decision set a pair to 0 or 1 on its first rays and (b) rows above 1 were scaled
+// back while rows below were not -- at first every row above 1, then (c) every row above
+// 1 + 1e-3, which on this mesh (0.5 m patches, 16 rays a pair: 6e-4 of noise a row) was
+// still 5% of the rows and cost 1.1e-4 a row (measured -1.1e-4 +- 1.2e-5 over 20 seeds;
+// -2e-6 +- 1e-5 once the guard allows for the row's own noise).
 TEST(RayVisibility, RowsScatterAboutOneWithoutBias) {
   const HandScene hs = rad::test::pillar_room(4, 2, grey(0.5), grey(1.0));
   rad::solver::RowVisibilityStats st;
-  const auto rows = all_rows(hs, VisibilityMethod::rays, 16, 7, &st);
-  double sum = 0, sum2 = 0, above = 0;
-  const double n = static_cast<double>(rows.size());
-  for (const auto& r : rows) {
-    const double d = row_sum(r) - 1;
-    sum += d;
-    sum2 += d * d;
-    above += d > 0;
+  const int seeds = 16;
+  double sum = 0, sum2 = 0, above = 0, rows = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    double room = 0;
+    const auto all = all_rows(hs, VisibilityMethod::rays, 16, static_cast<uint64_t>(seed), &st);
+    for (const auto& r : all) {
+      room += row_sum(r) - 1;
+      above += row_sum(r) > 1;
+    }
+    rows += static_cast<double>(all.size());
+    const double mean = room / static_cast<double>(all.size());
+    sum += mean;
+    sum2 += mean * mean;
   }
-  const double mean = sum / n, sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
-  EXPECT_LT(std::abs(mean), 3 * sd / std::sqrt(n)) << "mean " << mean << " sd " << sd;
-  EXPECT_GT(above, 0.2 * n);  // rows above 1 stay above 1 (no scaling back)
+  const double mean = sum / seeds, sd = std::sqrt(std::max(0.0, sum2 / seeds - mean * mean));
+  const double se = sd / std::sqrt(seeds - 1.0);
+  // 3.5 standard errors (a false alarm once in ~2000 runs; the seeds are fixed, so the
+  // verdict is too), and the old bias was 9 of them.
+  EXPECT_LT(std::abs(mean), 3.5 * se) << "mean " << mean << " se " << se;
+  EXPECT_LT(std::abs(mean), 4e-5) << "mean " << mean << " se " << se;
+  EXPECT_GT(sd, 1e-5);  // the rows are noisy: this test would see a bias
+  EXPECT_GT(above, 0.3 * rows);  // rows above 1 stay above 1 (no scaling back)
   EXPECT_GT(st.rays, 0u);
   EXPECT_EQ(st.exact, 0u);
   // The exact rows of the same room: all at 1 to the quadrature.

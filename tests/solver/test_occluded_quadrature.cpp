@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
 #include "kernels.h"
+#include "rooms.h"
 
 namespace {
 
@@ -212,3 +214,87 @@ TEST(OccludedQuadrature, ShadowBetweenTheRulePointsIsFound) {
 }
 
 }  // namespace
+
+// ------------------------------------------------------------ hidden-pair proof ----
+// A pair that one convex piece of an input polygon covers whole (its plane separates the
+// two, every vertex pair's segment crosses it inside) gets V = 0 with no rays and no
+// quadrature. The plain reference is the same row with the proof off: with rays the rows
+// must be identical (every ray of a covered pair is blocked), with exact visibility equal
+// to the quadrature (the occluded kernel of a covered pair is 0 to its budget). The
+// class: rooms whose walls hide whole pairs (the doorway's partition, the pillar), and
+// boxes with free-floating two-sided plates at random places and tilts, some of which
+// cover pairs, some of which only partly hide them.
+namespace {
+
+rad::test::HandScene box_with_plates(uint32_t seed) {
+  using rad::test::Rect;
+  rad::test::HandScene hs = rad::test::make_box(2.0, 4, 2, rad::meshing::Rgb{0.5, 0.5, 0.5},
+                                                rad::meshing::Rgb{1, 1, 1});
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int k = 0; k < 3; ++k) {
+    // A plate of 0.4..1.2 across, its centre well inside the box, tilted at random.
+    const Vec3 c{0.6 + 0.8 * U(rng), 0.6 + 0.8 * U(rng), 0.6 + 0.8 * U(rng)};
+    const double a = 2 * kPi * U(rng), b = 0.5 * kPi * U(rng);
+    const Vec3 u{std::cos(a), std::sin(a), 0};
+    const Vec3 w = normalized(cross(u, Vec3{0, 0, 1})) * std::cos(b) + Vec3{0, 0, std::sin(b)};
+    const double su = 0.4 + 0.8 * U(rng), sw = 0.4 + 0.8 * U(rng);
+    Rect r;
+    r.origin = c - u * (0.5 * su) - w * (0.5 * sw);
+    r.elements_u = r.elements_v = 2;
+    for (int side = 0; side < 2; ++side) {
+      r.edge_u = side == 0 ? u * su : w * sw;
+      r.edge_v = side == 0 ? w * sw : u * su;
+      hs.add(r);
+    }
+  }
+  return hs;
+}
+
+}  // namespace
+
+TEST(HiddenPairs, ProofAgreesWithThePlainRowsOnEveryScene) {
+  std::vector<rad::test::HandScene> scenes;
+  const rad::meshing::Rgb g{0.5, 0.5, 0.5}, e{1, 1, 1};
+  // Two closed rooms a cell apart: each room's walls hide the other room whole.
+  scenes.push_back(rad::test::plan_room({{0, 0}, {2, 0}}, 1.0, 1.0, 4, 2, g, e));
+  scenes.push_back(rad::test::doorway_rooms(2, 1, g, e));
+  scenes.push_back(rad::test::pillar_room(2, 1, g, e));
+  for (uint32_t seed = 1; seed <= 4; ++seed) scenes.push_back(box_with_plates(seed));
+  uint64_t hidden = 0, rays_with = 0, rays_without = 0;
+  for (size_t s = 0; s < scenes.size(); ++s) {
+    const auto& h = scenes[s].hierarchy;
+    const rad::solver::Visibility vis(h);
+    for (const auto method : {rad::solver::VisibilityMethod::rays, rad::solver::VisibilityMethod::exact}) {
+      const bool rays = method == rad::solver::VisibilityMethod::rays;
+      if (!rays && s != 0 && s != 3) continue;  // exact (slow) on two of them
+      for (int p = 0; p < static_cast<int>(h.patches.size()); ++p) {
+        rad::solver::RowVisibilityStats with, without;
+        uint64_t before = vis.rays_cast();
+        const auto a = rad::solver::detail::patch_row(h, vis, p, 16, 3, 1e-5, method, &with, true);
+        rays_with += vis.rays_cast() - before;
+        before = vis.rays_cast();
+        const auto b = rad::solver::detail::patch_row(h, vis, p, 16, 3, 1e-5, method, &without, false);
+        rays_without += vis.rays_cast() - before;
+        hidden += with.hidden;
+        EXPECT_EQ(without.hidden, 0u);
+        // Entries by element (a hidden pair has none; the plain row may hold a rounding
+        // residue for it with exact visibility).
+        std::vector<double> fa(h.elements.size(), 0.0), fb(h.elements.size(), 0.0);
+        for (const auto& f : a) fa[static_cast<size_t>(f.element)] = f.value;
+        for (const auto& f : b) fb[static_cast<size_t>(f.element)] = f.value;
+        for (size_t j = 0; j < fa.size(); ++j) {
+          if (rays)
+            ASSERT_EQ(fa[j], fb[j]) << "scene " << s << " patch " << p << " element " << j;
+          else
+            ASSERT_NEAR(fa[j], fb[j], 1e-9 + 1e-5 * fb[j]) << "scene " << s << " patch " << p << " element " << j;
+        }
+      }
+    }
+  }
+  EXPECT_GT(hidden, 100u);             // the proof found pairs to hide
+  EXPECT_LT(rays_with, rays_without);  // and they took no rays
+  std::printf("hidden pairs %llu; rays %llu with the proof, %llu without\n",
+              static_cast<unsigned long long>(hidden), static_cast<unsigned long long>(rays_with),
+              static_cast<unsigned long long>(rays_without));
+}

@@ -94,6 +94,10 @@ struct RowVisibilityStats {
   uint64_t clear = 0;  ///< pairs no triangle can block: V = 1 exactly, no rays
   uint64_t exact = 0;  ///< pairs integrated exactly past their candidate occluders
   uint64_t rays = 0;   ///< pairs by shadow rays (method rays, or too many occluders)
+  /// pairs proven hidden: one convex piece of an input polygon covers every segment
+  /// between them (its plane separates them, every vertex pair's crossing inside it):
+  /// V = 0 exactly, no rays, no quadrature
+  uint64_t hidden = 0;
   /// Bounds on the error the visibility adds to the row sum: the exact pairs' quadrature
   /// budget (tolerance x F, summed: a worst case), and the ray pairs' variance
   /// (sum F^2 var(V), var(V) = (V (1 - V) + 1/N) / N: independent rays with a floor).
@@ -103,6 +107,15 @@ struct RowVisibilityStats {
   /// exact_bound + 3 sqrt(ray_variance), and the rows counted.
   double max_row_bound = 0;
   uint64_t rows = 0;
+  /// Adds another's pair counts and bounds (not max_row_bound or rows).
+  void add(const RowVisibilityStats& o) {
+    clear += o.clear;
+    exact += o.exact;
+    rays += o.rays;
+    hidden += o.hidden;
+    exact_bound += o.exact_bound;
+    ray_variance += o.ray_variance;
+  }
 };
 
 /// The row F(patch -> element j) for every element j that can see `patch`:
@@ -127,8 +140,11 @@ struct RowVisibilityStats {
 /// exact to the quadrature tolerance. Otherwise `rays` stratified shadow rays between
 /// the facing parts (randomised Sobol' points, deterministic in (`seed`, patch, element)
 /// whatever the thread count), V their kernel-weighted mean. `rays` <= 0: no visibility
-/// at all (unoccluded form factors). The row is not rescaled (only a sum above 1 + 1e-3,
-/// which only a failed quadrature could give, is scaled back to 1). Entries are sorted
+/// at all (unoccluded form factors). A pair that one convex piece of an input polygon
+/// covers whole (its plane separates the pair, every segment crosses it inside) is hidden:
+/// V = 0, no rays, no quadrature. The row is not rescaled (only a sum above
+/// 1 + 1e-3 + 6 sigma of its ray noise + 10 x its exact pairs' budget, which only a failed
+/// quadrature could give, is scaled back to 1). Entries are sorted
 /// by element and never zero. `stats` (may be null) receives the pair counts and bounds.
 /// (The default method is rays, as in FormFactorSettings.)
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
