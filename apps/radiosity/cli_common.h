@@ -5,6 +5,7 @@
 #include <string>
 
 #include "rad/meshing/vec3.h"
+#include "rad/solver/form_factor.h"
 
 namespace rad::app {
 
@@ -14,6 +15,11 @@ meshing::Vec3 parse_vec3(const std::string& flag, const std::string& text);
 /// A CSV field as RFC 4180 wants it: quoted (quotes doubled) when it holds a comma, a quote
 /// or a newline, else as it is.
 std::string csv_field(const std::string& text);
+
+/// How the pairs of a ray-cast matrix got their visibility, for the bake and viewfactors
+/// summaries: "N pairs clear (V = 1), N hidden (V = 0), N exact past occluders, N by rays;
+/// row error bound max B"; empty when no pair was counted.
+std::string visibility_counts(const solver::RowVisibilityStats& v);
 
 /// Set by the first Ctrl-C once install_cancel_handler() ran; a second Ctrl-C kills the
 /// process as usual.

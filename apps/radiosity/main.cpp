@@ -49,12 +49,8 @@ std::string fmt_double(double v, int precision = 6) {
 
 // The summary's visibility line: how the pairs got their visibility, and the bound.
 std::string visibility_line(const rad::solver::RowVisibilityStats& v) {
-  const uint64_t pairs = v.clear + v.exact + v.rays + v.hidden;
-  if (pairs == 0) return "";
-  return "  visibility        " + std::to_string(v.clear) + " pairs clear (V = 1), " +
-         std::to_string(v.hidden) + " hidden (V = 0), " + std::to_string(v.exact) +
-         " exact past occluders, " + std::to_string(v.rays) + " by rays; row error bound max " +
-         fmt_double(v.max_row_bound, 3) + "\n";
+  const std::string counts = rad::app::visibility_counts(v);
+  return counts.empty() ? "" : "  visibility        " + counts + "\n";
 }
 
 std::string fmt_g17(double v) { return rad::app::format_g(v, 17); }

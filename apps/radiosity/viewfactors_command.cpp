@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_common.h"
 #include "format.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
@@ -96,10 +97,8 @@ int ViewFactorsCommand::run() const {
     std::cout << " (visibility " << solver::to_string(ff.visibility) << ", quadrature tolerance "
               << g(ff.quadrature_tolerance) << ")";
   std::cout << ", " << m.rays_cast << " rays in " << g(m.seconds, 4) << " s\n";
-  if (v.clear + v.exact + v.rays + v.hidden > 0)
-    std::cout << "  pairs         " << v.clear << " clear (V = 1), " << v.hidden << " hidden (V = 0), " << v.exact
-              << " exact past occluders, " << v.rays << " by rays; row error bound max " << g(v.max_row_bound)
-              << "\n";
+  if (const std::string counts = visibility_counts(v); !counts.empty())
+    std::cout << "  visibility    " << counts << "\n";
   std::cout << "  row sums      max " << g(c.max_row_sum, 7) << ", min " << g(c.min_row_sum, 7)
             << " (1 for a surface that sees only the scene: a closed one)\n"
             << "  reciprocity   max |A_i F_ij - A_j F_ji| / max(A_i F_ij, A_j F_ji) = "

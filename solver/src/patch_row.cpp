@@ -98,9 +98,11 @@ struct Candidate {
   uint8_t patch_side;
   // The convex piece of its input polygon that it belongs to, in its plane, CCW about
   // `normal`: the triangle itself, or the convex quad it forms with its neighbour (a quad
-  // polygon is stored as two triangles sharing a diagonal). For the hidden-pair proof.
+  // polygon is stored as two triangles sharing a diagonal), and twice its area. Set only
+  // for the hidden-pair proof's candidates (Scratch::coverers).
   Vec3 piece[4];
-  int piece_n;
+  int piece_n = 0;
+  double piece_area2 = 0;
 };
 
 // Whether the convex piece c covers every segment between the convex polygons a (na
@@ -256,6 +258,32 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   const auto& tri_v = hierarchy.triangle_vertices;
   const auto& tri_poly = hierarchy.triangle_polygon;
 
+  // The convex piece of candidate c (triangle t of input polygon tp, vertices tv): with
+  // the neighbour that shares its diagonal (a b c + a c d, one plane, a b c d convex),
+  // else the triangle itself.
+  auto set_piece = [&](Candidate& c, int t, int tp, const Vec3* tv, double eps) {
+    c.piece_n = 3;
+    c.piece[0] = tv[0];
+    c.piece[1] = tv[1];
+    c.piece[2] = tv[2];
+    for (int nb : {t - 1, t + 1}) {
+      if (nb < 0 || nb >= static_cast<int>(tri_poly.size()) || tri_poly[static_cast<size_t>(nb)] != tp) continue;
+      const Vec3* t0 = nb > t ? tv : &tri_v[3 * static_cast<size_t>(nb)];
+      const Vec3* t1 = nb > t ? &tri_v[3 * static_cast<size_t>(nb)] : tv;
+      if (!(t0[0] == t1[0]) || !(t0[2] == t1[1])) continue;
+      const Vec3 quad[4] = {t0[0], t0[1], t0[2], t1[2]};
+      bool convex = std::abs(dot(c.normal, quad[3]) - c.offset) <= eps;
+      for (int k = 0; k < 4 && convex; ++k)
+        convex = dot(c.normal, cross(quad[(k + 1) % 4] - quad[k], quad[(k + 2) % 4] - quad[(k + 1) % 4])) > 0;
+      if (!convex) continue;
+      for (int k = 0; k < 4; ++k) c.piece[k] = quad[k];
+      c.piece_n = 4;
+      break;
+    }
+    c.piece_area2 = length(cross(c.piece[1] - c.piece[0], c.piece[2] - c.piece[0]));
+    if (c.piece_n == 4) c.piece_area2 += length(cross(c.piece[2] - c.piece[0], c.piece[3] - c.piece[0]));
+  };
+
   // The candidate occluders of a receiving polygon q (nq corners, normal qn, of input
   // polygon qpoly: the receiving patch, once per patch) into `out`: the input triangles
   // in the box of both that may block a segment between them (`box`: scratch).
@@ -289,51 +317,30 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         if (d > eps) c.patch_side |= 1;
         if (d < -eps) c.patch_side |= 2;
       }
-      // Its convex piece: with the neighbour that shares its diagonal (a b c + a c d, one
-      // plane, a b c d convex), else itself.
-      c.piece_n = 3;
-      c.piece[0] = tv[0];
-      c.piece[1] = tv[1];
-      c.piece[2] = tv[2];
-      for (int nb : {t - 1, t + 1}) {
-        if (nb < 0 || nb >= static_cast<int>(tri_poly.size()) || tri_poly[static_cast<size_t>(nb)] != tp) continue;
-        const Vec3* t0 = nb > t ? tv : &tri_v[3 * static_cast<size_t>(nb)];
-        const Vec3* t1 = nb > t ? &tri_v[3 * static_cast<size_t>(nb)] : tv;
-        if (!(t0[0] == t1[0]) || !(t0[2] == t1[1])) continue;
-        const Vec3 quad[4] = {t0[0], t0[1], t0[2], t1[2]};
-        bool convex = std::abs(dot(c.normal, quad[3]) - c.offset) <= eps;
-        for (int k = 0; k < 4 && convex; ++k)
-          convex = dot(c.normal, cross(quad[(k + 1) % 4] - quad[k], quad[(k + 2) % 4] - quad[(k + 1) % 4])) > 0;
-        if (!convex) continue;
-        for (int k = 0; k < 4; ++k) c.piece[k] = quad[k];
-        c.piece_n = 4;
-        break;
-      }
       // The hidden-pair proof's candidates: planes that separate the receiving polygon
-      // from the shooter (every element pair inside is then separated too); one whose
-      // piece covers the two whole hides every element of the receiving polygon.
-      if (prove_hidden && c.patch_side != 3) {
-        bool separates = c.patch_side != 0;
+      // from the shooter (every element pair inside is then separated too), with their
+      // convex pieces; one whose piece covers the two whole hides every element of the
+      // receiving polygon.
+      if (prove_hidden && (c.patch_side == 1 || c.patch_side == 2)) {
+        bool separates = true;
         for (int k = 0; k < nq && separates; ++k) {
           const double d = dot(c.normal, q[k]) - c.offset;
-          separates = (c.patch_side == 1 && d < -eps) || (c.patch_side == 2 && d > eps);
+          separates = c.patch_side == 1 ? d < -eps : d > eps;
         }
         if (separates) {
+          set_piece(c, t, tp, tv, eps);
           S.coverers.push_back(static_cast<int>(out.size()));
           if (!S.patch_hidden && covers(c, q, nq, corners, nc, eps)) S.patch_hidden = true;
         }
       }
       out.push_back(c);
     }
-    // Largest piece first: the likeliest to cover an element pair.
-    auto piece_area = [](const Candidate& c) {
-      double a = length(cross(c.piece[1] - c.piece[0], c.piece[2] - c.piece[0]));
-      if (c.piece_n == 4) a += length(cross(c.piece[2] - c.piece[0], c.piece[3] - c.piece[0]));
-      return a;
-    };
+    // Largest piece first: the likeliest to cover an element pair (only exact visibility
+    // tries them per element).
     if (S.coverers.size() > 1 && method == VisibilityMethod::exact)
-      std::stable_sort(S.coverers.begin(), S.coverers.end(),
-                       [&](int x, int y) { return piece_area(out[static_cast<size_t>(x)]) > piece_area(out[static_cast<size_t>(y)]); });
+      std::stable_sort(S.coverers.begin(), S.coverers.end(), [&](int x, int y) {
+        return out[static_cast<size_t>(x)].piece_area2 > out[static_cast<size_t>(y)].piece_area2;
+      });
   };
 
   const int n = static_cast<int>(hierarchy.elements.size());
@@ -583,7 +590,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
               // A candidate whose plane separates the pair may cover it whole (covers():
               // a wall between two rooms, a block's face between the floor and the
               // ceiling): then V = 0 exactly, with no rays and no quadrature. Cornell
-              // box: 53% of the pairs exact visibility would integrate, 1.12x faster
+              // box: half of the pairs exact visibility would integrate, 1.12x faster
               // (docs/performance.md).
               if (S.patch_hidden) {
                 hidden = true;
@@ -600,7 +607,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
                 }
               }
               if (hidden) {
-                // V = 0: no occluders, no rays
+                // V = 0: nothing to gather
               } else if (method == VisibilityMethod::exact) {
                 for (const Candidate& c : S.candidates) {
                   const Vec3* tv = &tri_v[3 * static_cast<size_t>(c.triangle)];

@@ -61,11 +61,7 @@ std::vector<std::vector<FormFactorEntry>> all_rows(const HandScene& hs, Visibili
   for (int p = 0; p < static_cast<int>(hs.hierarchy.patches.size()); ++p) {
     rad::solver::RowVisibilityStats st;
     rows.push_back(rad::solver::patch_row(hs.hierarchy, v, p, rays, seed, 1e-5, vis, &st));
-    if (total) {
-      total->clear += st.clear;
-      total->exact += st.exact;
-      total->rays += st.rays;
-    }
+    if (total) total->add(st);
   }
   return rows;
 }
