@@ -37,8 +37,11 @@ meshing::Vec3 parse_vec3(const std::string& flag, const std::string& text) {
 std::string visibility_counts(const solver::RowVisibilityStats& v) {
   if (v.clear + v.exact + v.rays + v.hidden == 0) return "";
   return std::to_string(v.clear) + " pairs clear (V = 1), " + std::to_string(v.hidden) + " hidden (V = 0), " +
-         std::to_string(v.exact) + " exact past occluders, " + std::to_string(v.rays) +
-         " by rays; row error bound max " + format_g(v.max_row_bound, 3);
+         std::to_string(v.exact) + " exact past occluders, " + std::to_string(v.rays) + " by rays" +
+         (v.rays > 0 ? " (" + format_g(static_cast<double>(v.ray_count) / static_cast<double>(v.rays), 3) +
+                           " rays a pair)"
+                     : std::string()) +
+         "; row error bound max " + format_g(v.max_row_bound, 3);
 }
 
 std::string csv_field(const std::string& text) {

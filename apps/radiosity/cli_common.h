@@ -17,8 +17,8 @@ meshing::Vec3 parse_vec3(const std::string& flag, const std::string& text);
 std::string csv_field(const std::string& text);
 
 /// How the pairs of a ray-cast matrix got their visibility, for the bake and viewfactors
-/// summaries: "N pairs clear (V = 1), N hidden (V = 0), N exact past occluders, N by rays;
-/// row error bound max B"; empty when no pair was counted.
+/// summaries: "N pairs clear (V = 1), N hidden (V = 0), N exact past occluders, N by rays
+/// (R rays a pair); row error bound max B"; empty when no pair was counted.
 std::string visibility_counts(const solver::RowVisibilityStats& v);
 
 /// Set by the first Ctrl-C once install_cancel_handler() ran; a second Ctrl-C kills the

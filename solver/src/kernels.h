@@ -162,12 +162,29 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
                           const Vec3* occluders = nullptr, int occluder_count = 0,
                           ShadowScratch* scratch = nullptr);
 
+/// Rays per pair follow the energy it carries: a far pair (kFarPairRatio) whose share of
+/// the row F_pj (its unoccluded value) is below this takes rays * F_pj / share rounded up
+/// to a power of two, at least kMinPairRays (a stratified prefix of the same sequence);
+/// every other pair takes all `rays`. A row's ray noise is then at most that of a row
+/// whose pairs all carry this share with every ray. The counts are fixed before any ray
+/// is traced: no pair's estimate depends on what its own rays found (deciding on the
+/// first rays is what biased the rows before; docs/conventions.md).
+constexpr double kFullRayShare = 3e-4;
+constexpr int kMinPairRays = 4;
+/// Far: the patch's and the element's radii together below this fraction of their
+/// centroids' distance. The kernel varies little across a far pair, and with it the
+/// kernel-weighted ratio's O(1/N) bias, which at 4 rays on near pairs is measurable (the
+/// doorway rooms' rows +3e-4 with every pair at 4 rays).
+constexpr double kFarPairRatio = 0.25;
+
 /// solver::patch_row, with the hidden-pair proof (a pair that one convex piece of an
-/// input polygon covers whole gets V = 0 without rays or quadrature) switched on or off:
-/// off is the plain reference the fast path is tested against.
+/// input polygon covers whole gets V = 0 without rays or quadrature) switched on or off
+/// (off is the plain reference the fast path is tested against), and the share above
+/// which a pair takes every ray (kFullRayShare; 0: every pair takes every ray, the plain
+/// reference of the allocation).
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
                                        int patch, int rays, uint64_t seed, double quadrature_tolerance,
                                        VisibilityMethod method, RowVisibilityStats* stats,
-                                       bool prove_hidden);
+                                       bool prove_hidden, double full_ray_share = kFullRayShare);
 
 }  // namespace rad::solver::detail

@@ -5,12 +5,15 @@
 // that may block the pair are found first (a box query on the BVH, plane tests and a GJK
 // shaft test); a pair with none has V = 1 exactly; one with some is integrated with the
 // occluded kernel (the patch minus the shadows, occlusion.cpp) or, with the rays method,
-// gets `rays` stratified shadow rays, all of a block's rays traced together. Elements are
-// taken in blocks of kBlock, in parallel.
+// gets stratified shadow rays -- `rays`, or fewer for a far pair that carries little of
+// the row (kernels.h kFullRayShare) -- all of a block's rays traced together, before the
+// quadrature, so that a pair every ray finds hidden costs none. Elements are taken in
+// blocks of kBlock, in parallel.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -63,6 +66,10 @@ constexpr int kCoverTests = 4;
 // end of patch_row).
 constexpr double kRowSumGuard = 1e-3;
 
+// At most this many input triangles: find_candidates scans the row's list of triangles in
+// front of the patch instead of querying the BVH.
+constexpr int kScanTriangles = 256;
+
 // How a pair's visibility is found.
 enum class Vis : uint8_t {
   clear,  // no input triangle can block it: V = 1 exactly, no rays
@@ -84,7 +91,10 @@ struct Pair {
   int patch_first, patch_count;  // on the patch (patch_count 0: the whole patch)
   int occ_first, occ_count;      // its candidate occluders, in Scratch::occ (3 vertices each)
   SurfacePlane elem_plane;
-  int ray_first;                 // its rays in Scratch::from/to/hit (-1: none)
+  bool traced;                   // has had its rays
+  int ray_first;                 // its rays in Scratch::from/to/hit (once traced)
+  int nrays;                     // how many (pair_rays)
+  double area_product;           // of its two sampled polygons (once traced)
   double v;                      // visibility once decided
 };
 
@@ -96,13 +106,18 @@ struct Candidate {
   Vec3 normal;
   double offset;
   uint8_t patch_side;
-  // The convex piece of its input polygon that it belongs to, in its plane, CCW about
-  // `normal`: the triangle itself, or the convex quad it forms with its neighbour (a quad
-  // polygon is stored as two triangles sharing a diagonal), and twice its area. Set only
-  // for the hidden-pair proof's candidates (Scratch::coverers).
-  Vec3 piece[4];
-  int piece_n = 0;
-  double piece_area2 = 0;
+};
+
+// A candidate's convex piece of its input polygon, for the hidden-pair proof: the
+// triangle itself, or the convex quad it forms with its neighbour (a quad polygon is
+// stored as two triangles sharing a diagonal), CCW about the plane's unit normal, with
+// twice its area.
+struct Piece {
+  Vec3 normal;
+  double offset;
+  Vec3 v[4];
+  int n = 0;
+  double area2 = 0;
 };
 
 // Whether the convex piece c covers every segment between the convex polygons a (na
@@ -110,7 +125,7 @@ struct Candidate {
 // between their vertices crosses it inside the piece (by 1000 eps) -- then every
 // segment between the two polygons does, since the crossing points of all of them lie in
 // the hull of the vertex pairs' crossings. Exact (V = 0), not an estimate.
-bool covers(const Candidate& c, const Vec3* a, int na, const Vec3* b, int nb, double eps) {
+bool covers(const Piece& c, const Vec3* a, int na, const Vec3* b, int nb, double eps) {
   // Inside the piece by 1000 eps (1e-6 of the pair's size): far above the float rounding
   // of the traced rays, so that a pair proven hidden is one every shadow ray would find
   // hidden too (the rays are the plain reference it is tested against).
@@ -128,19 +143,31 @@ bool covers(const Candidate& c, const Vec3* a, int na, const Vec3* b, int nb, do
   }
   Vec3 edge[4];
   double len[4];
-  for (int e = 0; e < c.piece_n; ++e) {
-    edge[e] = c.piece[(e + 1) % c.piece_n] - c.piece[e];
+  for (int e = 0; e < c.n; ++e) {
+    edge[e] = c.v[(e + 1) % c.n] - c.v[e];
     len[e] = length(edge[e]);
   }
   for (int i = 0; i < na; ++i)
     for (int k = 0; k < nb; ++k) {
       const double t = da[i] / (da[i] - db[k]);
       const Vec3 x = a[i] + (b[k] - a[i]) * t;
-      for (int e = 0; e < c.piece_n; ++e)
-        if (!(dot(c.normal, cross(edge[e], x - c.piece[e])) > inside * len[e])) return false;
+      for (int e = 0; e < c.n; ++e)
+        if (!(dot(c.normal, cross(edge[e], x - c.v[e])) > inside * len[e])) return false;
     }
   return true;
 }
+
+// What find_candidates needs of an input triangle that depends only on the row's patch,
+// kept per worker thread for the row (`row` its stamp) so that each triangle is worked out
+// once per row rather than once per receiving patch: its plane (unit normal, offset;
+// degenerate: no normal), the farthest of its vertices in front of the patch's plane, and
+// the patch corners' signed distances to its plane (least, greatest).
+struct TriangleRow {
+  uint64_t row = 0;
+  bool degenerate;
+  Vec3 normal;
+  double offset, front, patch_min, patch_max;
+};
 
 // Per worker thread, reused across blocks and rows: no allocation per pair.
 struct Scratch {
@@ -148,17 +175,23 @@ struct Scratch {
   std::vector<Vec3> poly;
   std::vector<Vec3> from, to;
   std::vector<uint8_t> hit;
+  std::vector<int> traced;  // the pairs whose rays are in from/to/hit, in order
   std::vector<const SurfacePlane*> planes;
   std::vector<int> far;  // pairs whose F is the centroid rule, batched
   std::vector<Vec3> far_pts, far_normals;
   std::vector<double> far_f;
   std::vector<int> box;               // triangles near a receiving patch
   std::vector<Candidate> candidates;  // those that may block it
-  std::vector<int> coverers;          // those whose plane separates it from the shooter
+  std::vector<Piece> coverers;        // exact: the pieces of those whose plane separates it from the shooter
   bool patch_hidden = false;          // one of them covers it whole
   std::vector<Vec3> occ;             // per pair, the vertices of its candidate occluders
   detail::ShadowScratch shadow;
+  std::vector<Vec3> hull = std::vector<Vec3>(4 * kMaxCorners);  // a pair's shaft points
+  std::vector<TriangleRow> triangle_row;  // indexed by input triangle
 };
+
+// A stamp per patch_row call, for Scratch::triangle_row (0: never computed).
+std::atomic<uint64_t> row_stamps{0};
 
 // An axis-aligned box, grown point by point: the query box of a pair and its test.
 struct Box {
@@ -231,7 +264,8 @@ namespace detail {
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
                                        int patch, int rays, uint64_t seed,
                                        double quadrature_tolerance, VisibilityMethod method,
-                                       RowVisibilityStats* stats, bool prove_hidden) {
+                                       RowVisibilityStats* stats, bool prove_hidden,
+                                       double full_ray_share) {
   if (!(quadrature_tolerance > 0 && quadrature_tolerance < 1))
     throw std::invalid_argument("patch_row: quadrature tolerance must be in (0, 1)");
   if (patch < 0 || patch >= static_cast<int>(hierarchy.patches.size()))
@@ -261,11 +295,15 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   // The convex piece of candidate c (triangle t of input polygon tp, vertices tv): with
   // the neighbour that shares its diagonal (a b c + a c d, one plane, a b c d convex),
   // else the triangle itself.
-  auto set_piece = [&](Candidate& c, int t, int tp, const Vec3* tv, double eps) {
-    c.piece_n = 3;
-    c.piece[0] = tv[0];
-    c.piece[1] = tv[1];
-    c.piece[2] = tv[2];
+  auto make_piece = [&](const Candidate& cand, int tp, const Vec3* tv, double eps) {
+    const int t = cand.triangle;
+    Piece c;
+    c.normal = cand.normal;
+    c.offset = cand.offset;
+    c.n = 3;
+    c.v[0] = tv[0];
+    c.v[1] = tv[1];
+    c.v[2] = tv[2];
     for (int nb : {t - 1, t + 1}) {
       if (nb < 0 || nb >= static_cast<int>(tri_poly.size()) || tri_poly[static_cast<size_t>(nb)] != tp) continue;
       const Vec3* t0 = nb > t ? tv : &tri_v[3 * static_cast<size_t>(nb)];
@@ -276,18 +314,34 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       for (int k = 0; k < 4 && convex; ++k)
         convex = dot(c.normal, cross(quad[(k + 1) % 4] - quad[k], quad[(k + 2) % 4] - quad[(k + 1) % 4])) > 0;
       if (!convex) continue;
-      for (int k = 0; k < 4; ++k) c.piece[k] = quad[k];
-      c.piece_n = 4;
+      for (int k = 0; k < 4; ++k) c.v[k] = quad[k];
+      c.n = 4;
       break;
     }
-    c.piece_area2 = length(cross(c.piece[1] - c.piece[0], c.piece[2] - c.piece[0]));
-    if (c.piece_n == 4) c.piece_area2 += length(cross(c.piece[2] - c.piece[0], c.piece[3] - c.piece[0]));
+    c.area2 = length(cross(c.v[1] - c.v[0], c.v[2] - c.v[0]));
+    if (c.n == 4) c.area2 += length(cross(c.v[2] - c.v[0], c.v[3] - c.v[0]));
+    return c;
   };
 
   // The candidate occluders of a receiving polygon q (nq corners, normal qn, of input
   // polygon qpoly: the receiving patch, once per patch) into `out`: the input triangles
   // in the box of both that may block a segment between them (`box`: scratch).
+  const uint64_t row_stamp = ++row_stamps;
+  // A small scene: the triangles with a vertex in front of the patch's plane, listed once
+  // per row and scanned with the box test, cost less than a BVH query per receiving patch
+  // (the room: 6% of its form-factor time in the queries). Only triangles wholly outside
+  // the box are dropped, as by the query: none of those can meet a segment between the two.
+  const bool scan_front = tri_poly.size() <= static_cast<size_t>(kScanTriangles);
+  std::vector<int> front_triangles;
+  if (scan_front)
+    for (size_t t = 0; t < tri_poly.size(); ++t) {
+      const Vec3* tv = &tri_v[3 * t];
+      bool front = false;
+      for (int k = 0; k < 3 && !front; ++k) front = dot(P.normal, tv[k] - corners[0]) > 0;
+      if (front && tri_poly[t] != P.polygon) front_triangles.push_back(static_cast<int>(t));
+    }
   auto find_candidates = [&](Scratch& S, const Vec3* q, int nq, const Vec3& qn, int qpoly) {
+    if (S.triangle_row.size() < tri_poly.size()) S.triangle_row.resize(tri_poly.size());
     std::vector<int>& box = S.box;
     std::vector<Candidate>& out = S.candidates;
     out.clear();
@@ -296,41 +350,96 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
     S.patch_hidden = false;
     Box b = patch_box;
     b.grow(q, nq);
-    vis.triangles_in_box(b.lo, b.hi, box);
     const double eps = 1e-9 * length(b.hi - b.lo);
+    if (scan_front) {
+      for (int t : front_triangles)
+        if (!b.misses(&tri_v[3 * static_cast<size_t>(t)], eps)) box.push_back(t);
+    } else {
+      vis.triangles_in_box(b.lo, b.hi, box);
+    }
+    // A point inside each polygon (the vertex mean): a piece that covers the two whole
+    // covers the segment between these, so only a candidate whose own triangle that
+    // segment crosses is given the full cover test (its piece is the only one that can).
+    Vec3 qc{0, 0, 0};
+    for (int k = 0; k < nq; ++k) qc += q[k];
+    qc = qc / nq;
+    const bool exact = method == VisibilityMethod::exact;
+    int nh = -1;  // the shaft's points in S.hull, gathered on the first test
     for (int t : box) {
       const int tp = tri_poly[static_cast<size_t>(t)];
       if (tp == P.polygon || tp == qpoly) continue;
       const Vec3* tv = &tri_v[3 * static_cast<size_t>(t)];
+      TriangleRow& tr = S.triangle_row[static_cast<size_t>(t)];
+      if (tr.row != row_stamp) {
+        tr.row = row_stamp;
+        tr.front = -1e300;
+        for (int k = 0; k < 3; ++k) tr.front = std::max(tr.front, dot(P.normal, tv[k] - corners[0]));
+        const Vec3 tn = cross(tv[1] - tv[0], tv[2] - tv[0]);
+        const double tlen = length(tn);
+        tr.degenerate = !(tlen > 0);
+        if (!tr.degenerate) {
+          tr.normal = tn / tlen;
+          tr.offset = dot(tr.normal, tv[0]);
+          tr.patch_min = 1e300;
+          tr.patch_max = -1e300;
+          for (int k = 0; k < nc; ++k) {
+            const double d = dot(tr.normal, corners[k]) - tr.offset;
+            tr.patch_min = std::min(tr.patch_min, d);
+            tr.patch_max = std::max(tr.patch_max, d);
+          }
+        }
+      }
+      // may_block's tests (kernels.h), sharing the candidate's plane: on or behind either
+      // surface's plane, it blocks nothing (every segment between them leaves that plane
+      // into its front); then both surfaces on one closed side of its plane.
+      if (!(tr.front > eps) || tr.degenerate) continue;  // a degenerate triangle blocks nothing
+      bool q_behind = true;
+      for (int k = 0; k < 3 && q_behind; ++k) q_behind = !(dot(qn, tv[k] - q[0]) > eps);
+      if (q_behind) continue;
+      Candidate c;
+      c.triangle = t;
+      c.normal = tr.normal;
+      c.offset = tr.offset;
+      c.patch_side = static_cast<uint8_t>((tr.patch_max > eps ? 1 : 0) | (tr.patch_min < -eps ? 2 : 0));
+      uint8_t q_side = 0;
+      bool q_all_front = true, q_all_back = true;  // strictly, by eps
+      for (int k = 0; k < nq; ++k) {
+        const double d = dot(c.normal, q[k]) - c.offset;
+        if (d > eps) q_side |= 1; else q_all_front = false;
+        if (d < -eps) q_side |= 2; else q_all_back = false;
+      }
+      if ((c.patch_side | q_side) != 3) continue;
       // The shaft test (GJK) here only for exact visibility, where every candidate costs
       // in each kernel evaluation; for rays the plane tests (the elements' few GJK tests
       // come after): on the office the patch-level GJK tests cost a quarter of the
       // form-factor time and saved fewer rays than that.
-      if (!detail::may_block(tv, corners, nc, P.normal, q, nq, qn, eps, method == VisibilityMethod::exact)) continue;
-      Candidate c;
-      c.triangle = t;
-      c.normal = normalized(cross(tv[1] - tv[0], tv[2] - tv[0]));
-      c.offset = dot(c.normal, tv[0]);
-      c.patch_side = 0;
-      for (int k = 0; k < nc; ++k) {
-        const double d = dot(c.normal, corners[k]) - c.offset;
-        if (d > eps) c.patch_side |= 1;
-        if (d < -eps) c.patch_side |= 2;
+      if (exact) {
+        if (nh < 0) {
+          nh = 0;
+          for (int k = 0; k < nc; ++k) S.hull[static_cast<size_t>(nh++)] = corners[k];
+          for (int k = 0; k < nq && nh < 4 * kMaxCorners; ++k) S.hull[static_cast<size_t>(nh++)] = q[k];
+        }
+        if (!detail::hulls_intersect(tv, 3, S.hull.data(), nh, eps)) continue;
       }
       // The hidden-pair proof's candidates: planes that separate the receiving polygon
-      // from the shooter (every element pair inside is then separated too), with their
-      // convex pieces; one whose piece covers the two whole hides every element of the
-      // receiving polygon.
-      if (prove_hidden && (c.patch_side == 1 || c.patch_side == 2)) {
-        bool separates = true;
-        for (int k = 0; k < nq && separates; ++k) {
-          const double d = dot(c.normal, q[k]) - c.offset;
-          separates = c.patch_side == 1 ? d < -eps : d > eps;
+      // from the shooter (every element pair inside is then separated too). Exact
+      // visibility keeps them all, with their convex pieces, for the per-element tries;
+      // the whole receiving polygon is tried only against a piece whose triangle the
+      // centroid segment crosses.
+      const bool separates = (c.patch_side == 1 && q_all_back) || (c.patch_side == 2 && q_all_front);
+      if (prove_hidden && separates) {
+        bool crossed = false;
+        if (!S.patch_hidden) {
+          const double d0 = dot(c.normal, qc) - c.offset, d1 = dot(c.normal, P.centroid) - c.offset;
+          const Vec3 x = qc + (P.centroid - qc) * (d0 / (d0 - d1));
+          crossed = true;
+          for (int e = 0; e < 3 && crossed; ++e)
+            crossed = dot(c.normal, cross(tv[(e + 1) % 3] - tv[e], x - tv[e])) >= -eps * length(tv[(e + 1) % 3] - tv[e]);
         }
-        if (separates) {
-          set_piece(c, t, tp, tv, eps);
-          S.coverers.push_back(static_cast<int>(out.size()));
-          if (!S.patch_hidden && covers(c, q, nq, corners, nc, eps)) S.patch_hidden = true;
+        if (exact || crossed) {
+          const Piece piece = make_piece(c, tp, tv, eps);
+          if (exact) S.coverers.push_back(piece);
+          if (crossed && covers(piece, q, nq, corners, nc, eps)) S.patch_hidden = true;
         }
       }
       out.push_back(c);
@@ -338,9 +447,8 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
     // Largest piece first: the likeliest to cover an element pair (only exact visibility
     // tries them per element).
     if (S.coverers.size() > 1 && method == VisibilityMethod::exact)
-      std::stable_sort(S.coverers.begin(), S.coverers.end(), [&](int x, int y) {
-        return out[static_cast<size_t>(x)].piece_area2 > out[static_cast<size_t>(y)].piece_area2;
-      });
+      std::stable_sort(S.coverers.begin(), S.coverers.end(),
+                       [](const Piece& x, const Piece& y) { return x.area2 > y.area2; });
   };
 
   const int n = static_cast<int>(hierarchy.elements.size());
@@ -350,6 +458,21 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
 
   const double one_point = detail::one_point_ratio(quadrature_tolerance);
   const int m = rays > 0 ? detail::net_digits(rays) : 2;
+  // Whether a pair's ray count depends on its share of the row (see kFullRayShare): a far
+  // pair, when fewer rays than `rays` are allowed at all; every other takes all `rays`.
+  auto share_decides = [&](const Pair& pr) {
+    return full_ray_share > 0 && rays > kMinPairRays && patch_radius + pr.e_radius < kFarPairRatio * pr.d_cc;
+  };
+  // The rays of such a pair carrying `share` of the row: rays * share / full_ray_share
+  // rounded up to a power of two, in [kMinPairRays, rays] (all of them when the share is
+  // unknown: not positive).
+  auto pair_rays = [&](double share) {
+    if (!(share > 0)) return rays;
+    const double want = rays * share / full_ray_share;
+    int k = kMinPairRays;
+    while (k < want && k < rays) k *= 2;
+    return std::min(k, rays);
+  };
 
   // (A_j / A_p) F(A_j -> patch) of every pair of the block still without it (f < 0):
   // Lambert's point kernel averaged over the element by adaptive quadrature (the centroid
@@ -359,14 +482,36 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
   // threshold -- is what the quadrature would integrate by the centroid rule anyway:
   // those are done without its set-up, their centroids 4 at a time in the vectorised
   // kernel.
+  auto is_far = [&](const Pair& pr) {
+    return pr.vis != Vis::exact && pr.elem_front && pr.d_cc - patch_radius > 0 &&
+           2 * pr.e_radius < one_point * (pr.d_cc - patch_radius);
+  };
+  // The centroid rule of the pairs S.far lists, into S.far_f: (A_j / A_p) F(centroid_j ->
+  // patch), 4 at a time in the vectorised kernel.
+  auto centroid_rule = [&](Scratch& S) {
+    const size_t nf = S.far.size();
+    S.far_pts.resize(nf);
+    S.far_normals.resize(nf);
+    S.far_f.resize(nf);
+    for (size_t i = 0; i < nf; ++i) {
+      const meshing::Element& e =
+          hierarchy.elements[static_cast<size_t>(S.pairs[static_cast<size_t>(S.far[i])].element)];
+      S.far_pts[i] = e.centroid;
+      S.far_normals[i] = e.normal;
+    }
+    if (nf > 0)
+      detail::point_to_polygon_batch(S.far_pts.data(), S.far_normals.data(), static_cast<int>(nf),
+                                     corners, nc, S.far_f.data());
+    for (size_t i = 0; i < nf; ++i)
+      S.far_f[i] *= hierarchy.elements[static_cast<size_t>(S.pairs[static_cast<size_t>(S.far[i])].element)].area * inv_area;
+  };
   auto integrate = [&](Scratch& S, Vec3* elem_pts) {
     S.far.clear();
     for (size_t i = 0; i < S.pairs.size(); ++i) {
       Pair& pr = S.pairs[i];
       if (!(pr.f < 0)) continue;
       const bool exact = pr.vis == Vis::exact;
-      if (!exact && pr.elem_front && pr.d_cc - patch_radius > 0 &&
-          2 * pr.e_radius < one_point * (pr.d_cc - patch_radius)) {
+      if (is_far(pr)) {
         S.far.push_back(static_cast<int>(i));
         continue;
       }
@@ -396,22 +541,82 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       }
       pr.f = e.area * inv_area * mean;
     }
-    const size_t nf = S.far.size();
-    if (nf == 0) return;
-    S.far_pts.resize(nf);
-    S.far_normals.resize(nf);
-    S.far_f.resize(nf);
-    for (size_t i = 0; i < nf; ++i) {
-      const meshing::Element& e =
-          hierarchy.elements[static_cast<size_t>(S.pairs[static_cast<size_t>(S.far[i])].element)];
-      S.far_pts[i] = e.centroid;
-      S.far_normals[i] = e.normal;
+    centroid_rule(S);
+    for (size_t i = 0; i < S.far.size(); ++i) S.pairs[static_cast<size_t>(S.far[i])].f = S.far_f[i];
+  };
+
+  // The rays of every ray pair of the block that has none yet, traced together in full
+  // 16-wide packets of neighbouring pairs, and its visibility from them: the
+  // kernel-weighted mean of its ray visibilities, V = sum_i K_i v_i / sum_i K_i,
+  // K_i = cos_e cos_p / r^4 of ray i, not the plain fraction of rays. F = F_unoccluded * V
+  // is exact only with the weighted mean (V is the fraction of the pair's *energy* that
+  // gets through); the plain fraction weights the ray ends uniformly, which biases partly
+  // hidden pairs whose kernel varies across them. Each ray pair takes the count its share
+  // of the row gives it (pair_rays), fixed before any of its rays is traced: deciding on
+  // the first few and stopping is what biased the rows (docs/conventions.md).
+  // A pair without F yet that every ray finds hidden gets, in place of F, the estimate of
+  // its unoccluded F from its rays' kernel (for the row's noise estimate only: it carries
+  // nothing), so that integrate() skips it.
+  auto trace_pending = [&](Scratch& S, ConvexSampler& es, ConvexSampler& ps) {
+    S.from.clear();
+    S.to.clear();
+    S.planes.clear();
+    S.traced.clear();
+    // The share of the row each far pending pair carries, for its ray count: its F where
+    // known, else the centroid rule (exactly its F when the quadrature would take that
+    // rule too, is_far, and then kept; else an estimate: a wrong one costs noise, not bias).
+    S.far.clear();
+    for (size_t i = 0; i < S.pairs.size(); ++i) {
+      Pair& pr = S.pairs[i];
+      if (pr.vis != Vis::rays || pr.traced || !pr.sampled) continue;
+      if (!share_decides(pr))
+        pr.nrays = rays;
+      else if (pr.f < 0)
+        S.far.push_back(static_cast<int>(i));
+      else
+        pr.nrays = pair_rays(pr.f);
     }
-    detail::point_to_polygon_batch(S.far_pts.data(), S.far_normals.data(), static_cast<int>(nf),
-                                   corners, nc, S.far_f.data());
-    for (size_t i = 0; i < nf; ++i) {
-      Pair& pr = S.pairs[static_cast<size_t>(S.far[i])];
-      pr.f = hierarchy.elements[static_cast<size_t>(pr.element)].area * inv_area * S.far_f[i];
+    centroid_rule(S);
+    for (size_t k = 0; k < S.far.size(); ++k) {
+      Pair& pr = S.pairs[static_cast<size_t>(S.far[k])];
+      if (is_far(pr)) pr.f = S.far_f[k];
+      pr.nrays = pair_rays(S.far_f[k]);
+    }
+    for (size_t i = 0; i < S.pairs.size(); ++i) {
+      Pair& pr = S.pairs[i];
+      if (pr.vis != Vis::rays || pr.traced || !pr.sampled) continue;
+      const ConvexSampler* psp = &full_patch;
+      if (!es.init(&S.poly[static_cast<size_t>(pr.elem_first)], pr.elem_count) ||
+          (pr.patch_count > 0 && !ps.init(&S.poly[static_cast<size_t>(pr.patch_first)], pr.patch_count))) {
+        pr.sampled = false;  // degenerate: a sliver at rounding level, V = 1 (see the loop)
+        continue;
+      }
+      if (pr.patch_count > 0) psp = &ps;
+      pr.traced = true;
+      pr.area_product = es.area() * psp->area();
+      pr.ray_first = static_cast<int>(S.from.size());
+      S.traced.push_back(static_cast<int>(i));
+      sample_rays(es, *psp, pr.hash, m, 0, pr.nrays, S.from, S.to);
+      // The start plane of each ray, for the coplanarity filter.
+      S.planes.insert(S.planes.end(), static_cast<size_t>(pr.nrays), &pr.elem_plane);
+    }
+    if (S.from.empty()) return;
+    S.hit.resize(S.from.size());
+    vis.count_visible_batch(S.from.data(), S.to.data(), static_cast<int>(S.from.size()),
+                            S.planes.data(), &patch_plane, S.hit.data());
+    for (int i : S.traced) {
+      Pair& pr = S.pairs[static_cast<size_t>(i)];
+      double wsum = 0, vsum = 0;
+      const size_t f1 = static_cast<size_t>(pr.ray_first);
+      const int nr = pr.nrays;
+      add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], nr, pr.elem_plane.normal, P.normal, wsum, vsum);
+      int seen = 0;
+      for (int k = 0; k < nr; ++k) seen += S.hit[f1 + static_cast<size_t>(k)];
+      // All weights 0 (ray ends at rounding level of the planes): the plain fraction.
+      pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / nr
+                                                   : std::min(1.0, vsum / wsum);
+      if (pr.v == 0 && pr.f < 0)
+        pr.f = std::isfinite(wsum) ? pr.area_product * (wsum / nr) / (kPi * P.area) : 0.0;
     }
   };
 
@@ -425,9 +630,6 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
     for (int b = r.begin(); b != r.end(); ++b) {
       S.pairs.clear();
       S.poly.clear();
-      S.from.clear();
-      S.to.clear();
-      S.planes.clear();
       S.occ.clear();
       RowVisibilityStats& st = part_stats[static_cast<size_t>(b)];
       const int end = std::min(n, (b + 1) * kBlock);
@@ -500,7 +702,8 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         pr.f = -1.0;
         pr.v = 1.0;
         pr.vis = Vis::clear;
-        pr.ray_first = -1;
+        pr.traced = false;
+        pr.nrays = rays;
         pr.elem_count = 0;
         if (rays > 0) {
           // The parts of each surface that face the other: ray ends are sampled there (a
@@ -509,7 +712,10 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
           bool ok;
           pr.elem_first = static_cast<int>(S.poly.size());
           if (elem_front) {
-            ok = elem_sampler.init(elem_pts, ne);
+            // The element whole: a meshed element has area, and trace_pending checks the
+            // sampler it builds (initialising one here for every pair cost 5% of the
+            // office's form factors).
+            ok = true;
             S.poly.insert(S.poly.end(), elem_pts, elem_pts + ne);
           } else {
             const int mc = detail::clip_to_half_space(elem_pts, ne, P.centroid, P.normal, eps_p,
@@ -582,11 +788,17 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
                 }
                 return pos && neg;
               };
-              Vec3 hull[4 * kMaxCorners];
-              int nh = 0;
-              for (int k = 0; k < pr.elem_count && nh < 4 * kMaxCorners; ++k) hull[nh++] = ep[k];
-              for (int k = 0; k < pn && nh < 4 * kMaxCorners; ++k) hull[nh++] = pp[k];
-              auto in_shaft = [&](const Vec3* tv) { return detail::hulls_intersect(tv, 3, hull, nh, eps); };
+              // The hull's points (both facing parts) gathered on the first shaft test:
+              // most pairs need none, and the array is kMaxCorners-sized.
+              int nh = -1;
+              auto in_shaft = [&](const Vec3* tv) {
+                if (nh < 0) {
+                  nh = 0;
+                  for (int k = 0; k < pr.elem_count && nh < 4 * kMaxCorners; ++k) S.hull[static_cast<size_t>(nh++)] = ep[k];
+                  for (int k = 0; k < pn && nh < 4 * kMaxCorners; ++k) S.hull[static_cast<size_t>(nh++)] = pp[k];
+                }
+                return detail::hulls_intersect(tv, 3, S.hull.data(), nh, eps);
+              };
               // A candidate whose plane separates the pair may cover it whole (covers():
               // a wall between two rooms, a block's face between the floor and the
               // ceiling): then V = 0 exactly, with no rays and no quadrature. Cornell
@@ -602,8 +814,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
                                       ? std::min(kCoverTests, static_cast<int>(S.coverers.size()))
                                       : 0;
                 for (int k = 0; k < tries && !hidden; ++k) {
-                  const Candidate& c = S.candidates[static_cast<size_t>(S.coverers[static_cast<size_t>(k)])];
-                  hidden = covers(c, ep, pr.elem_count, pp, pn, eps);
+                  hidden = covers(S.coverers[static_cast<size_t>(k)], ep, pr.elem_count, pp, pn, eps);
                 }
               }
               if (hidden) {
@@ -649,39 +860,14 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
       if (S.pairs.empty()) continue;
       auto& out = parts[static_cast<size_t>(b)];
 
-      // F of every pair: unoccluded (clear and ray pairs), or exactly occluded.
+      // The ray pairs' rays first, so that a pair every ray finds hidden costs no
+      // quadrature (on the office a third of the ray pairs); then F of every pair that can
+      // still carry energy: unoccluded (clear and ray pairs) or exactly occluded; then the
+      // rays of exact pairs that fell back to them (their visible region too fragmented).
+      trace_pending(S, es, ps);
       integrate(S, elem_pts);
+      trace_pending(S, es, ps);
 
-      // The ray pairs' rays (and those of exact pairs that fell back, their visible region
-      // too fragmented), traced together in full 16-wide packets of neighbouring pairs.
-      for (Pair& pr : S.pairs) {
-        if (pr.vis != Vis::rays || pr.ray_first >= 0 || !pr.sampled) continue;
-        es.init(&S.poly[static_cast<size_t>(pr.elem_first)], pr.elem_count);
-        const ConvexSampler* psp = &full_patch;
-        if (pr.patch_count > 0) {
-          ps.init(&S.poly[static_cast<size_t>(pr.patch_first)], pr.patch_count);
-          psp = &ps;
-        }
-        pr.ray_first = static_cast<int>(S.from.size());
-        sample_rays(es, *psp, pr.hash, m, 0, rays, S.from, S.to);
-      }
-      if (!S.from.empty()) {
-        // The start plane of each ray, for the coplanarity filter (pointers into S.pairs,
-        // which no longer grows).
-        for (const Pair& pr : S.pairs)
-          if (pr.ray_first >= 0) S.planes.insert(S.planes.end(), static_cast<size_t>(rays), &pr.elem_plane);
-        S.hit.resize(S.from.size());
-        vis.count_visible_batch(S.from.data(), S.to.data(), static_cast<int>(S.from.size()),
-                                S.planes.data(), &patch_plane, S.hit.data());
-      }
-
-      // Visibility of a ray pair as it enters F: the kernel-weighted mean of its ray
-      // visibilities, V = sum_i K_i v_i / sum_i K_i, K_i = cos_e cos_p / r^4 of ray i,
-      // not the plain fraction of rays. F = F_unoccluded * V is exact only with the
-      // weighted mean (V is the fraction of the pair's *energy* that gets through); the
-      // plain fraction weights the ray ends uniformly, which biases partly hidden pairs
-      // whose kernel varies across them. Every ray pair takes all `rays` rays: deciding
-      // on the first few and stopping is what biased the rows (docs/conventions.md).
       for (Pair& pr : S.pairs) {
         if (pr.vis == Vis::hidden) {
           ++st.hidden;
@@ -697,18 +883,10 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
           continue;
         }
         ++st.rays;
-        const Vec3& en = pr.elem_plane.normal;
-        double wsum = 0, vsum = 0;
-        const size_t f1 = static_cast<size_t>(pr.ray_first);
-        add_weights(&S.from[f1], &S.to[f1], &S.hit[f1], rays, en, P.normal, wsum, vsum);
-        int seen = 0;
-        for (int i = 0; i < rays; ++i) seen += S.hit[f1 + static_cast<size_t>(i)];
-        // All weights 0 (ray ends at rounding level of the planes): the plain fraction.
-        pr.v = (!(wsum > 0) || !std::isfinite(wsum)) ? static_cast<double>(seen) / rays
-                                                     : std::min(1.0, vsum / wsum);
+        st.ray_count += static_cast<uint64_t>(pr.nrays);
         // Its standard error, as of independent rays (stratified ones do better): with a
         // 1/N floor, so that a pair whose rays all agree is not taken as certain.
-        const double var = (pr.v * (1 - pr.v) + 1.0 / rays) / rays;
+        const double var = (pr.v * (1 - pr.v) + 1.0 / pr.nrays) / pr.nrays;
         st.ray_variance += pr.f * pr.f * var;
       }
       for (const Pair& pr : S.pairs) {

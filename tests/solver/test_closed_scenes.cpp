@@ -55,12 +55,14 @@ SolverSettings settings(SolverKind kind, VisibilityMethod vis = VisibilityMethod
 // Every row of a hand-built scene.
 std::vector<std::vector<FormFactorEntry>> all_rows(const HandScene& hs, VisibilityMethod vis, int rays = 16,
                                                    uint64_t seed = 1,
-                                                   rad::solver::RowVisibilityStats* total = nullptr) {
+                                                   rad::solver::RowVisibilityStats* total = nullptr,
+                                                   double full_ray_share = rad::solver::detail::kFullRayShare) {
   rad::solver::Visibility v(hs.hierarchy);
   std::vector<std::vector<FormFactorEntry>> rows;
   for (int p = 0; p < static_cast<int>(hs.hierarchy.patches.size()); ++p) {
     rad::solver::RowVisibilityStats st;
-    rows.push_back(rad::solver::patch_row(hs.hierarchy, v, p, rays, seed, 1e-5, vis, &st));
+    rows.push_back(rad::solver::detail::patch_row(hs.hierarchy, v, p, rays, seed, 1e-5, vis, &st, true,
+                                                  full_ray_share));
     if (total) total->add(st);
   }
   return rows;
@@ -281,21 +283,17 @@ TEST(OccludedViewFactor, WallBetweenPlatesToOneInTenThousand) {
 }
 
 // ------------------------------------------------ the ray path, unbiased, and why ----
-// The rows with rays scatter about 1 in a closed room, above as often as below: their
-// signed mean, over 16 seeds of the whole room, is within its noise of 0. Before, (a) the
-// 4-ray decision set a pair to 0 or 1 on its first rays and (b) rows above 1 were scaled
-// back while rows below were not -- at first every row above 1, then (c) every row above
-// 1 + 1e-3, which on this mesh (0.5 m patches, 16 rays a pair: 6e-4 of noise a row) was
-// still 5% of the rows and cost 1.1e-4 a row (measured -1.1e-4 +- 1.2e-5 over 20 seeds;
-// -2e-6 +- 1e-5 once the guard allows for the row's own noise).
-TEST(RayVisibility, RowsScatterAboutOneWithoutBias) {
-  const HandScene hs = rad::test::pillar_room(4, 2, grey(0.5), grey(1.0));
-  rad::solver::RowVisibilityStats st;
-  const int seeds = 16;
+// The signed mean of (row sum - 1) over a closed room's rows, per seed, over `seeds` seeds
+// of ray visibility: its mean, its scatter and standard error, and the fraction of rows
+// above 1 (st: the pairs' counts, summed).
+struct RowScatter {
+  double mean, sd, se, above;
+};
+RowScatter row_scatter(const HandScene& hs, int seeds, double full_ray_share, rad::solver::RowVisibilityStats& st) {
   double sum = 0, sum2 = 0, above = 0, rows = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
     double room = 0;
-    const auto all = all_rows(hs, VisibilityMethod::rays, 16, static_cast<uint64_t>(seed), &st);
+    const auto all = all_rows(hs, VisibilityMethod::rays, 16, static_cast<uint64_t>(seed), &st, full_ray_share);
     for (const auto& r : all) {
       room += row_sum(r) - 1;
       above += row_sum(r) > 1;
@@ -306,30 +304,83 @@ TEST(RayVisibility, RowsScatterAboutOneWithoutBias) {
     sum2 += mean * mean;
   }
   const double mean = sum / seeds, sd = std::sqrt(std::max(0.0, sum2 / seeds - mean * mean));
-  const double se = sd / std::sqrt(seeds - 1.0);
+  return {mean, sd, sd / std::sqrt(seeds - 1.0), above / rows};
+}
+
+// The rows with rays scatter about 1 in a closed room, above as often as below: their
+// signed mean, over 16 seeds of the whole room, is within its noise of 0. Before, (a) the
+// 4-ray decision set a pair to 0 or 1 on its first rays and (b) rows above 1 were scaled
+// back while rows below were not -- at first every row above 1, then (c) every row above
+// 1 + 1e-3, which on this mesh (0.5 m patches, 16 rays a pair: 6e-4 of noise a row) was
+// still 5% of the rows and cost 1.1e-4 a row (measured -1.1e-4 +- 1.2e-5 over 20 seeds;
+// -2e-6 +- 1e-5 once the guard allows for the row's own noise).
+TEST(RayVisibility, RowsScatterAboutOneWithoutBias) {
+  const HandScene hs = rad::test::pillar_room(4, 2, grey(0.5), grey(1.0));
+  rad::solver::RowVisibilityStats st;
+  const RowScatter r = row_scatter(hs, 16, rad::solver::detail::kFullRayShare, st);
+  const double mean = r.mean, se = r.se;
   // 3.5 standard errors (a false alarm once in ~2000 runs; the seeds are fixed, so the
   // verdict is too), and the old bias was 9 of them.
   EXPECT_LT(std::abs(mean), 3.5 * se) << "mean " << mean << " se " << se;
   EXPECT_LT(std::abs(mean), 4e-5) << "mean " << mean << " se " << se;
-  EXPECT_GT(sd, 1e-5);  // the rows are noisy: this test would see a bias
-  EXPECT_GT(above, 0.3 * rows);  // rows above 1 stay above 1 (no scaling back)
+  EXPECT_GT(r.sd, 1e-5);  // the rows are noisy: this test would see a bias
+  EXPECT_GT(r.above, 0.3);  // rows above 1 stay above 1 (no scaling back)
   EXPECT_GT(st.rays, 0u);
   EXPECT_EQ(st.exact, 0u);
   // The exact rows of the same room: all at 1 to the quadrature.
-  for (const auto& r : all_rows(hs, VisibilityMethod::exact)) EXPECT_NEAR(row_sum(r), 1.0, 1e-5);
+  for (const auto& row : all_rows(hs, VisibilityMethod::exact)) EXPECT_NEAR(row_sum(row), 1.0, 1e-5);
 }
 
-// Every ray pair takes all its rays (no early decision), and a pair nothing can block
-// takes none.
-TEST(RayVisibility, EveryRayPairTakesAllItsRays) {
-  const HandScene hs = rad::test::l_room(3, 1, grey(0.5), grey(1.0));
+// Every ray pair takes the rays its share of the row gives it, fixed before any is traced
+// (no early decision): at share 0 (the plain reference) all 16; the larger the share
+// below which a far pair takes fewer, the fewer rays in all, never below 4 a pair; the
+// ray pairs themselves are the same at every share (the count is not what decides them).
+// A pair nothing can block takes none.
+TEST(RayVisibility, EveryRayPairTakesTheRaysItsShareGivesIt) {
+  const HandScene hs = rad::test::pillar_room(4, 2, grey(0.5), grey(1.0));
   rad::solver::Visibility v(hs.hierarchy);
+  const double shares[3] = {0.0, rad::solver::detail::kFullRayShare, 1.0};
+  uint64_t total[3] = {0, 0, 0}, pairs = 0;
   for (int p = 0; p < static_cast<int>(hs.hierarchy.patches.size()); ++p) {
-    const uint64_t before = v.rays_cast();
-    rad::solver::RowVisibilityStats st;
-    rad::solver::patch_row(hs.hierarchy, v, p, 16, 1, 1e-5, VisibilityMethod::rays, &st);
-    EXPECT_EQ(v.rays_cast() - before, 16 * st.rays) << p;
+    uint64_t count[3];
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t before = v.rays_cast();
+      rad::solver::RowVisibilityStats st;
+      rad::solver::detail::patch_row(hs.hierarchy, v, p, 16, 1, 1e-5, VisibilityMethod::rays, &st, true, shares[k]);
+      EXPECT_EQ(v.rays_cast() - before, st.ray_count) << p;
+      EXPECT_GE(st.ray_count, rad::solver::detail::kMinPairRays * st.rays) << p;
+      if (k == 0) {
+        EXPECT_EQ(st.ray_count, 16 * st.rays) << p;
+        pairs += st.rays;
+      }
+      count[k] = st.ray_count;
+      total[k] += st.ray_count;
+    }
+    EXPECT_LE(count[2], count[1]) << p;
+    EXPECT_LE(count[1], count[0]) << p;
   }
+  ASSERT_GT(pairs, 0u);
+  EXPECT_LT(total[1], total[0]);      // some pairs of this room carry less than the share
+  EXPECT_LT(total[2], total[1]);      // and at share 1 every far one does
+}
+
+// With fewer rays for the far pairs that carry little, the rows stay unbiased: the
+// scatter test above with the full-ray share at 1, so that every far pair of the pillar
+// room takes 4 rays (measured over 64 seeds: -1.7e-5 +- 1.3e-5 a row, against -1.0e-5 +-
+// 8.7e-6 with every pair at 16; with the near pairs at 4 as well, the doorway rooms'
+// rows were +3.1e-4 +- 7.4e-5: the kernel-weighted ratio's O(1/N) bias, why near pairs
+// keep every ray). 32 seeds: 3.5 standard errors, and the old guard's bias (1.1e-4)
+// would be 6 of them.
+TEST(RayVisibility, RowsStayUnbiasedWithFewerRaysForSmallPairs) {
+  const HandScene hs = rad::test::pillar_room(4, 2, grey(0.5), grey(1.0));
+  rad::solver::RowVisibilityStats st;
+  const RowScatter r = row_scatter(hs, 32, 1.0, st);
+  EXPECT_LT(std::abs(r.mean), 3.5 * r.se) << "mean " << r.mean << " se " << r.se;
+  EXPECT_LT(std::abs(r.mean), 6e-5) << "mean " << r.mean << " se " << r.se;
+  EXPECT_GT(r.sd, 1e-5);
+  // Most ray pairs took fewer than 16 rays.
+  ASSERT_GT(st.rays, 0u);
+  EXPECT_LT(static_cast<double>(st.ray_count), 0.6 * 16 * static_cast<double>(st.rays));
 }
 
 // A convex closed box: nothing can block, every pair is clear, the rows sum to 1 to the

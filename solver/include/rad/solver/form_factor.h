@@ -94,6 +94,9 @@ struct RowVisibilityStats {
   uint64_t clear = 0;  ///< pairs no triangle can block: V = 1 exactly, no rays
   uint64_t exact = 0;  ///< pairs integrated exactly past their candidate occluders
   uint64_t rays = 0;   ///< pairs by shadow rays (method rays, or too many occluders)
+  /// the rays those pairs took: each between 4 and the ray count, by its share of the row
+  /// (detail::kFullRayShare)
+  uint64_t ray_count = 0;
   /// pairs proven hidden: one convex piece of an input polygon covers every segment
   /// between them (its plane separates them, every vertex pair's crossing inside it):
   /// V = 0 exactly, no rays, no quadrature
@@ -112,6 +115,7 @@ struct RowVisibilityStats {
     clear += o.clear;
     exact += o.exact;
     rays += o.rays;
+    ray_count += o.ray_count;
     hidden += o.hidden;
     exact_bound += o.exact_bound;
     ray_variance += o.ray_variance;
