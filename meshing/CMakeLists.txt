@@ -6,6 +6,7 @@ rad_module(meshing
   src/obj_loader.cpp
   src/toml_loader.cpp
   src/triangulate.cpp
+  src/contacts.cpp
   src/hierarchy.cpp
   src/probe_points.cpp)
 target_link_libraries(rad_meshing PRIVATE CGAL::CGAL OpenMesh::OpenMeshCore tomlplusplus::tomlplusplus)

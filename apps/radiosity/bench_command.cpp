@@ -390,6 +390,28 @@ std::vector<int> locate_samples(const Hierarchy& h, const SamplePoints& s) {
           break;
         }
       }
+      // In a hidden part of its polygon (no elements there: meshing dropped it), the
+      // point's value is 0, as the reference's is: unless it is only rounding outside an
+      // element (within 1e-6 of the polygon's size), it is left unlocated.
+      const int surface = h.elements[static_cast<std::size_t>(els.front())].surface;
+      const bool has_hidden = static_cast<std::size_t>(surface) < h.hidden_area.size() &&
+                              h.hidden_area[static_cast<std::size_t>(surface)] > 0;
+      if (found[static_cast<std::size_t>(pi)] < 0 && has_hidden) {
+        const double loose = 1e-6 * std::max(hi_u - lo_u, hi_v - lo_v);
+        double nearest = 1e300;
+        for (int e : cand) {
+          const auto& vs = h.elements[static_cast<std::size_t>(e)].vertices;
+          double outside = 0;  // how far outside its worst edge
+          for (std::size_t k = 0; k < vs.size(); ++k) {
+            auto [au, av] = to2(h.vertices[static_cast<std::size_t>(vs[k])]);
+            auto [bu, bv] = to2(h.vertices[static_cast<std::size_t>(vs[(k + 1) % vs.size()])]);
+            const double edge = std::hypot(bu - au, bv - av);
+            if (edge > 0) outside = std::max(outside, -((bu - au) * (pv - av) - (bv - av) * (pu - au)) / edge);
+          }
+          nearest = std::min(nearest, outside);
+        }
+        if (nearest > loose) continue;  // hidden: stays -1, value 0
+      }
       if (found[static_cast<std::size_t>(pi)] < 0) {
         double best = 1e300;
         for (int e : els) {
@@ -449,6 +471,8 @@ Measures measure(const Scene& scene, const Hierarchy& h, const solver::Solution&
     m.surface_mean[s] += reflected(scene, h, sol, e) * h.elements[e].area;
     m.surface_area[s] += h.elements[e].area;
   }
+  // Hidden parts (no elements) count with 0, as the reference sees them.
+  for (std::size_t s = 0; s < m.surface_mean.size() && s < h.hidden_area.size(); ++s) m.surface_area[s] += h.hidden_area[s];
   for (std::size_t s = 0; s < m.surface_mean.size(); ++s)
     if (m.surface_area[s] > 0) m.surface_mean[s] = m.surface_mean[s] / m.surface_area[s];
   // Vertex values as the .vtp and the renderer have them: the area-weighted mean of the

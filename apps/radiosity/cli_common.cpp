@@ -44,6 +44,17 @@ std::string visibility_counts(const solver::RowVisibilityStats& v) {
          "; row error bound max " + format_g(v.max_row_bound, 3);
 }
 
+std::string hidden_line(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy) {
+  double hidden = 0, visible = 0;
+  for (double a : hierarchy.hidden_area) hidden += a;
+  if (!(hidden > 0)) return "";
+  for (const meshing::Element& e : hierarchy.elements) visible += e.area;
+  const double m2 = scene.meters_per_unit * scene.meters_per_unit;
+  return "  hidden area       " + format_g(hidden * m2, 4) + " m^2 in " + std::to_string(hierarchy.hidden_pieces) +
+         " pieces (" + format_g(100 * hidden / (hidden + visible), 3) +
+         "% of the surface area; no elements, radiosity 0)\n";
+}
+
 std::string csv_field(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
   std::string q = "\"";

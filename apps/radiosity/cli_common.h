@@ -4,6 +4,8 @@
 #include <atomic>
 #include <string>
 
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
 #include "rad/meshing/vec3.h"
 #include "rad/solver/form_factor.h"
 
@@ -20,6 +22,11 @@ std::string csv_field(const std::string& text);
 /// summaries: "N pairs clear (V = 1), N hidden (V = 0), N exact past occluders, N by rays
 /// (R rays a pair); row error bound max B"; empty when no pair was counted.
 std::string visibility_counts(const solver::RowVisibilityStats& v);
+
+/// The summary line of the parts meshing found hidden (against a contact: a floor under a
+/// block, a wall's foot inside another wall): "  hidden area       A m^2 in N pieces (F% of
+/// the scene's area; no elements, radiosity 0)\n"; empty when there are none.
+std::string hidden_line(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy);
 
 /// Set by the first Ctrl-C once install_cancel_handler() ran; a second Ctrl-C kills the
 /// process as usual.

@@ -278,6 +278,7 @@ int run_bake(const BakeArgs& a) {
             << "  input polygons    " << r.input_polygons << "\n"
             << "  patches           " << r.patches << "\n"
             << "  elements          " << r.elements << "\n"
+            << rad::app::hidden_line(scene, hierarchy)
             << "  form factors      " << r.form_factors_stored << " stored (patch -> element, "
             << r.form_factor_diagnostics.bytes_per_form_factor << " bytes each), "
             << rad::solver::to_string(sopt.form_factors.method)

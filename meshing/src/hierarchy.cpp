@@ -23,6 +23,7 @@
 #include <OpenMesh/Core/System/omstream.hh>
 #pragma GCC diagnostic pop
 
+#include "contacts.h"
 #include "polygon_geometry.h"
 #include "rad/meshing/input_error.h"
 #include "triangulate.h"
@@ -35,6 +36,10 @@ using SurfaceMesh = OpenMesh::PolyMesh_ArrayKernelT<OpenMesh::DefaultTraitsDoubl
 
 /// Far more than a radiosity solve can use, and small enough that every index fits an int.
 constexpr double kMaxElements = 1e8;
+
+/// Most corners of a patch or element cut at contact lines (a quad cut by 12 lines); a
+/// piece that would have more is left uncut by the lines after that.
+constexpr int kMaxPieceCorners = 16;
 
 /// Number of equal segments so that none is longer than `max_size`. The slack lets an
 /// edge that is an exact multiple of the size (1.0 / 0.25) give that multiple even when
@@ -162,7 +167,7 @@ struct SurfaceBuilder {
   /// direction by a neighbour of opposite orientation), the element gets vertices of its
   /// own: an element is never lost.
   std::vector<int> add_face(const int* ids, const Vec3* points, int count) {
-    std::array<SurfaceMesh::VertexHandle, 4> handles;
+    std::array<SurfaceMesh::VertexHandle, kMaxPieceCorners> handles;
     bool distinct = true;
     for (int i = 0; i < count; ++i) {
       handles[i] = SurfaceMesh::VertexHandle(ids[i]);
@@ -212,6 +217,26 @@ struct PolygonPlan {
   throw InputError(p.file, p.line, message);
 }
 
+/// Sizes a plan that holds its quad or its triangles.
+void size_plan(PolygonPlan& plan, const MeshingOptions& options) {
+  if (plan.is_quad) {
+    const auto& c = plan.quad;
+    const double len_u = std::max(length(c[1] - c[0]), length(c[2] - c[3]));
+    const double len_v = std::max(length(c[3] - c[0]), length(c[2] - c[1]));
+    plan.patches_u = segment_count(len_u, options.patch_size);
+    plan.patches_v = segment_count(len_v, options.patch_size);
+    plan.elements_u = segment_count(len_u / plan.patches_u, options.element_size);
+    plan.elements_v = segment_count(len_v / plan.patches_v, options.element_size);
+    return;
+  }
+  double longest = 0;
+  for (const auto& t : plan.triangles) {
+    for (int e = 0; e < 3; ++e) longest = std::max(longest, length(t[(e + 1) % 3] - t[e]));
+  }
+  plan.patches = segment_count(longest, options.patch_size);
+  plan.elements = segment_count(longest / plan.patches, options.element_size);
+}
+
 PolygonPlan plan_polygon(const Scene& scene, int index, const MeshingOptions& options) {
   const Polygon& polygon = scene.polygons[index];
   const std::vector<Vec3>& v = polygon.vertices;
@@ -223,17 +248,7 @@ PolygonPlan plan_polygon(const Scene& scene, int index, const MeshingOptions& op
   if (v.size() == 4 && plan.planar && detail::is_strictly_convex(v, plan.normal)) {
     plan.is_quad = true;
     std::copy(v.begin(), v.end(), plan.quad.begin());
-    const auto& c = plan.quad;
-    const double len_u = std::max(length(c[1] - c[0]), length(c[2] - c[3]));
-    const double len_v = std::max(length(c[3] - c[0]), length(c[2] - c[1]));
-    plan.patches_u = segment_count(len_u, options.patch_size);
-    plan.patches_v = segment_count(len_v, options.patch_size);
-    plan.elements_u = segment_count(len_u / plan.patches_u, options.element_size);
-    plan.elements_v = segment_count(len_v / plan.patches_v, options.element_size);
-    return plan;
-  }
-
-  if (v.size() == 3) {
+  } else if (v.size() == 3) {
     plan.triangles.push_back({v[0], v[1], v[2]});
   } else {
     try {
@@ -243,12 +258,7 @@ PolygonPlan plan_polygon(const Scene& scene, int index, const MeshingOptions& op
       polygon_error(scene, index, e.what());
     }
   }
-  double longest = 0;
-  for (const auto& t : plan.triangles) {
-    for (int e = 0; e < 3; ++e) longest = std::max(longest, length(t[(e + 1) % 3] - t[e]));
-  }
-  plan.patches = segment_count(longest, options.patch_size);
-  plan.elements = segment_count(longest / plan.patches, options.element_size);
+  size_plan(plan, options);
   return plan;
 }
 
@@ -257,11 +267,24 @@ class HierarchyBuilder {
   HierarchyBuilder(const Scene& scene, Hierarchy& h)
       : scene_(scene), h_(h), surfaces_(scene.surfaces.size()) {}
 
+  /// The contact lines of the next polygon added, and its pieces (which are hidden):
+  /// its patches and elements are then cut at the lines, and the hidden parts dropped
+  /// (their area counted in Hierarchy::hidden_area). Empty: meshed as it is.
+  void set_contacts(const detail::ContactSplitter::Contacts* contacts) { contacts_ = contacts; }
+
   void add(const PolygonPlan& plan) {
     const Polygon& polygon = scene_.polygons[plan.polygon];
     polygon_ = plan.polygon;
     surface_ = polygon.surface;
     material_ = polygon.material;
+    lines_.clear();
+    if (contacts_) {
+      for (const auto& c : contacts_->cuts) {
+        const Vec3 m = cross(plan.normal, c[1] - c[0]);
+        const double len = length(m);
+        if (len > 0) lines_.push_back({m / len, dot(m / len, c[0]), c[0], c[1]});
+      }
+    }
     if (plan.is_quad) {
       add_quad(plan);
     } else {
@@ -329,12 +352,12 @@ class HierarchyBuilder {
     }
     for (long pv = 0; pv < nv; pv += kv) {
       for (long pu = 0; pu < nu; pu += ku) {
-        begin_patch({l.points[l.at(pu, pv)], l.points[l.at(pu + ku, pv)],
-                     l.points[l.at(pu + ku, pv + kv)], l.points[l.at(pu, pv + kv)]});
+        elements_.clear();
         for (long j = pv; j < pv + kv; ++j)
           for (long i = pu; i < pu + ku; ++i)
-            add_element({l.at(i, j), l.at(i + 1, j), l.at(i + 1, j + 1), l.at(i, j + 1)}, 4);
-        end_patch();
+            elements_.push_back({{l.at(i, j), l.at(i + 1, j), l.at(i + 1, j + 1), l.at(i, j + 1)}, 4});
+        emit_patch({l.points[l.at(pu, pv)], l.points[l.at(pu + ku, pv)],
+                    l.points[l.at(pu + ku, pv + kv)], l.points[l.at(pu, pv + kv)]});
       }
     }
   }
@@ -366,14 +389,14 @@ class HierarchyBuilder {
     // orientation, so both are counter-clockwise.
     auto patch = [&](long oi, long oj, long d) {
       auto p = [&](long x, long y) { return l.at(oi + d * x, oj + d * y); };
-      begin_patch({l.points[p(0, 0)], l.points[p(k, 0)], l.points[p(0, k)]});
+      elements_.clear();
       for (long y = 0; y < k; ++y) {
         for (long x = 0; x + y < k; ++x) {
-          add_element({p(x, y), p(x + 1, y), p(x, y + 1)}, 3);
-          if (x + y + 1 < k) add_element({p(x + 1, y), p(x + 1, y + 1), p(x, y + 1)}, 3);
+          elements_.push_back({{p(x, y), p(x + 1, y), p(x, y + 1), 0}, 3});
+          if (x + y + 1 < k) elements_.push_back({{p(x + 1, y), p(x + 1, y + 1), p(x, y + 1), 0}, 3});
         }
       }
-      end_patch();
+      emit_patch({l.points[p(0, 0)], l.points[p(k, 0)], l.points[p(0, k)]});
     };
     for (long pj = 0; pj < patches; ++pj) {
       for (long pi = 0; pi + pj < patches; ++pi) {
@@ -404,19 +427,210 @@ class HierarchyBuilder {
     p.centroid = p.area > 0 ? weighted_centroid_ / p.area : p.corners[0];
   }
 
+  /// A point of a patch or element while it is cut at contact lines: its mesh vertex
+  /// when it is a lattice point, -1 for a point made by a cut (welded when added).
+  struct CutPoint {
+    Vec3 p;
+    int id = -1;
+  };
+  using CutPolygon = std::vector<CutPoint>;
+
+  // A contact segment's line in the polygon's plane, as a plane through it: unit normal m
+  // in the polygon's plane, offset.
+  struct CutLine {
+    Vec3 m;
+    double offset;
+    Vec3 a, b;
+  };
+
+  static double polygon_area(const CutPolygon& q, Vec3* centroid = nullptr) {
+    double area = 0;
+    Vec3 moment;
+    for (size_t i = 1; i + 1 < q.size(); ++i) {
+      const double a = 0.5 * length(cross(q[i].p - q[0].p, q[i + 1].p - q[0].p));
+      area += a;
+      moment += (q[0].p + q[i].p + q[i + 1].p) * (a / 3);
+    }
+    if (centroid) *centroid = area > 0 ? moment / area : q.front().p;
+    return area;
+  }
+
+  // Whether the segment a-b meets the inside of the convex polygon q (CCW about normal_).
+  bool segment_meets(const CutLine& c, const CutPolygon& q, double eps) const {
+    double t0 = 0, t1 = 1;
+    const Vec3 d = c.b - c.a;
+    for (size_t i = 0; i < q.size(); ++i) {
+      const Vec3& p0 = q[i].p;
+      const Vec3& p1 = q[(i + 1) % q.size()].p;
+      const Vec3 inward = cross(normal_, p1 - p0);
+      const double len = length(inward);
+      if (!(len > 0)) continue;
+      const double s0 = dot(inward, c.a - p0) / len, ds = dot(inward, d) / len;
+      // Inside: s > eps.
+      if (std::abs(ds) < 1e-300) {
+        if (!(s0 > eps)) return false;
+        continue;
+      }
+      const double t = (eps - s0) / ds;
+      if (ds > 0) t0 = std::max(t0, t);
+      else t1 = std::min(t1, t);
+      if (!(t0 < t1)) return false;
+    }
+    return t1 - t0 > 0;
+  }
+
+  // q cut by the line c into its parts either side (q itself when the line misses its
+  // inside). Points made on an edge are computed from the edge's ends in a canonical
+  // order, so the two elements that share the edge make the same point.
+  void cut(const CutPolygon& q, const CutLine& c, double eps, std::vector<CutPolygon>& out) const {
+    std::vector<double> s(q.size());
+    bool pos = false, neg = false;
+    for (size_t i = 0; i < q.size(); ++i) {
+      s[i] = dot(c.m, q[i].p) - c.offset;
+      pos |= s[i] > eps;
+      neg |= s[i] < -eps;
+    }
+    if (!(pos && neg) || q.size() + 2 > static_cast<size_t>(kMaxPieceCorners)) {
+      out.push_back(q);
+      return;
+    }
+    CutPolygon side[2];
+    for (size_t i = 0; i < q.size(); ++i) {
+      const size_t j = (i + 1) % q.size();
+      const int si = s[i] > eps ? 1 : (s[i] < -eps ? -1 : 0);
+      const int sj = s[j] > eps ? 1 : (s[j] < -eps ? -1 : 0);
+      if (si >= 0) side[0].push_back(q[i]);
+      if (si <= 0) side[1].push_back(q[i]);
+      if (si * sj < 0) {
+        const bool flip = lexicographic_less(q[j].p, q[i].p);
+        const CutPoint& u = flip ? q[j] : q[i];
+        const CutPoint& w = flip ? q[i] : q[j];
+        const double su = flip ? s[j] : s[i], sw = flip ? s[i] : s[j];
+        const CutPoint x{u.p + (w.p - u.p) * (su / (su - sw)), -1};
+        side[0].push_back(x);
+        side[1].push_back(x);
+      }
+    }
+    for (auto& part : side)
+      if (part.size() >= 3) out.push_back(std::move(part));
+  }
+
+  // Whether the point of the current polygon lies in one of its hidden pieces.
+  bool hidden_at(const Vec3& x) const {
+    for (const detail::Piece& piece : contacts_->pieces)
+      for (const auto& t : piece.triangles) {
+        bool in = true;
+        for (int k = 0; k < 3 && in; ++k) in = dot(normal_, cross(t[(k + 1) % 3] - t[k], x - t[k])) >= 0;
+        if (in) return piece.hidden;
+      }
+    return false;
+  }
+
+  static bool inside(const CutPolygon& q, const Vec3& x, const Vec3& n) {
+    for (size_t k = 0; k < q.size(); ++k)
+      if (dot(n, cross(q[(k + 1) % q.size()].p - q[k].p, x - q[k].p)) < 0) return false;
+    return true;
+  }
+
+  /// A patch with outline `corners` and the elements listed in elements_ (lattice points,
+  /// counter-clockwise): as they are, or, for a polygon with contacts, cut at the contact
+  /// lines that meet the patch, each part a patch of the element parts inside it, the
+  /// hidden parts dropped.
+  void emit_patch(std::vector<Vec3> corners) {
+    if (!contacts_) {
+      begin_patch(std::move(corners));
+      for (const auto& e : elements_) add_element(e.first, e.second);
+      end_patch();
+      return;
+    }
+    CutPolygon patch;
+    for (const Vec3& c : corners) patch.push_back({c, -1});
+    double size = 0;
+    for (const Vec3& c : corners) size = std::max(size, length(c - corners[0]));
+    const double eps = 1e-9 * size;
+    const double tiny = 1e-12 * size * size;
+    // The patch cut line by line, each line cutting only the parts its segment meets (a
+    // footprint inside a patch makes 4 parts around it, not the 8 of its full lines), and
+    // every element part cut by a line exactly when the patch part it lies in is: the
+    // element parts then nest in the patch parts.
+    std::vector<CutPolygon> parts{patch}, next;
+    std::vector<std::vector<CutPolygon>> element_parts;
+    for (const auto& e : elements_) {
+      CutPolygon q;
+      for (int i = 0; i < e.second; ++i) q.push_back({lattice_.points[e.first[i]], lattice_.ids[e.first[i]]});
+      element_parts.push_back({std::move(q)});
+    }
+    std::vector<CutPolygon> enext;
+    for (const CutLine& line : lines_) {
+      next.clear();
+      std::vector<bool> was_cut;
+      for (const CutPolygon& part : parts) {
+        const bool meets = segment_meets(line, part, eps);
+        was_cut.push_back(meets);
+        if (meets) cut(part, line, eps, next);
+        else next.push_back(part);
+      }
+      bool any = false;
+      for (bool c : was_cut) any = any || c;
+      if (!any) continue;
+      for (auto& eps_list : element_parts) {
+        enext.clear();
+        for (const CutPolygon& ep : eps_list) {
+          Vec3 c;
+          polygon_area(ep, &c);
+          bool cut_here = false;
+          for (size_t k = 0; k < parts.size() && !cut_here; ++k)
+            if (was_cut[k] && inside(parts[k], c, normal_)) cut_here = true;
+          if (cut_here) cut(ep, line, eps, enext);
+          else enext.push_back(ep);
+        }
+        eps_list.swap(enext);
+      }
+      parts.swap(next);
+    }
+    for (const CutPolygon& part : parts) {
+      Vec3 c;
+      const double area = polygon_area(part, &c);
+      if (!(area > tiny)) continue;
+      if (hidden_at(c)) {
+        h_.hidden_area[static_cast<size_t>(surface_)] += area;
+        ++h_.hidden_pieces;
+        continue;
+      }
+      std::vector<Vec3> pc;
+      for (const CutPoint& x : part) pc.push_back(x.p);
+      begin_patch(std::move(pc));
+      for (const auto& eps_list : element_parts)
+        for (const CutPolygon& ep : eps_list) {
+          Vec3 ec;
+          if (polygon_area(ep, &ec) > tiny && inside(part, ec, normal_)) add_element(ep);
+        }
+      end_patch();
+      if (h_.patches.back().element_count == 0) h_.patches.pop_back();
+    }
+  }
+
   /// An element on lattice points `at` (counter-clockwise, `count` of them).
   void add_element(const std::array<long, 4>& at, int count) {
-    std::array<Vec3, 4> corners;
-    std::array<int, 4> ids;
+    CutPolygon q;
+    for (int i = 0; i < count; ++i) q.push_back({lattice_.points[at[i]], lattice_.ids[at[i]]});
+    add_element(q);
+  }
+
+  /// An element on the points of q (counter-clockwise); points made by a cut are welded.
+  void add_element(const CutPolygon& q) {
+    const int count = static_cast<int>(q.size());
+    std::array<Vec3, kMaxPieceCorners> corners;
+    std::array<int, kMaxPieceCorners> ids;
     for (int i = 0; i < count; ++i) {
-      corners[i] = lattice_.points[at[i]];
-      ids[i] = lattice_.ids[at[i]];
+      corners[i] = q[i].p;
+      ids[i] = q[i].id >= 0 ? q[i].id : surfaces_[surface_].weld(q[i].p);
     }
     Element e;
     e.vertices = surfaces_[surface_].add_face(ids.data(), corners.data(), count);
     e.normal = normal_;
-    // Fan from the first corner: exact for triangles, and for a convex quad the two
-    // triangles' area-weighted centroids give the quad's centroid.
+    // Fan from the first corner: exact for triangles, and for a convex polygon the
+    // triangles' area-weighted centroids give the polygon's centroid.
     Vec3 moment;
     for (int i = 1; i + 1 < count; ++i) {
       const double a = 0.5 * length(cross(corners[i] - corners[0], corners[i + 1] - corners[0]));
@@ -436,6 +650,9 @@ class HierarchyBuilder {
   Hierarchy& h_;
   std::vector<SurfaceBuilder> surfaces_;
   Lattice lattice_;  // reused from piece to piece
+  std::vector<std::pair<std::array<long, 4>, int>> elements_;  // of the patch being made
+  const detail::ContactSplitter::Contacts* contacts_ = nullptr;
+  std::vector<CutLine> lines_;  // contacts_' segments as lines
   int polygon_ = 0, surface_ = 0, material_ = 0;
   Vec3 normal_;
   Vec3 weighted_centroid_;
@@ -473,8 +690,13 @@ Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options) {
   Hierarchy h;
   h.options = resolve_options(scene, options);
 
+  // Each polygon's plan; its patches and elements are cut at the lines where other
+  // polygons touch or cross it (contacts.h), and its hidden parts dropped.
   std::vector<PolygonPlan> plans;
+  std::vector<detail::ContactSplitter::Contacts> contacts;
   plans.reserve(scene.polygons.size());
+  h.hidden_area.assign(scene.surfaces.size(), 0.0);
+  const detail::ContactSplitter splitter(scene, options.split_at_contacts);
   double total = 0, total_patches = 0;
   for (int i = 0; i < static_cast<int>(scene.polygons.size()); ++i) {
     const Polygon& p = scene.polygons[i];
@@ -488,8 +710,11 @@ Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options) {
     // have no elements to light; they are left out rather than made into NaN normals.
     if (detail::is_degenerate(p.vertices)) continue;
     plans.push_back(plan_polygon(scene, i, h.options));
-    total += plans.back().element_count();
-    total_patches += plans.back().patch_count();
+    contacts.push_back(options.split_at_contacts ? splitter.split(i) : detail::ContactSplitter::Contacts{});
+  }
+  for (const PolygonPlan& plan : plans) {
+    total += plan.element_count();
+    total_patches += plan.patch_count();
   }
   if (total > kMaxElements) {
     throw InputError(scene.source, 0,
@@ -504,8 +729,12 @@ Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options) {
   h.patches.reserve(static_cast<size_t>(total_patches));
   QuietOpenMeshErrors quiet;
   HierarchyBuilder builder(scene, h);
+  for (size_t k = 0; k < plans.size(); ++k) {
+    builder.set_contacts(contacts[k].pieces.empty() ? nullptr : &contacts[k]);
+    builder.add(plans[k]);
+  }
+  builder.set_contacts(nullptr);
   for (const PolygonPlan& plan : plans) {
-    builder.add(plan);
     auto add_triangle = [&](const Vec3& a, const Vec3& b, const Vec3& c) {
       h.triangle_vertices.insert(h.triangle_vertices.end(), {a, b, c});
       h.triangle_polygon.push_back(plan.polygon);
@@ -524,6 +753,7 @@ Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options) {
 Hierarchy build_input_triangulation(const Scene& scene) {
   MeshingOptions o;
   o.patch_size = o.element_size = 1e300;
+  o.split_at_contacts = false;
   return build_hierarchy(scene, o);
 }
 

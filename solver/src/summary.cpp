@@ -35,12 +35,15 @@ std::vector<SurfaceSummary> summarize_surfaces(const meshing::Scene& scene,
   }
   const double m2 = scene.meters_per_unit * scene.meters_per_unit;
   for (size_t s = 0; s < out.size(); ++s) {
+    // Hidden parts (meshing: no elements) count with radiosity 0 in the surface's mean and
+    // area; its reflectance and emission are its elements'.
+    const double hidden = s < hierarchy.hidden_area.size() ? hierarchy.hidden_area[s] : 0.0;
     if (area[s] > 0) {
       out[s].rho = out[s].rho / area[s];
       out[s].emission = out[s].emission / area[s];
-      out[s].radiosity = out[s].radiosity / area[s];
+      out[s].radiosity = out[s].radiosity / (area[s] + hidden);
     }
-    out[s].area_m2 = area[s] * m2;
+    out[s].area_m2 = (area[s] + hidden) * m2;
   }
   return out;
 }

@@ -10,6 +10,10 @@ namespace rad::meshing {
 struct MeshingOptions {
   double patch_size = 0;    ///< max patch edge, scene units; <= 0: derive from the scene
   double element_size = 0;  ///< max element edge, scene units; <= 0: derive (see resolve_options)
+  /// Cut patches and elements at the lines where other polygons touch or cross a polygon,
+  /// and drop the hidden parts (see build_hierarchy). Off only for code that needs the
+  /// input triangulation alone, and for comparisons.
+  bool split_at_contacts = true;
 };
 
 /// A planar convex element (triangle or quad): the unit that receives light and
@@ -50,6 +54,13 @@ struct Hierarchy {
   /// 3 vertex positions per triangle, and the input polygon of each triangle.
   std::vector<Vec3> triangle_vertices;
   std::vector<int> triangle_polygon;
+  /// Per surface: the area (scene units^2) of the pieces of its polygons that are hidden
+  /// -- against a coplanar polygon facing the other way, or facing into a solid (a floor
+  /// under a block, a wall's foot inside another wall): they have no patches or elements
+  /// (they receive and shoot nothing) but are counted in the surface reports with
+  /// radiosity 0. And how many such pieces there are.
+  std::vector<double> hidden_area;
+  int hidden_pieces = 0;
   MeshingOptions options;  ///< the sizes actually used
 };
 
@@ -68,8 +79,11 @@ MeshingOptions resolve_options(const Scene& scene, MeshingOptions options);
 /// patches of k^2 elements, with M and k from the longest edge over all the triangles of
 /// the polygon, so the polygon's element mesh has no cracks. Element normals are the
 /// polygon's Newell normal (for a polygon that is not planar, each triangle's own).
-/// Zero-area polygons produce no elements. Patches and elements come out in polygon
-/// order. Throws InputError for a self-intersecting polygon, out-of-range
+/// Zero-area polygons produce no elements. With options.split_at_contacts (the default)
+/// every polygon's patches and elements are then cut at the lines where other polygons
+/// touch or cross it, and the parts that face into a solid are dropped (hidden_area;
+/// docs/conventions.md, "Contacts and hidden parts"): a cut patch or element is a convex
+/// polygon of up to 16 corners. Patches and elements come out in polygon order. Throws InputError for a self-intersecting polygon, out-of-range
 /// material/surface indices, non-finite coordinates, or sizes that would make more than
 /// 1e8 elements.
 Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options);
