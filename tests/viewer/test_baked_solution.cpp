@@ -1,5 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/solve.h"
 #include "rad/viewer/baked_solution.h"
 #include "viewer_test_util.h"
 
@@ -139,4 +147,67 @@ TEST(ViewerBakedSolution, RejectsInconsistentInput) {
   Fixture h;
   h.hierarchy.elements[0].vertices[0] = 99;
   EXPECT_THROW(make_baked_solution(h.scene, h.hierarchy, h.solution, {}), std::invalid_argument);
+}
+
+// Across surfaces: a second floor group of the same material beside the first (sharing
+// the edge x = 4 through vertices of its own) is averaged with it there -- no seam where
+// one surface is split into several groups (issue 12: the Cornell ceiling) -- while a wall
+// of the same material meeting the floor at that edge (a crease) and the lamp (another
+// material) keep their own values.
+TEST(ViewerBakedSolution, CoplanarSurfacesOfOneMaterialMeetWithoutASeam) {
+  Fixture f;
+  f.scene.surfaces.push_back({"floor_b"});
+  f.scene.surfaces.push_back({"wall"});
+  auto& v = f.hierarchy.vertices;
+  v.insert(v.end(), {{4, 0, 0}, {6, 0, 0}, {6, 1, 0}, {4, 1, 0}});  // 10..13: floor_b
+  v.insert(v.end(), {{4, 0, 0}, {4, 1, 0}, {4, 1, 1}, {4, 0, 1}});  // 14..17: wall
+  f.hierarchy.vertex_surface.insert(f.hierarchy.vertex_surface.end(), {2, 2, 2, 2, 3, 3, 3, 3});
+  f.hierarchy.elements.push_back(quad({10, 11, 12, 13}, 2.0, 2, 0));
+  meshing::Element wall = quad({14, 15, 16, 17}, 1.0, 3, 0);
+  wall.normal = {-1, 0, 0};
+  f.hierarchy.elements.push_back(wall);
+  f.solution.radiosity.push_back({11, 12, 13});
+  f.solution.radiosity.push_back({50, 50, 50});
+  const BakedSolution s = make_baked_solution(f.scene, f.hierarchy, f.solution, {});
+  // x = 4: (3 * B_b + 2 * B_floor_b) / 5 on both sides.
+  const Rgb edge{(3 * 5 + 2 * 11) / 5.0, (3 * 6 + 2 * 12) / 5.0, (3 * 7 + 2 * 13) / 5.0};
+  expect_rgb(s.point_radiosity[2], edge, "floor at x = 4");
+  expect_rgb(s.point_radiosity[10], edge, "floor_b at x = 4");
+  expect_rgb(s.point_radiosity[3], edge, "floor at (4, 1)");
+  expect_rgb(s.point_radiosity[13], edge, "floor_b at (4, 1)");
+  expect_rgb(s.point_radiosity[11], {11, 12, 13}, "floor_b's far corner");
+  // The crease and the other material stay sharp.
+  expect_rgb(s.point_radiosity[14], {50, 50, 50}, "wall");
+  expect_rgb(s.point_radiosity[6], {100, 200, 300}, "lamp");
+}
+
+// The bundled Cornell box: its ceiling is four OBJ groups round the lamp, one material,
+// one plane. Every vertex the groups share (their corners round the lamp: the groups
+// split their common edges differently, so the other edge vertices are T-junctions, which
+// issue 12's conforming mesh has still to resolve) now has one value on all sides.
+TEST(ViewerBakedSolution, CornellCeilingGroupsAgreeWhereTheyShareVertices) {
+  meshing::Scene scene = meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
+  meshing::MeshingOptions opt;
+  opt.patch_size = 140;
+  opt.element_size = 35;  // coarse: a fast bake; the averaging does not depend on it
+  const meshing::Hierarchy h = meshing::build_hierarchy(scene, opt);
+  solver::SolverSettings settings;
+  const solver::Solution sol = solver::solve(scene, h, settings);
+  const BakedSolution s = make_baked_solution(scene, h, sol, {});
+  std::vector<int> ceiling(scene.surfaces.size(), 0);
+  for (size_t k = 0; k < scene.surfaces.size(); ++k) ceiling[k] = scene.surfaces[k].name.rfind("ceiling_", 0) == 0;
+  int shared = 0;
+  double worst = 0;
+  for (size_t a = 0; a < h.vertices.size(); ++a) {
+    if (!ceiling[static_cast<size_t>(h.vertex_surface[a])]) continue;
+    for (size_t b = a + 1; b < h.vertices.size(); ++b) {
+      if (!ceiling[static_cast<size_t>(h.vertex_surface[b])] || h.vertex_surface[b] == h.vertex_surface[a] ||
+          !(h.vertices[a] == h.vertices[b]))
+        continue;
+      ++shared;
+      worst = std::max(worst, std::abs(s.point_radiosity[a].r - s.point_radiosity[b].r) / s.point_radiosity[a].r);
+    }
+  }
+  EXPECT_GE(shared, 4);
+  EXPECT_EQ(worst, 0.0);
 }

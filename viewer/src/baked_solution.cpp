@@ -1,5 +1,6 @@
 #include "rad/viewer/baked_solution.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -66,6 +67,8 @@ BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hi
   const bool know_vertex_surface = hierarchy.vertex_surface.size() == n_points;
   std::vector<Rgb> weighted(n_points);
   std::vector<double> weight(n_points, 0.0);
+  std::vector<int> vertex_material(n_points, -1);
+  std::vector<meshing::Vec3> vertex_normal(n_points);
 
   for (std::size_t e = 0; e < n_elements; ++e) {
     const meshing::Element& el = hierarchy.elements[e];
@@ -87,12 +90,68 @@ BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hi
       // surface stays exactly uniform regardless of how unevenly it was split.
       weighted[static_cast<std::size_t>(v)] += solution.radiosity[e] * el.area;
       weight[static_cast<std::size_t>(v)] += el.area;
+      if (vertex_material[static_cast<std::size_t>(v)] < 0) {
+        vertex_material[static_cast<std::size_t>(v)] = el.material;
+        vertex_normal[static_cast<std::size_t>(v)] = el.normal;
+      }
     }
     out.cells.push_back(el.vertices);
     const meshing::Material& m = scene.materials[static_cast<std::size_t>(el.material)];
     out.cell_reflectance.push_back(m.rho);
     out.cell_emission.push_back(m.emission);
     out.cell_surface.push_back(el.surface);
+  }
+
+  // Across surfaces: vertices at the same position, of the same material, whose elements
+  // lie in one plane (normals within 1e-9) are averaged together, so that a surface split
+  // into several groups (the Cornell ceiling round its lamp) shows no seam along their
+  // shared edges; creases (other normals) and colour boundaries (other materials) stay
+  // sharp.
+  {
+    std::vector<std::size_t> order;
+    for (std::size_t v = 0; v < n_points; ++v)
+      if (weight[v] > 0) order.push_back(v);
+    auto less = [&](std::size_t a, std::size_t b) {
+      const meshing::Vec3 &p = out.points[a], &q = out.points[b];
+      if (p.x != q.x) return p.x < q.x;
+      if (p.y != q.y) return p.y < q.y;
+      if (p.z != q.z) return p.z < q.z;
+      return vertex_material[a] < vertex_material[b];
+    };
+    std::sort(order.begin(), order.end(), less);
+    std::vector<std::size_t> group, merged;
+    for (std::size_t i = 0; i < order.size();) {
+      std::size_t j = i + 1;
+      while (j < order.size() && out.points[order[j]] == out.points[order[i]] &&
+             vertex_material[order[j]] == vertex_material[order[i]])
+        ++j;
+      if (j - i > 1) {
+        // Within one position and material: merge those whose planes agree.
+        group.assign(order.begin() + static_cast<std::ptrdiff_t>(i), order.begin() + static_cast<std::ptrdiff_t>(j));
+        std::vector<bool> used(group.size(), false);
+        for (std::size_t a = 0; a < group.size(); ++a) {
+          if (used[a]) continue;
+          merged.assign(1, group[a]);
+          for (std::size_t b = a + 1; b < group.size(); ++b)
+            if (!used[b] && meshing::dot(vertex_normal[group[a]], vertex_normal[group[b]]) > 1 - 1e-9) {
+              used[b] = true;
+              merged.push_back(group[b]);
+            }
+          if (merged.size() < 2) continue;
+          Rgb sum{};
+          double w = 0;
+          for (std::size_t v : merged) {
+            sum += weighted[v];
+            w += weight[v];
+          }
+          for (std::size_t v : merged) {
+            weighted[v] = sum;
+            weight[v] = w;
+          }
+        }
+      }
+      i = j;
+    }
   }
 
   out.point_radiosity.resize(n_points);
