@@ -49,6 +49,12 @@ int ViewFactorsCommand::run() const {
   mopt.patch_size = a.patch_size;
   mopt.element_size = a.element_size;
   mopt = meshing::resolve_options(scene, mopt);
+  // View factors are geometry: a patch that straddles a contact gets its F right anyway
+  // (the visibility sees the partition), unlike a radiosity patch, which would shoot one
+  // averaged value from both sides. So no cutting at contacts -- it would only cost (the
+  // office: 1.4x the patches) -- and each surface's F and area are the whole surface's,
+  // the thermal definition (docs/conventions.md).
+  mopt.split_at_contacts = false;
   const meshing::Hierarchy h = meshing::build_hierarchy(scene, mopt);
   solver::FormFactorSettings ff;
   ff.method = solver::parse_form_factor_method(a.method);

@@ -196,3 +196,23 @@ TEST_F(ViewFactors, EnclosureCorrectionWritesAClosedReciprocalMatrix) {
 }
 
 }  // namespace
+
+// viewfactors keeps every surface whole where other surfaces stand on it (a block on the
+// floor): view factors are geometry, the visibility handles the contact, and a thermal
+// user's F row and area are the whole surface's -- not cut and not reduced by the hidden
+// foot the bake drops (docs/conventions.md, "Contacts and hidden parts").
+TEST_F(ViewFactors, SurfacesStayWholeUnderABlock) {
+  // A block 0.4 x 0.4 x 0.3 without a bottom, standing on the floor.
+  const fs::path scene = write_box(
+      "v 0.3 0.3 0\nv 0.7 0.3 0\nv 0.7 0.7 0\nv 0.3 0.7 0\nv 0.3 0.3 0.3\nv 0.7 0.3 0.3\nv 0.7 0.7 0.3\nv 0.3 0.7 0.3\n"
+      "g block\nf 13 14 15 16\nf 9 10 14 13\nf 10 11 15 14\nf 11 12 16 15\nf 12 9 13 16\n");
+  std::string out;
+  ASSERT_EQ(run_vf("viewfactors '" + scene.string() + "' -o '" + (dir_ / "F.csv").string() + "'", &out), 0) << out;
+  const Matrix m = parse_csv(slurp(dir_ / "F.csv"));
+  EXPECT_NEAR(m.area.at("floor"), 1.0, 1e-12);
+  EXPECT_EQ(out.find("hidden area"), std::string::npos) << out;
+  // The floor's foot under the block sees nothing: its row sums to 1 - 0.16 (+- the rays).
+  double sum = 0;
+  for (const auto& j : m.names) sum += m.F.at("floor").at(j);
+  EXPECT_NEAR(sum, 1.0 - 0.16, 2e-3);
+}
