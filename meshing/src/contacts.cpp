@@ -5,9 +5,8 @@
 // plane (an edge lying on it: a block's foot; a crossing: a wall through a floor). A's
 // outline and these segments go into one constrained Delaunay triangulation of A's
 // plane, with CGAL's exact intersections where segments cross; the triangles inside A,
-// flooded across unconstrained edges only, are the pieces. A piece is hidden when it
-// lies against a coplanar B that faces the other way, or when every ray from just in
-// front of it ends on the back of a surface (it faces into a solid).
+// flooded across unconstrained edges only, are the pieces. A piece is hidden when every
+// ray from just in front of it ends on the back of a surface (it faces into a solid).
 #include "contacts.h"
 
 #include <CGAL/AABB_traits.h>
@@ -176,9 +175,8 @@ ContactSplitter::Contacts ContactSplitter::split(int index) const {
   auto to2 = [&](const Vec3& p) { return P2(frame.x(p), frame.y(p)); };
   auto side = [&](const Vec3& p) { return dot(A.normal, p - frame.origin); };
 
-  // The segments other polygons leave in A's plane, and the coplanar ones facing away.
+  // The segments other polygons leave in A's plane.
   std::vector<std::pair<P2, P2>> cuts;
-  std::vector<std::vector<P2>> facing_away;
   for (size_t b = 0; b < I.info.size(); ++b) {
     const PolygonInfo& B = I.info[b];
     if (static_cast<int>(b) == index || !B.usable || !A.box.meets(B.box, tol)) continue;
@@ -189,7 +187,6 @@ ContactSplitter::Contacts ContactSplitter::split(int index) const {
       std::vector<P2> outline;
       for (const Vec3& x : bv) outline.push_back(to2(x));
       for (size_t k = 0; k < outline.size(); ++k) cuts.emplace_back(outline[k], outline[(k + 1) % outline.size()]);
-      if (dot(B.normal, A.normal) < 0) facing_away.push_back(std::move(outline));
       continue;
     }
     for (const auto& t : B.triangles) {
@@ -273,13 +270,11 @@ ContactSplitter::Contacts ContactSplitter::split(int index) const {
   }
   for (int r = 0; r < regions; ++r) {
     Piece& piece = pieces[static_cast<size_t>(r)];
-    // Hidden: against a coplanar polygon facing the other way (a point of the piece
-    // strictly inside it: the cuts make the piece all inside or all outside), or facing
-    // nothing but backs from its largest triangles' centroids.
+    // Hidden: facing nothing but backs from its largest triangles' centroids. (A coplanar
+    // polygon facing the other way is not enough: a two-sided plate is two such
+    // polygons, both seen.)
     auto& s = samples[static_cast<size_t>(r)];
     std::sort(s.begin(), s.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-    // (A coplanar polygon facing the other way is not enough by itself: a two-sided
-    // plate is two such polygons, both seen. Kept for the next step: facing_away.)
     {
       bool backs = true;
       for (size_t k = 0; k < s.size() && k < static_cast<size_t>(kHiddenPoints) && backs; ++k) {

@@ -13,10 +13,9 @@ namespace rad::meshing::detail {
 struct Piece {
   std::vector<std::array<Vec3, 3>> triangles;  ///< the piece, counter-clockwise
   double area = 0;
-  /// Receives and shoots nothing: it lies against a coplanar polygon facing the other
-  /// way (a block's foot on a floor), or everything its front sees is the back of a
-  /// surface (the floor inside a wall that stands on it, a partition's end inside another
-  /// wall).
+  /// Receives and shoots nothing: everything its front sees is the back of a surface
+  /// (the floor under a block or inside a wall that stands on it, a partition's end inside
+  /// another wall).
   bool hidden = false;
 };
 

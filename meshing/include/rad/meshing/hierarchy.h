@@ -55,8 +55,8 @@ struct Hierarchy {
   std::vector<Vec3> triangle_vertices;
   std::vector<int> triangle_polygon;
   /// Per surface: the area (scene units^2) of the pieces of its polygons that are hidden
-  /// -- against a coplanar polygon facing the other way, or facing into a solid (a floor
-  /// under a block, a wall's foot inside another wall): they have no patches or elements
+  /// -- facing into a solid (a floor under a block, a wall's foot inside another wall,
+  /// docs/conventions.md): they have no patches or elements
   /// (they receive and shoot nothing) but are counted in the surface reports with
   /// radiosity 0. And how many such pieces there are.
   std::vector<double> hidden_area;
