@@ -3,6 +3,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "polygon_geometry.h"
 
 #include "loader_common.h"
 #include "rad/meshing/input_error.h"
@@ -26,11 +31,73 @@ std::optional<double> meters_per_unit(const std::string& unit) {
   return std::nullopt;
 }
 
+void drop_duplicate_faces(Scene& scene) {
+  // Candidates share a rounded centroid (the grid 1e-6 of the scene's size: any two
+  // duplicates within it land in the same or a neighbouring cell; both are looked at).
+  std::vector<Vec3> all;
+  for (const Polygon& p : scene.polygons) all.insert(all.end(), p.vertices.begin(), p.vertices.end());
+  const double size = detail::bbox_diagonal(all);
+  if (!(size > 0) || !std::isfinite(size)) return;
+  const double tol = 1e-6 * size;
+  struct Key {
+    long long x, y, z;
+    bool operator<(const Key& o) const { return x != o.x ? x < o.x : (y != o.y ? y < o.y : z < o.z); }
+  };
+  std::map<Key, std::vector<size_t>> cells;
+  auto centroid = [](const Polygon& p) {
+    Vec3 c{0, 0, 0};
+    for (const Vec3& v : p.vertices) c += v;
+    return c / static_cast<double>(p.vertices.size());
+  };
+  // The same corners (each within tol of one of the other's), on the same side.
+  auto same = [&](const Polygon& a, const Polygon& b) {
+    if (a.vertices.size() != b.vertices.size()) return false;
+    for (const Vec3& v : a.vertices) {
+      bool found = false;
+      for (const Vec3& w : b.vertices) found = found || length(v - w) <= tol;
+      if (!found) return false;
+    }
+    return dot(detail::newell_vector(a.vertices), detail::newell_vector(b.vertices)) > 0;
+  };
+  std::vector<Polygon> kept;
+  kept.reserve(scene.polygons.size());
+  for (Polygon& p : scene.polygons) {
+    const Vec3 c = centroid(p);
+    const Key k{std::llround(c.x / tol / 4), std::llround(c.y / tol / 4), std::llround(c.z / tol / 4)};
+    const Polygon* twin = nullptr;
+    for (long long dx = -1; dx <= 1 && !twin; ++dx)
+      for (long long dy = -1; dy <= 1 && !twin; ++dy)
+        for (long long dz = -1; dz <= 1 && !twin; ++dz) {
+          const auto it = cells.find({k.x + dx, k.y + dy, k.z + dz});
+          if (it == cells.end()) continue;
+          for (size_t i : it->second)
+            if (same(kept[i], p)) {
+              twin = &kept[i];
+              break;
+            }
+        }
+    if (twin) {
+      const std::string where = p.file.empty() ? scene.source : p.file + ":" + std::to_string(p.line);
+      const std::string other = twin->file.empty() ? scene.source : twin->file + ":" + std::to_string(twin->line);
+      scene.warnings.push_back(where + ": face duplicates the one at " + other +
+                               " (same corners, same side: the two would z-fight); dropped");
+      continue;
+    }
+    cells[k].push_back(kept.size());
+    kept.push_back(std::move(p));
+  }
+  scene.polygons = std::move(kept);
+}
+
 Scene load_scene(const std::filesystem::path& path, const std::string& default_unit) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".toml") return detail::load_toml_scene(path);
+  if (ext == ".toml") {
+    Scene scene = detail::load_toml_scene(path);
+    drop_duplicate_faces(scene);
+    return scene;
+  }
   if (ext != ".obj") {
     throw InputError(path.string(), 0,
                      "unsupported scene format '" + path.extension().string() +
@@ -46,6 +113,7 @@ Scene load_scene(const std::filesystem::path& path, const std::string& default_u
   scene.unit = default_unit;
   scene.meters_per_unit = *mpu;
   load_obj(path, scene, nullptr);
+  drop_duplicate_faces(scene);
   validate_scene(scene);
   return scene;
 }

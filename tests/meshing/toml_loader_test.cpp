@@ -135,10 +135,12 @@ TEST(MeshingToml, MeshPathsAreRelativeToTheSceneFile) {
 TEST(MeshingToml, NameClashesAcrossDifferentFiles) {
   ScratchDir dir;
   dir.write("a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\ng wall\nf 1 2 3\n");
-  dir.write("b.obj", "v 0 0 1\nv 1 0 1\nv 0 1 1\ng wall\nf 1 2 3\ng wall\nf 1 2 3\n");
+  // (Faces apart, and the second copy of b.obj moved: a face modelled twice in one place
+  // would be dropped as a duplicate.)
+  dir.write("b.obj", "v 0 0 1\nv 1 0 1\nv 0 1 1\nv 0 0 2\nv 1 0 2\nv 0 1 2\ng wall\nf 1 2 3\ng wall\nf 4 5 6\n");
   const fs::path p = dir.write("s.toml",
                                "[[mesh]]\nfile = \"a.obj\"\n[[mesh]]\nfile = \"b.obj\"\n"
-                               "[[mesh]]\nfile = \"b.obj\"\n");
+                               "[[mesh]]\nfile = \"b.obj\"\ntranslate = [0, 0, 5]\n");
   const Scene s = load_scene(p);
   ASSERT_EQ(s.surfaces.size(), 3u);
   EXPECT_EQ(s.surfaces[0].name, "wall");
@@ -147,6 +149,30 @@ TEST(MeshingToml, NameClashesAcrossDifferentFiles) {
   EXPECT_EQ(s.polygons[1].surface, 1);
   EXPECT_EQ(s.polygons[2].surface, 1);  // the same name within one file: one surface
   EXPECT_EQ(s.polygons[3].surface, 2);
+}
+
+// A face modelled twice (the same mesh placed twice in one place, or a face repeated in
+// a file) would z-fight and double the surface: the later copy is dropped with a warning
+// naming both lines. The same face turned over (a two-sided plate) is kept.
+TEST(MeshingToml, DuplicateFacesAreDroppedWithAWarning) {
+  ScratchDir dir;
+  dir.write("a.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\ng top\nf 1 2 3 4\ng bottom\nf 1 4 3 2\ng again\nf 2 3 4 1\n");
+  const fs::path p = dir.write("s.toml", "[[mesh]]\nfile = \"a.obj\"\n[[mesh]]\nfile = \"a.obj\"\n");
+  const Scene s = load_scene(p);
+  ASSERT_EQ(s.polygons.size(), 2u);  // top and bottom of the first copy
+  EXPECT_EQ(s.polygons[0].line, 6);
+  EXPECT_EQ(s.polygons[1].line, 8);
+  ASSERT_EQ(s.warnings.size(), 4u);  // line 10 of the first copy, all three of the second
+  const std::string a = (dir.path() / "a.obj").string();
+  EXPECT_EQ(s.warnings[0], a + ":10: face duplicates the one at " + a +
+                               ":6 (same corners, same side: the two would z-fight); dropped");
+  EXPECT_NE(s.warnings[1].find(":6: face duplicates the one at "), std::string::npos) << s.warnings[1];
+  // Within 1e-6 of the scene's size counts as the same corner; 1e-4 does not.
+  dir.write("b.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1e-4\nv 1 0 1e-4\nv 1 1 1e-4\nv 0 1 1e-4\n"
+                     "f 1 2 3 4\nf 5 6 7 8\n");
+  const Scene t = load_scene(dir.write("t.toml", "[[mesh]]\nfile = \"b.obj\"\n"));
+  EXPECT_EQ(t.polygons.size(), 2u);
+  EXPECT_TRUE(t.warnings.empty());
 }
 
 TEST(MeshingToml, DifferentMaterialsOfTheSameNameStayApart) {

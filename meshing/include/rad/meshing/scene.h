@@ -77,9 +77,16 @@ struct Scene {
 std::optional<double> meters_per_unit(const std::string& unit);
 
 /// Reads a `.toml` scene file or a bare `.obj` (with its `.mtl`). Throws InputError
-/// naming the file and line on any problem; degenerate (zero-area) faces are dropped
-/// and reported in Scene::warnings. `default_unit` applies to a bare OBJ.
+/// naming the file and line on any problem; degenerate (zero-area) faces and faces that
+/// duplicate an earlier one (drop_duplicate_faces) are dropped and reported in
+/// Scene::warnings. `default_unit` applies to a bare OBJ.
 Scene load_scene(const std::filesystem::path& path, const std::string& default_unit = "m");
+
+/// Drops every polygon whose corners all lie within 1e-6 of the scene's size of an
+/// earlier polygon's corners, on the same side (a face modelled twice: the two would
+/// z-fight in a render and double the surface in the solve), with a warning naming both
+/// lines. The same face on the other side (a two-sided plate) is kept.
+void drop_duplicate_faces(Scene& scene);
 
 /// Reads an OBJ file (and the MTL files it names) into `scene`, applying `transform`
 /// (row-major 3x4 affine, applied to every vertex; nullptr: identity) as it goes. A
