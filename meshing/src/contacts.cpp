@@ -24,7 +24,6 @@
 #include <iterator>
 
 #include "polygon_geometry.h"
-#include "triangulate.h"
 
 namespace rad::meshing::detail {
 namespace {
@@ -66,7 +65,7 @@ struct Box3 {
 };
 
 struct PolygonInfo {
-  bool usable = false;  // non-degenerate, finite
+  bool usable = false;  // non-degenerate, finite, triangulated
   bool planar = false;
   Vec3 normal;          // unit Newell normal
   double size = 0;      // bounding-box diagonal
@@ -84,32 +83,22 @@ struct ContactSplitter::Impl {
   Tree tree;
   double scene_size = 0;
 
-  explicit Impl(const Scene& s) : scene(s) {
+  Impl(const Scene& s, const std::vector<PolygonShape>& shapes) : scene(s) {
     info.resize(scene.polygons.size());
     std::vector<Vec3> all;
-    for (size_t i = 0; i < scene.polygons.size(); ++i) {
+    for (size_t i = 0; i < scene.polygons.size() && i < shapes.size(); ++i) {
+      if (!shapes[i].usable) continue;
       const std::vector<Vec3>& v = scene.polygons[i].vertices;
       PolygonInfo& p = info[i];
-      bool finite = v.size() >= 3;
-      for (const Vec3& x : v) finite = finite && is_finite(x);
-      if (!finite || is_degenerate(v)) continue;
-      p.normal = normalized(newell_vector(v));
-      p.planar = is_planar(v, p.normal);
+      p.usable = true;
+      p.normal = shapes[i].normal;
+      p.planar = shapes[i].planar;
+      p.triangles = shapes[i].triangles;
       p.size = bbox_diagonal(v);
       for (const Vec3& x : v) {
         p.box.grow(x);
         all.push_back(x);
       }
-      if (v.size() == 3 || (v.size() == 4 && p.planar && is_strictly_convex(v, p.normal))) {
-        for (size_t k = 1; k + 1 < v.size(); ++k) p.triangles.push_back({v[0], v[k], v[k + 1]});
-      } else {
-        try {
-          for (const auto& t : triangulate_polygon(v, p.normal)) p.triangles.push_back({v[t[0]], v[t[1]], v[t[2]]});
-        } catch (const TriangulationError&) {
-          continue;  // build_hierarchy reports it, with the file and line
-        }
-      }
-      p.usable = true;
       for (const auto& t : p.triangles) {
         triangles.emplace_back(K::Point_3(t[0].x, t[0].y, t[0].z), K::Point_3(t[1].x, t[1].y, t[1].z),
                                K::Point_3(t[2].x, t[2].y, t[2].z));
@@ -160,8 +149,8 @@ struct ContactSplitter::Impl {
   }
 };
 
-ContactSplitter::ContactSplitter(const Scene& scene, bool enabled)
-    : impl_(enabled ? std::make_unique<Impl>(scene) : nullptr) {}
+ContactSplitter::ContactSplitter(const Scene& scene, const std::vector<PolygonShape>& shapes)
+    : impl_(shapes.empty() ? nullptr : std::make_unique<Impl>(scene, shapes)) {}
 ContactSplitter::~ContactSplitter() = default;
 
 ContactSplitter::Contacts ContactSplitter::split(int index) const {

@@ -19,14 +19,25 @@ struct Piece {
   bool hidden = false;
 };
 
+/// What the splitter needs of an input polygon, as the hierarchy planned it: usable (not
+/// degenerate), its unit normal, whether it is planar, and its triangles
+/// (counter-clockwise about the normal: the visibility's triangulation).
+struct PolygonShape {
+  bool usable = false;
+  Vec3 normal;
+  bool planar = false;
+  std::vector<std::array<Vec3, 3>> triangles;
+};
+
 /// Finds, for every input polygon, the segments where another polygon meets it: the
 /// outline of a coplanar polygon lying on it, an edge lying on it, or the line where a
 /// polygon passes through it (exact predicates and intersections: CGAL's constrained
 /// triangulation in the polygon's plane).
 class ContactSplitter {
  public:
-  /// `enabled` false: split() finds nothing, and nothing is set up.
-  explicit ContactSplitter(const Scene& scene, bool enabled = true);
+  /// `shapes`: one per polygon of the scene; none (empty): split() finds nothing, and
+  /// nothing is set up.
+  ContactSplitter(const Scene& scene, const std::vector<PolygonShape>& shapes);
   ~ContactSplitter();
   ContactSplitter(const ContactSplitter&) = delete;
   ContactSplitter& operator=(const ContactSplitter&) = delete;

@@ -217,6 +217,13 @@ struct PolygonPlan {
   throw InputError(p.file, p.line, message);
 }
 
+/// The plan's polygon as triangles, counter-clockwise: a quad as two (0 1 2, 0 2 3), what
+/// the visibility and the contact pre-pass see.
+std::vector<std::array<Vec3, 3>> plan_triangles(const PolygonPlan& plan) {
+  if (!plan.is_quad) return plan.triangles;
+  return {{plan.quad[0], plan.quad[1], plan.quad[2]}, {plan.quad[0], plan.quad[2], plan.quad[3]}};
+}
+
 /// Sizes a plan that holds its quad or its triangles.
 void size_plan(PolygonPlan& plan, const MeshingOptions& options) {
   if (plan.is_quad) {
@@ -443,7 +450,9 @@ class HierarchyBuilder {
     Vec3 a, b;
   };
 
-  static double polygon_area(const CutPolygon& q, Vec3* centroid = nullptr) {
+  // Area of the convex polygon q by the fan from its first corner, and its centroid (the
+  // fan triangles' area-weighted centroids): exact for triangles and convex polygons.
+  static double fan_area(const CutPolygon& q, Vec3* centroid = nullptr) {
     double area = 0;
     Vec3 moment;
     for (size_t i = 1; i + 1 < q.size(); ++i) {
@@ -577,7 +586,7 @@ class HierarchyBuilder {
         enext.clear();
         for (const CutPolygon& ep : eps_list) {
           Vec3 c;
-          polygon_area(ep, &c);
+          fan_area(ep, &c);
           bool cut_here = false;
           for (size_t k = 0; k < parts.size() && !cut_here; ++k)
             if (was_cut[k] && inside(parts[k], c, normal_)) cut_here = true;
@@ -590,7 +599,7 @@ class HierarchyBuilder {
     }
     for (const CutPolygon& part : parts) {
       Vec3 c;
-      const double area = polygon_area(part, &c);
+      const double area = fan_area(part, &c);
       if (!(area > tiny)) continue;
       if (hidden_at(c)) {
         h_.hidden_area[static_cast<size_t>(surface_)] += area;
@@ -603,7 +612,7 @@ class HierarchyBuilder {
       for (const auto& eps_list : element_parts)
         for (const CutPolygon& ep : eps_list) {
           Vec3 ec;
-          if (polygon_area(ep, &ec) > tiny && inside(part, ec, normal_)) add_element(ep);
+          if (fan_area(ep, &ec) > tiny && inside(part, ec, normal_)) add_element(ep);
         }
       end_patch();
       if (h_.patches.back().element_count == 0) h_.patches.pop_back();
@@ -629,15 +638,7 @@ class HierarchyBuilder {
     Element e;
     e.vertices = surfaces_[surface_].add_face(ids.data(), corners.data(), count);
     e.normal = normal_;
-    // Fan from the first corner: exact for triangles, and for a convex polygon the
-    // triangles' area-weighted centroids give the polygon's centroid.
-    Vec3 moment;
-    for (int i = 1; i + 1 < count; ++i) {
-      const double a = 0.5 * length(cross(corners[i] - corners[0], corners[i + 1] - corners[0]));
-      e.area += a;
-      moment += (corners[0] + corners[i] + corners[i + 1]) * (a / 3);
-    }
-    e.centroid = e.area > 0 ? moment / e.area : corners[0];
+    e.area = fan_area(q, &e.centroid);
     e.patch = static_cast<int>(h_.patches.size()) - 1;
     e.polygon = polygon_;
     e.surface = surface_;
@@ -693,10 +694,8 @@ Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options) {
   // Each polygon's plan; its patches and elements are cut at the lines where other
   // polygons touch or cross it (contacts.h), and its hidden parts dropped.
   std::vector<PolygonPlan> plans;
-  std::vector<detail::ContactSplitter::Contacts> contacts;
   plans.reserve(scene.polygons.size());
   h.hidden_area.assign(scene.surfaces.size(), 0.0);
-  const detail::ContactSplitter splitter(scene, options.split_at_contacts);
   double total = 0, total_patches = 0;
   for (int i = 0; i < static_cast<int>(scene.polygons.size()); ++i) {
     const Polygon& p = scene.polygons[i];
@@ -710,8 +709,17 @@ Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options) {
     // have no elements to light; they are left out rather than made into NaN normals.
     if (detail::is_degenerate(p.vertices)) continue;
     plans.push_back(plan_polygon(scene, i, h.options));
-    contacts.push_back(options.split_at_contacts ? splitter.split(i) : detail::ContactSplitter::Contacts{});
   }
+  std::vector<detail::PolygonShape> shapes;
+  if (options.split_at_contacts) {
+    shapes.resize(scene.polygons.size());
+    for (const PolygonPlan& plan : plans)
+      shapes[static_cast<size_t>(plan.polygon)] = {true, plan.normal, plan.planar, plan_triangles(plan)};
+  }
+  const detail::ContactSplitter splitter(scene, shapes);
+  std::vector<detail::ContactSplitter::Contacts> contacts;
+  contacts.reserve(plans.size());
+  for (const PolygonPlan& plan : plans) contacts.push_back(splitter.split(plan.polygon));
   for (const PolygonPlan& plan : plans) {
     total += plan.element_count();
     total_patches += plan.patch_count();
@@ -734,18 +742,11 @@ Hierarchy build_hierarchy(const Scene& scene, const MeshingOptions& options) {
     builder.add(plans[k]);
   }
   builder.set_contacts(nullptr);
-  for (const PolygonPlan& plan : plans) {
-    auto add_triangle = [&](const Vec3& a, const Vec3& b, const Vec3& c) {
-      h.triangle_vertices.insert(h.triangle_vertices.end(), {a, b, c});
+  for (const PolygonPlan& plan : plans)
+    for (const auto& t : plan_triangles(plan)) {
+      h.triangle_vertices.insert(h.triangle_vertices.end(), {t[0], t[1], t[2]});
       h.triangle_polygon.push_back(plan.polygon);
-    };
-    if (plan.is_quad) {
-      add_triangle(plan.quad[0], plan.quad[1], plan.quad[2]);
-      add_triangle(plan.quad[0], plan.quad[2], plan.quad[3]);
-    } else {
-      for (const auto& t : plan.triangles) add_triangle(t[0], t[1], t[2]);
     }
-  }
   builder.finish();
   return h;
 }
