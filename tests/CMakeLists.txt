@@ -18,3 +18,12 @@ add_subdirectory(solver)
 add_subdirectory(viewer)
 add_subdirectory(integration)
 add_subdirectory(cli)
+
+# scripts/compare-viewfactors (a Python script): where python3 is installed.
+find_program(RAD_PYTHON3 python3)
+if(RAD_PYTHON3)
+  add_test(NAME Scripts.CompareViewfactors
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/compare_viewfactors_test.sh
+            ${PROJECT_SOURCE_DIR}/scripts/compare-viewfactors)
+  set_tests_properties(Scripts.CompareViewfactors PROPERTIES FAIL_REGULAR_EXPRESSION "FAIL")
+endif()
