@@ -1,5 +1,6 @@
 rad_module(viewer
   src/baked_solution.cpp
+  src/display_mesh.cpp
   src/solution_io.cpp
   src/tone_map.cpp
   src/render.cpp

@@ -430,32 +430,6 @@ Rgb reflected(const Scene& scene, const Hierarchy& h, const solver::Solution& so
   return sol.radiosity[e] - scene.materials[static_cast<std::size_t>(h.elements[e].material)].emission;
 }
 
-// Linear interpolation of vertex values at p over the fan triangles (v0, vk, vk+1) of
-// element e: the triangle that contains p, else the nearest one with p clamped into it.
-Rgb interpolate(const Hierarchy& h, std::size_t e, const Vec3& p, const std::vector<Rgb>& vertex_value) {
-  const auto& vs = h.elements[e].vertices;
-  double best_min = -1e300;
-  Rgb best{};
-  for (std::size_t k = 1; k + 1 < vs.size(); ++k) {
-    const auto ia = static_cast<std::size_t>(vs[0]), ib = static_cast<std::size_t>(vs[k]),
-               ic = static_cast<std::size_t>(vs[k + 1]);
-    const Vec3 a = h.vertices[ia], b = h.vertices[ib], c = h.vertices[ic];
-    const Vec3 v0 = b - a, v1 = c - a, v2 = p - a;
-    const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
-    const double den = d00 * d11 - d01 * d01;
-    if (!(den > 0)) continue;
-    double wb = (d11 * d20 - d01 * d21) / den, wc = (d00 * d21 - d01 * d20) / den, wa = 1 - wb - wc;
-    const double lowest = std::min({wa, wb, wc});
-    if (lowest <= best_min) continue;
-    best_min = lowest;
-    wa = std::max(wa, 0.0), wb = std::max(wb, 0.0), wc = std::max(wc, 0.0);
-    const double sum = wa + wb + wc;
-    best = (vertex_value[ia] * wa + vertex_value[ib] * wb + vertex_value[ic] * wc) / sum;
-    if (lowest >= 0) break;
-  }
-  return best;
-}
-
 struct Measures {
   std::vector<Rgb> surface_mean;   // per Scene::surfaces, area-weighted mean of B - E
   std::vector<double> surface_area;
@@ -475,25 +449,17 @@ Measures measure(const Scene& scene, const Hierarchy& h, const solver::Solution&
   for (std::size_t s = 0; s < m.surface_mean.size() && s < h.hidden_area.size(); ++s) m.surface_area[s] += h.hidden_area[s];
   for (std::size_t s = 0; s < m.surface_mean.size(); ++s)
     if (m.surface_area[s] > 0) m.surface_mean[s] = m.surface_mean[s] / m.surface_area[s];
-  // Vertex values as the .vtp and the renderer have them: the area-weighted mean of the
-  // elements around the vertex (vertices are welded within a surface), interpolated
-  // linearly over the element's fan triangles -- what a viewer shows, and second-order
-  // accurate where the piecewise-constant element value is only first-order.
-  std::vector<Rgb> vertex_sum(h.vertices.size());
-  std::vector<double> vertex_area(h.vertices.size(), 0.0);
-  for (std::size_t e = 0; e < h.elements.size(); ++e) {
-    const Rgb r = reflected(scene, h, sol, e) * h.elements[e].area;
-    for (int v : h.elements[e].vertices) {
-      vertex_sum[static_cast<std::size_t>(v)] += r;
-      vertex_area[static_cast<std::size_t>(v)] += h.elements[e].area;
-    }
-  }
-  for (std::size_t v = 0; v < vertex_sum.size(); ++v)
-    if (vertex_area[v] > 0) vertex_sum[v] = vertex_sum[v] / vertex_area[v];
+  // Values as the .vtp and the renderer show them (viewer::make_baked_solution: the
+  // conforming display mesh, one value per vertex and shading class), interpolated over
+  // the triangles the renderer draws -- second-order accurate where the piecewise-constant
+  // element value is only first-order.
+  solver::Solution shown = sol;
+  for (std::size_t e = 0; e < h.elements.size(); ++e) shown.radiosity[e] = reflected(scene, h, sol, e);
+  const viewer::BakedSolution baked = viewer::make_baked_solution(scene, h, shown, {});
   const std::vector<int> where = locate_samples(h, pts);
   m.point_value.assign(pts.position.size(), Rgb{});
   for (std::size_t i = 0; i < where.size(); ++i)
-    if (where[i] >= 0) m.point_value[i] = interpolate(h, static_cast<std::size_t>(where[i]), pts.position[i], vertex_sum);
+    if (where[i] >= 0) m.point_value[i] = viewer::displayed_radiosity(baked, static_cast<std::size_t>(where[i]), pts.position[i]);
   return m;
 }
 

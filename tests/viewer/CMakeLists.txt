@@ -9,6 +9,7 @@ rad_test(test_viewer
   SOURCES
     test_tone_map.cpp
     test_baked_solution.cpp
+    test_display_mesh.cpp
     test_solution_io.cpp
     test_export_ply.cpp
     test_image_io.cpp

@@ -71,18 +71,24 @@ void expect_rgb(const Rgb& got, const Rgb& want, const char* what) {
 
 }  // namespace
 
-TEST(ViewerBakedSolution, PointAveragesAreAreaWeightedWithinOneSurface) {
+TEST(ViewerBakedSolution, PointAveragesWithinOneSurface) {
   Fixture f;
   const BakedSolution s = make_baked_solution(f.scene, f.hierarchy, f.solution, {});
-  ASSERT_EQ(s.point_radiosity.size(), 10u);
+  // The lamp's corner (2, 1, 0) lies inside the floor's edge (4,1)-(1,1): inserted there
+  // (display_mesh.h) as point 10, with the floor's own value there, 1/3 of the way
+  // from (4, 1) to (1, 1): (5, 6, 7) / 3 + (3, 4, 5) * 2 / 3.
+  ASSERT_EQ(s.point_radiosity.size(), 11u);
+  EXPECT_EQ(s.points[10], (Vec3{2, 1, 0}));
+  expect_rgb(s.point_radiosity[10], {11.0 / 3, 14.0 / 3, 17.0 / 3}, "v10");
   // Corners touched by one element keep its value.
   expect_rgb(s.point_radiosity[0], {1, 2, 3}, "v0");
   expect_rgb(s.point_radiosity[5], {1, 2, 3}, "v5");
   expect_rgb(s.point_radiosity[2], {5, 6, 7}, "v2");
   expect_rgb(s.point_radiosity[3], {5, 6, 7}, "v3");
-  // The shared edge: (1 * B_a + 3 * B_b) / 4, not the plain mean (3, 4, 5).
-  expect_rgb(s.point_radiosity[1], {4, 5, 6}, "v1");
-  expect_rgb(s.point_radiosity[4], {4, 5, 6}, "v4");
+  // The shared edge: both elements span 90 degrees there, so the mean (3, 4, 5) whatever
+  // their areas (1 and 3) -- the weighting is by angle (DisplayMesh.AnglesWeighTheAverage).
+  expect_rgb(s.point_radiosity[1], {3, 4, 5}, "v1");
+  expect_rgb(s.point_radiosity[4], {3, 4, 5}, "v4");
   // The lamp's corner at the same place keeps the lamp's value: no bleeding across surfaces.
   expect_rgb(s.point_radiosity[6], {100, 200, 300}, "v6");
   expect_rgb(s.point_radiosity[8], {100, 200, 300}, "v8");
@@ -93,15 +99,21 @@ TEST(ViewerBakedSolution, AveragesStayWithinSurfaceEvenIfAVertexWereShared) {
   Fixture f;
   f.hierarchy.elements[2].vertices = {4, 7, 8, 9};  // lamp now uses the floor's vertex 4
   const BakedSolution s = make_baked_solution(f.scene, f.hierarchy, f.solution, {});
-  expect_rgb(s.point_radiosity[4], {4, 5, 6}, "v4");
+  expect_rgb(s.point_radiosity[4], {3, 4, 5}, "v4");
+  // The lamp got a copy of the point with its own value.
+  EXPECT_NE(s.cells[2][0], 4);
+  expect_rgb(s.point_radiosity[static_cast<size_t>(s.cells[2][0])], {100, 200, 300}, "lamp's copy");
 }
 
 TEST(ViewerBakedSolution, CellsValuesNamesCamerasUnit) {
   Fixture f;
   const BakedSolution s = make_baked_solution(f.scene, f.hierarchy, f.solution, {});
-  EXPECT_EQ(s.points, f.hierarchy.vertices);
+  ASSERT_EQ(s.points.size(), f.hierarchy.vertices.size() + 1);
+  EXPECT_TRUE(std::equal(f.hierarchy.vertices.begin(), f.hierarchy.vertices.end(), s.points.begin()));
   ASSERT_EQ(s.cells.size(), 3u);
-  EXPECT_EQ(s.cells[1], (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_EQ(s.cells[0], (std::vector<int>{0, 1, 4, 5}));
+  EXPECT_EQ(s.cells[1], (std::vector<int>{1, 2, 3, 10, 4}));  // the lamp's corner inserted
+  EXPECT_EQ(s.cells[2], (std::vector<int>{6, 7, 8, 9}));
   expect_rgb(s.cell_radiosity[1], {5, 6, 7}, "B");
   expect_rgb(s.cell_reflectance[0], {0.5, 0.6, 0.7}, "rho");
   expect_rgb(s.cell_reflectance[2], {0.1, 0.1, 0.1}, "rho lamp");
@@ -169,8 +181,8 @@ TEST(ViewerBakedSolution, CoplanarSurfacesOfOneMaterialMeetWithoutASeam) {
   f.solution.radiosity.push_back({11, 12, 13});
   f.solution.radiosity.push_back({50, 50, 50});
   const BakedSolution s = make_baked_solution(f.scene, f.hierarchy, f.solution, {});
-  // x = 4: (3 * B_b + 2 * B_floor_b) / 5 on both sides.
-  const Rgb edge{(3 * 5 + 2 * 11) / 5.0, (3 * 6 + 2 * 12) / 5.0, (3 * 7 + 2 * 13) / 5.0};
+  // x = 4: (B_b + B_floor_b) / 2 on both sides (90 degrees each).
+  const Rgb edge{8, 9, 10};
   expect_rgb(s.point_radiosity[2], edge, "floor at x = 4");
   expect_rgb(s.point_radiosity[10], edge, "floor_b at x = 4");
   expect_rgb(s.point_radiosity[3], edge, "floor at (4, 1)");
@@ -179,35 +191,4 @@ TEST(ViewerBakedSolution, CoplanarSurfacesOfOneMaterialMeetWithoutASeam) {
   // The crease and the other material stay sharp.
   expect_rgb(s.point_radiosity[14], {50, 50, 50}, "wall");
   expect_rgb(s.point_radiosity[6], {100, 200, 300}, "lamp");
-}
-
-// The bundled Cornell box: its ceiling is four OBJ groups round the lamp, one material,
-// one plane. Every vertex the groups share (their corners round the lamp: the groups
-// split their common edges differently, so the other edge vertices are T-junctions, which
-// issue 12's conforming mesh has still to resolve) now has one value on all sides.
-TEST(ViewerBakedSolution, CornellCeilingGroupsAgreeWhereTheyShareVertices) {
-  meshing::Scene scene = meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
-  meshing::MeshingOptions opt;
-  opt.patch_size = 140;
-  opt.element_size = 35;  // coarse: a fast bake; the averaging does not depend on it
-  const meshing::Hierarchy h = meshing::build_hierarchy(scene, opt);
-  solver::SolverSettings settings;
-  const solver::Solution sol = solver::solve(scene, h, settings);
-  const BakedSolution s = make_baked_solution(scene, h, sol, {});
-  std::vector<int> ceiling(scene.surfaces.size(), 0);
-  for (size_t k = 0; k < scene.surfaces.size(); ++k) ceiling[k] = scene.surfaces[k].name.rfind("ceiling_", 0) == 0;
-  int shared = 0;
-  double worst = 0;
-  for (size_t a = 0; a < h.vertices.size(); ++a) {
-    if (!ceiling[static_cast<size_t>(h.vertex_surface[a])]) continue;
-    for (size_t b = a + 1; b < h.vertices.size(); ++b) {
-      if (!ceiling[static_cast<size_t>(h.vertex_surface[b])] || h.vertex_surface[b] == h.vertex_surface[a] ||
-          !(h.vertices[a] == h.vertices[b]))
-        continue;
-      ++shared;
-      worst = std::max(worst, std::abs(s.point_radiosity[a].r - s.point_radiosity[b].r) / s.point_radiosity[a].r);
-    }
-  }
-  EXPECT_GE(shared, 4);
-  EXPECT_EQ(worst, 0.0);
 }

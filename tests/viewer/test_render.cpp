@@ -5,8 +5,13 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
 
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/solve.h"
 #include "rad/viewer/render.h"
 #include "rad/viewer/tone_map.h"
 #include "viewer_test_util.h"
@@ -307,4 +312,115 @@ VIEWER_RENDER_TEST(NearerSurfaceHidesFartherInEveryChannel) {
   EXPECT_NEAR(im.rgb[c * 3 + 2], 3.0, 1e-5);
   const std::size_t edge = at(im, 2, 16);  // outside the near square, on the far one
   EXPECT_NEAR(im.rgb[edge * 3 + 0], 7.0, 1e-5);
+}
+
+namespace {
+
+// The bundled Cornell box baked at its own settings (80 mm patches, 20 mm elements).
+const BakedSolution& cornell_bake() {
+  static const BakedSolution s = [] {
+    const meshing::Scene scene =
+        meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
+    meshing::MeshingOptions opt;
+    opt.patch_size = scene.settings.patch_size.value_or(80);
+    opt.element_size = scene.settings.element_size.value_or(20);
+    const meshing::Hierarchy h = meshing::build_hierarchy(scene, opt);
+    solver::SolverSettings settings;
+    settings.tolerance = 1e-4;
+    return make_baked_solution(scene, h, solver::solve(scene, h, settings), {});
+  }();
+  return s;
+}
+
+double luminance(const Image& im, int row, int col) {
+  const std::size_t p = at(im, col, row);
+  return im.rgb[p * 3] + im.rgb[p * 3 + 1] + im.rgb[p * 3 + 2];
+}
+
+}  // namespace
+
+// Issue 12: the Cornell ceiling is four OBJ groups round the lamp, meshed each on its own
+// lattice; the render showed a 4-7% brightness step along z = 227 and z = 332 where they
+// meet. Looking straight up at the ceiling (x to the right, z up the picture), the step
+// across each seam (between the two pixel rows either side of it) is no larger than the
+// steepest pixel-to-pixel change a few rows away on either side: the brightness is
+// continuous there.
+VIEWER_RENDER_TEST(CornellCeilingHasNoSeamWhereItsGroupsMeet) {
+  const BakedSolution& s = cornell_bake();
+  RenderOptions o;
+  o.camera.eye = {278, 400, 279.6};  // above the tall block (330 mm)
+  o.camera.look_at = {278, 548.8, 279.6};
+  o.camera.up = {0, 0, 1};
+  o.camera.fov_deg = 120;
+  o.width = o.height = 512;
+  const Image im = render(s, o);
+  const double d = (548.8 - 400) * std::sqrt(3.0);  // tan(60 deg): the picture spans x, z = 278/279.6 +- d
+  auto row_of_z = [&](double z) { return (1 - (z - 279.6) / d) * o.height / 2 - 0.5; };
+  auto x_of_col = [&](int j) { return 278 + d * (2 * (j + 0.5) / o.width - 1); };
+  double worst_excess = -1, worst_step = 0;
+  int columns = 0;
+  for (double z : {227.0, 332.0}) {
+    const int i0 = static_cast<int>(std::floor(row_of_z(z)));  // rows i0 and i0 + 1 straddle the seam
+    for (int j = 0; j < o.width; ++j) {
+      const double x = x_of_col(j);
+      // Along the seams, away from the walls and the lamp's edges by 10 mm.
+      if (!((x > 10 && x < 203) || (x > 353 && x < 546))) continue;
+      const double mid = luminance(im, i0, j);
+      ASSERT_GT(mid, 0);
+      const double step = std::abs(luminance(im, i0 + 1, j) - mid) / mid;
+      double nearby = 0;
+      for (int k : {-6, -5, -4, -3, 2, 3, 4, 5})
+        nearby = std::max(nearby, std::abs(luminance(im, i0 + k + 1, j) - luminance(im, i0 + k, j)) / mid);
+      worst_excess = std::max(worst_excess, step - nearby);
+      worst_step = std::max(worst_step, step);
+      ++columns;
+    }
+  }
+  EXPECT_GT(columns, 400);  // 4 stretches of ~110 pixels
+  // Measured: the steepest step across a seam 0.4%, at most 0.03% above the steepest change
+  // nearby; without the conforming display mesh 6.8% (6.7% above). Allowed: 0.1%.
+  EXPECT_LT(worst_excess, 1e-3) << "largest step across a seam " << worst_step;
+}
+
+// Issue 12: where surfaces meet in T-junctions (the red wall and the back wall, the floor)
+// single background pixels showed through at 1024 x 1024. With the conforming display mesh
+// no pixel inside the picture of the box sees the background: every pixel that sees
+// nothing is connected to the picture's border through other such pixels.
+VIEWER_RENDER_TEST(CornellBoxShowsNoBackgroundThroughAnyJunction) {
+  const BakedSolution& s = cornell_bake();
+  RenderOptions o;
+  o.camera = find_camera(s, s.cameras.front().name);
+  o.width = o.height = 2048;
+  const Image im = render(s, o);
+  const int w = o.width, h = o.height;
+  std::vector<unsigned char> outside(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+  std::deque<std::pair<int, int>> todo;
+  auto visit = [&](int i, int j) {
+    if (i < 0 || j < 0 || i >= h || j >= w) return;
+    const std::size_t p = at(im, j, i);
+    if (im.coverage[p] || outside[p]) return;
+    outside[p] = 1;
+    todo.emplace_back(i, j);
+  };
+  for (int k = 0; k < w; ++k) {
+    visit(0, k);
+    visit(h - 1, k);
+    visit(k, 0);
+    visit(k, w - 1);
+  }
+  while (!todo.empty()) {
+    const auto [i, j] = todo.front();
+    todo.pop_front();
+    visit(i - 1, j);
+    visit(i + 1, j);
+    visit(i, j - 1);
+    visit(i, j + 1);
+  }
+  long covered = 0, holes = 0;
+  for (std::size_t p = 0; p < outside.size(); ++p) {
+    covered += im.coverage[p];
+    holes += !im.coverage[p] && !outside[p];
+  }
+  EXPECT_GT(covered, static_cast<long>(outside.size()) / 2);  // the box fills most of the picture
+  EXPECT_EQ(holes, 0);
 }

@@ -1,5 +1,7 @@
 #include "rad/viewer/baked_solution.h"
 
+#include "display_mesh.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
@@ -55,21 +57,13 @@ BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hi
   }
 
   BakedSolution out;
-  out.points = hierarchy.vertices;
-  out.cells.reserve(n_elements);
   out.cell_radiosity = solution.radiosity;
   out.cell_reflectance.reserve(n_elements);
   out.cell_emission.reserve(n_elements);
   out.cell_surface.reserve(n_elements);
 
-  // vertex_surface is optional in a hand-built hierarchy; when it is there it lets us
-  // enforce "average within one surface" even if a vertex were (wrongly) shared.
-  const bool know_vertex_surface = hierarchy.vertex_surface.size() == n_points;
-  std::vector<Rgb> weighted(n_points);
-  std::vector<double> weight(n_points, 0.0);
-  std::vector<int> vertex_material(n_points, -1);
-  std::vector<meshing::Vec3> vertex_normal(n_points);
-
+  std::vector<detail::DisplayCell> cells;
+  cells.reserve(n_elements);
   for (std::size_t e = 0; e < n_elements; ++e) {
     const meshing::Element& el = hierarchy.elements[e];
     if (el.material < 0 || static_cast<std::size_t>(el.material) >= scene.materials.size()) {
@@ -83,82 +77,23 @@ BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hi
                                     " refers to vertex " + std::to_string(v) + " of " +
                                     std::to_string(n_points));
       }
-      if (know_vertex_surface && hierarchy.vertex_surface[static_cast<std::size_t>(v)] != el.surface)
-        continue;
-      // Area weighting: a vertex shared by a large and a small element should lean
-      // towards the value that covers more of its neighbourhood, and a uniformly lit
-      // surface stays exactly uniform regardless of how unevenly it was split.
-      weighted[static_cast<std::size_t>(v)] += solution.radiosity[e] * el.area;
-      weight[static_cast<std::size_t>(v)] += el.area;
-      if (vertex_material[static_cast<std::size_t>(v)] < 0) {
-        vertex_material[static_cast<std::size_t>(v)] = el.material;
-        vertex_normal[static_cast<std::size_t>(v)] = el.normal;
-      }
     }
-    out.cells.push_back(el.vertices);
+    cells.push_back({el.vertices, solution.radiosity[e], el.normal, el.surface, el.material});
     const meshing::Material& m = scene.materials[static_cast<std::size_t>(el.material)];
     out.cell_reflectance.push_back(m.rho);
     out.cell_emission.push_back(m.emission);
     out.cell_surface.push_back(el.surface);
   }
 
-  // Across surfaces: vertices at the same position, of the same material, whose elements
-  // lie in one plane (normals within 1e-9) are averaged together, so that a surface split
-  // into several groups (the Cornell ceiling round its lamp) shows no seam along their
-  // shared edges; creases (other normals) and colour boundaries (other materials) stay
-  // sharp.
-  {
-    std::vector<std::size_t> order;
-    for (std::size_t v = 0; v < n_points; ++v)
-      if (weight[v] > 0) order.push_back(v);
-    auto less = [&](std::size_t a, std::size_t b) {
-      const meshing::Vec3 &p = out.points[a], &q = out.points[b];
-      if (p.x != q.x) return p.x < q.x;
-      if (p.y != q.y) return p.y < q.y;
-      if (p.z != q.z) return p.z < q.z;
-      return vertex_material[a] < vertex_material[b];
-    };
-    std::sort(order.begin(), order.end(), less);
-    std::vector<std::size_t> group, merged;
-    for (std::size_t i = 0; i < order.size();) {
-      std::size_t j = i + 1;
-      while (j < order.size() && out.points[order[j]] == out.points[order[i]] &&
-             vertex_material[order[j]] == vertex_material[order[i]])
-        ++j;
-      if (j - i > 1) {
-        // Within one position and material: merge those whose planes agree.
-        group.assign(order.begin() + static_cast<std::ptrdiff_t>(i), order.begin() + static_cast<std::ptrdiff_t>(j));
-        std::vector<bool> used(group.size(), false);
-        for (std::size_t a = 0; a < group.size(); ++a) {
-          if (used[a]) continue;
-          merged.assign(1, group[a]);
-          for (std::size_t b = a + 1; b < group.size(); ++b)
-            if (!used[b] && meshing::dot(vertex_normal[group[a]], vertex_normal[group[b]]) > 1 - 1e-9) {
-              used[b] = true;
-              merged.push_back(group[b]);
-            }
-          if (merged.size() < 2) continue;
-          Rgb sum{};
-          double w = 0;
-          for (std::size_t v : merged) {
-            sum += weighted[v];
-            w += weight[v];
-          }
-          for (std::size_t v : merged) {
-            weighted[v] = sum;
-            weight[v] = w;
-          }
-        }
-      }
-      i = j;
-    }
-  }
-
-  out.point_radiosity.resize(n_points);
-  for (std::size_t v = 0; v < n_points; ++v) {
-    // Unreferenced vertices (none in a well-formed hierarchy) stay black.
-    if (weight[v] > 0) out.point_radiosity[v] = weighted[v] / weight[v];
-  }
+  // The display mesh: welded, T-junctions resolved, one value per vertex and shading class
+  // (display_mesh.h). vertex_surface is optional in a hand-built hierarchy; when it is
+  // there it decides which class keeps a vertex index that cells of several share.
+  const bool know_vertex_surface = hierarchy.vertex_surface.size() == n_points;
+  detail::DisplayMesh mesh = detail::conforming_display_mesh(
+      hierarchy.vertices, know_vertex_surface ? hierarchy.vertex_surface : std::vector<int>{}, cells);
+  out.points = std::move(mesh.points);
+  out.cells = std::move(mesh.cells);
+  out.point_radiosity = std::move(mesh.point_value);
 
   out.surface_names.reserve(scene.surfaces.size());
   for (const meshing::Surface& s : scene.surfaces) out.surface_names.push_back(s.name);
@@ -177,6 +112,34 @@ BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hi
   if (!scene.source.empty()) out.metadata["scene.source"] = scene.source;
   add_report(solution.report, out.metadata);
   return out;
+}
+
+std::vector<std::array<int, 3>> cell_triangles(const BakedSolution& solution, std::size_t cell) {
+  return detail::display_triangles(solution.points, solution.cells.at(cell));
+}
+
+Rgb displayed_radiosity(const BakedSolution& solution, std::size_t cell, const Vec3& p) {
+  double best_min = -1e300;
+  Rgb best{};
+  for (const auto& t : cell_triangles(solution, cell)) {
+    const auto ia = static_cast<std::size_t>(t[0]), ib = static_cast<std::size_t>(t[1]),
+               ic = static_cast<std::size_t>(t[2]);
+    const Vec3 a = solution.points[ia], b = solution.points[ib], c = solution.points[ic];
+    const Vec3 v0 = b - a, v1 = c - a, v2 = p - a;
+    const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
+    const double den = d00 * d11 - d01 * d01;
+    if (!(den > 0)) continue;
+    double wb = (d11 * d20 - d01 * d21) / den, wc = (d00 * d21 - d01 * d20) / den, wa = 1 - wb - wc;
+    const double lowest = std::min({wa, wb, wc});
+    if (lowest <= best_min) continue;
+    best_min = lowest;
+    wa = std::max(wa, 0.0), wb = std::max(wb, 0.0), wc = std::max(wc, 0.0);
+    const double sum = wa + wb + wc;
+    const auto& v = solution.point_radiosity;
+    best = (v[ia] * wa + v[ib] * wb + v[ic] * wc) / sum;
+    if (lowest >= 0) break;
+  }
+  return best;
 }
 
 }  // namespace rad::viewer

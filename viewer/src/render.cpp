@@ -148,7 +148,7 @@ Image render(const BakedSolution& solution, const RenderOptions& options) {
   detail::check_camera(options.camera);  // before the (slow) window
   void* display = detail::x_display();
 
-  vtkSmartPointer<vtkPolyData> poly = detail::make_geometry(solution);
+  vtkSmartPointer<vtkPolyData> poly = detail::make_geometry(solution, detail::CellShape::triangles);
   // Radiance, not radiosity, goes to the GPU so the read-back needs no rescaling.
   detail::add_point_rgb(*poly, "radiance", solution.point_radiosity, 1.0 / kPi);
 

@@ -167,7 +167,7 @@ class ViewPipeline {
     check_camera(start_);
     void* display = x_display();
 
-    poly_ = make_geometry(solution);
+    poly_ = make_geometry(solution, detail::CellShape::triangles);
     colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
     colors_->SetName("display_srgb");
     colors_->SetNumberOfComponents(3);

@@ -16,9 +16,11 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 
+#include "display_mesh.h"
+
 namespace rad::viewer::detail {
 
-vtkSmartPointer<vtkPolyData> make_geometry(const BakedSolution& solution) {
+vtkSmartPointer<vtkPolyData> make_geometry(const BakedSolution& solution, CellShape shape) {
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
   points->SetNumberOfPoints(static_cast<vtkIdType>(solution.points.size()));
@@ -27,16 +29,6 @@ vtkSmartPointer<vtkPolyData> make_geometry(const BakedSolution& solution) {
     points->SetPoint(static_cast<vtkIdType>(i), p.x, p.y, p.z);
   }
 
-  // Build offsets/connectivity directly: InsertNextCell per cell is slow for the
-  // million-element meshes a fine bake produces.
-  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
-  auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
-  offsets->SetNumberOfValues(static_cast<vtkIdType>(solution.cells.size() + 1));
-  std::size_t total = 0;
-  for (const auto& c : solution.cells) total += c.size();
-  connectivity->SetNumberOfValues(static_cast<vtkIdType>(total));
-  vtkIdType at = 0;
-  offsets->SetValue(0, 0);
   for (std::size_t c = 0; c < solution.cells.size(); ++c) {
     for (int v : solution.cells[c]) {
       if (v < 0 || static_cast<std::size_t>(v) >= solution.points.size()) {
@@ -44,10 +36,31 @@ vtkSmartPointer<vtkPolyData> make_geometry(const BakedSolution& solution) {
                                  std::to_string(v) + " of " +
                                  std::to_string(solution.points.size()));
       }
-      connectivity->SetValue(at++, v);
     }
-    offsets->SetValue(static_cast<vtkIdType>(c + 1), at);
   }
+  // Build offsets/connectivity directly: InsertNextCell per cell is slow for the
+  // million-element meshes a fine bake produces.
+  std::vector<vtkIdType> offset_values{0}, connectivity_values;
+  if (shape == CellShape::outlines) {
+    for (const auto& c : solution.cells) {
+      connectivity_values.insert(connectivity_values.end(), c.begin(), c.end());
+      offset_values.push_back(static_cast<vtkIdType>(connectivity_values.size()));
+    }
+  } else {
+    for (const auto& c : solution.cells) {
+      for (const auto& t : display_triangles(solution.points, c)) {
+        connectivity_values.insert(connectivity_values.end(), t.begin(), t.end());
+        offset_values.push_back(static_cast<vtkIdType>(connectivity_values.size()));
+      }
+    }
+  }
+  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
+  auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
+  offsets->SetNumberOfValues(static_cast<vtkIdType>(offset_values.size()));
+  for (std::size_t i = 0; i < offset_values.size(); ++i) offsets->SetValue(static_cast<vtkIdType>(i), offset_values[i]);
+  connectivity->SetNumberOfValues(static_cast<vtkIdType>(connectivity_values.size()));
+  for (std::size_t i = 0; i < connectivity_values.size(); ++i)
+    connectivity->SetValue(static_cast<vtkIdType>(i), connectivity_values[i]);
   auto polys = vtkSmartPointer<vtkCellArray>::New();
   polys->SetData(offsets, connectivity);
 

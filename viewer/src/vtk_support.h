@@ -13,8 +13,15 @@ class vtkPolyData;
 
 namespace rad::viewer::detail {
 
-/// Points (double precision, so a .vtp round trip is exact) and one polygon per cell.
-vtkSmartPointer<vtkPolyData> make_geometry(const BakedSolution& solution);
+/// How make_geometry gives the cells to VTK.
+enum class CellShape {
+  outlines,   ///< one polygon per cell: what the .vtp stores
+  triangles,  ///< display_triangles() of each cell: what is drawn (VTK draws a polygon
+              ///< as a fan, which would lose a corner inserted at a T-junction)
+};
+
+/// Points (double precision, so a .vtp round trip is exact) and the cells.
+vtkSmartPointer<vtkPolyData> make_geometry(const BakedSolution& solution, CellShape shape = CellShape::outlines);
 
 /// Adds a 3-component double point array `name` holding point_radiosity * factor.
 void add_point_rgb(vtkPolyData& poly, const char* name, const std::vector<Rgb>& values,

@@ -23,7 +23,7 @@ struct BakedSolution {
   std::vector<Rgb> cell_reflectance;
   std::vector<Rgb> cell_emission;           ///< E per element, W/m^2
   std::vector<int> cell_surface;            ///< index into surface_names
-  std::vector<Rgb> point_radiosity;         ///< B per vertex, averaged within one surface
+  std::vector<Rgb> point_radiosity;         ///< B per vertex and shading class (make_baked_solution)
   std::vector<std::string> surface_names;
   std::vector<meshing::Camera> cameras;
   std::string unit = "m";
@@ -33,14 +33,28 @@ struct BakedSolution {
   std::map<std::string, std::string> metadata;
 };
 
-/// Builds the baked solution from a bake: element mesh, per-element values and the
-/// per-vertex average (area-weighted over the elements of the same surface).
+/// Builds the baked solution from a bake: per-element values on
+/// the conforming display mesh: points welded, T-junctions inserted into the cells'
+/// outlines, one value per vertex and shading class (coplanar cells of one material
+/// joined across surfaces, creases and colour boundaries sharp; docs/conventions.md,
+/// "Display mesh"). Cells stay one per element, in order; the first
+/// hierarchy.vertices.size() points are the hierarchy's (moved by at most the weld
+/// tolerance), then the added ones.
 /// metadata = `settings`, plus "scene.source" and every SolveReport field as
 /// "report.<field>" (numbers as %.17g, bools as true/false).
 /// Throws std::invalid_argument when solution/hierarchy/scene sizes or indices disagree.
 BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
                                   const solver::Solution& solution,
                                   const std::map<std::string, std::string>& settings);
+
+/// The triangles cell `cell` is drawn with (indices into solution.points): every corner
+/// of the cell takes part, also one inserted on an edge at a T-junction. The renderer and
+/// the window draw these; anything that samples "what the picture shows" should too.
+std::vector<std::array<int, 3>> cell_triangles(const BakedSolution& solution, std::size_t cell);
+
+/// What the picture shows at point p of cell `cell`: point_radiosity interpolated
+/// linearly over the cell's triangle that contains p (else the nearest, p clamped into it).
+Rgb displayed_radiosity(const BakedSolution& solution, std::size_t cell, const Vec3& p);
 
 /// Writes VTK XML PolyData (.vtp, appended binary, zlib). Written to a temporary file in
 /// the same folder and renamed, so an existing file is replaced only by a complete one.
