@@ -210,6 +210,8 @@ double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 *
 // ~10^3 with the anisotropic split, most of them split without a kernel evaluation).
 constexpr int kMaxDepth = 30;
 constexpr int kMaxCells = 6000;
+/// vertex_on_cell's splits stop here: the cell then holds 2^-24 of the element's area.
+constexpr int kMaxVertexDepth = 12;
 
 struct Shooter {
   const Vec3* poly;
@@ -675,6 +677,7 @@ struct Integrator {
     if (r >= 0.5 && depth < kMaxDepth && cells < kMaxCells) {
       const int axis = forced_split(v);
       if (axis >= 0) return halve(v, axis, depth);
+      if (depth < kMaxVertexDepth && vertex_on_cell(v)) return quarter(v, depth);
     }
     double area;
     auto rule = [&](int order) { return quad_rule(v, order, area); };
@@ -729,11 +732,125 @@ struct Integrator {
     const double du = std::abs(f(da) - fm + f(bc)), dv = std::abs(f(ab) - fm + f(cd));
     if (du > 4 * dv) return halve(v, 0, depth);
     if (dv > 4 * du) return halve(v, 1, depth);
+    return quarter(v, depth);
+  }
+
+  double quarter(const Vec3* v, int depth) const {
+    const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
+    const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
+    const Vec3 m = (a + b + c + d) * 0.25;
     const Vec3 k0[4] = {a, ab, m, da}, k1[4] = {ab, b, bc, m}, k2[4] = {m, bc, c, cd},
                k3[4] = {da, m, cd, d};
     return cell(k0, depth + 1) + cell(k1, depth + 1) + cell(k2, depth + 1) + cell(k3, depth + 1);
   }
+
+  // Whether a shooter corner lies in the receiver's plane on the cell (inside it or on
+  // its outline) but at none of its corners: where two polygons meet along an edge
+  // through different points (two lattices, a T-junction), the shooter's corner in the
+  // middle of the receiver's edge. The integrand is singular there in a way the two rules
+  // can agree on while both are wrong (8% for a wall element at a ceiling patch's corner,
+  // measured), so such a cell is quartered until the corner is at a cell's corner or the
+  // cell is 2^-kMaxVertexDepth of the element.
+  bool vertex_on_cell(const Vec3* v) const {
+    double h2 = 0;
+    for (int k = 0; k < 4; ++k) h2 = std::max(h2, dot(v[k] - v[(k + 2) % 4], v[k] - v[(k + 2) % 4]));
+    // A clip at the shooter's plane (a receiver edge lying in it) leaves the piece
+    // plane_eps short of that edge: the corner counts within that too.
+    const double eps = 1e-9 * std::sqrt(h2) + 2 * s.plane_eps;
+    for (int i = 0; i < s.np; ++i) {
+      const Vec3& p = s.poly[i];
+      if (std::abs(dot(recv_normal, p - v[0])) > eps) continue;
+      bool corner = false, inside = true;
+      for (int k = 0; k < 4 && inside; ++k) {
+        const Vec3 &a = v[k], &b = v[(k + 1) % 4];
+        if (length(p - a) <= eps) corner = true;
+        const Vec3 e = b - a;
+        const double le = length(e);
+        if (!(le > 0)) continue;  // the collapsed edge of a triangle
+        // Outward distance of p from edge a-b (the cell is counter-clockwise about the normal).
+        if (dot(cross(e, p - a), recv_normal) / le < -eps) inside = false;
+      }
+      if (inside && !corner) return true;
+    }
+    return false;
+  }
 };
+
+// The fallback when the recursive rules run out of cells (kMaxCells): globally adaptive
+// cubature over the receiver's fan triangles. The triangle with the largest error
+// estimate (|7-point degree-5 rule - 3-point degree-2 rule|) is bisected at its longest
+// edge -- slivers become well shaped after a few bisections, and cells gather where the
+// integrand changes, wherever that is -- until the estimates sum below the tolerance or
+// kMaxFallbackCells. The recursive integrator spends its cells depth first, so at its cap
+// the cells not yet reached keep a coarse rule: a sliver shooter along the receiver's
+// edge (its factor concentrated within the sliver's width of that edge, tapering to its
+// tip) lost up to 75% of its F that way. Here the cap only stops refining where the
+// error is smallest.
+constexpr int kMaxFallbackCells = 40000;
+
+double global_adaptive(const Integrator& in, const Vec3* recv, int nr, double tolerance, double area) {
+  struct Tri {
+    Vec3 a, b, c;
+    double q, err;
+  };
+  const double r15 = std::sqrt(15.0);
+  const double a1 = (6 - r15) / 21, b1 = (9 + 2 * r15) / 21, w1 = (155 - r15) / 1200;
+  const double a2 = (6 + r15) / 21, b2 = (9 - 2 * r15) / 21, w2 = (155 + r15) / 1200;
+  auto rule = [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    const double ar = triangle_area(a, b, c);
+    Tri t{a, b, c, 0, 0};
+    if (!(ar > 0)) return t;
+    auto at = [&](double u, double v, double w) { return a * u + b * v + c * w; };
+    const Vec3 x[10] = {at(1.0 / 3, 1.0 / 3, 1.0 / 3), at(a1, a1, b1), at(a1, b1, a1), at(b1, a1, a1),
+                        at(a2, a2, b2),                at(a2, b2, a2), at(b2, a2, a2),
+                        at(2.0 / 3, 1.0 / 6, 1.0 / 6), at(1.0 / 6, 2.0 / 3, 1.0 / 6), at(1.0 / 6, 1.0 / 6, 2.0 / 3)};
+    double f[10];
+    in.f_batch(x, 9, f);
+    f[9] = in.f(x[9]);
+    const double hi = ar * (9.0 / 40 * f[0] + w1 * (f[1] + f[2] + f[3]) + w2 * (f[4] + f[5] + f[6]));
+    const double lo = ar * (f[7] + f[8] + f[9]) / 3;
+    t.q = hi;
+    t.err = std::abs(hi - lo);
+    return t;
+  };
+  auto worse = [](const Tri& x, const Tri& y) { return x.err < y.err; };
+  std::vector<Tri> heap;
+  double total = 0, err = 0;
+  for (int k = 1; k + 1 < nr; ++k) {
+    heap.push_back(rule(recv[0], recv[k], recv[k + 1]));
+    total += heap.back().q;
+    err += heap.back().err;
+  }
+  std::make_heap(heap.begin(), heap.end(), worse);
+  int cells = static_cast<int>(heap.size());
+  while (!heap.empty() && cells < kMaxFallbackCells && err > tolerance * std::abs(total) + kAbsTol * area) {
+    std::pop_heap(heap.begin(), heap.end(), worse);
+    const Tri t = heap.back();
+    heap.pop_back();
+    total -= t.q;
+    err -= t.err;
+    // Bisect the longest edge: relabel so that it is a-b.
+    Vec3 a = t.a, b = t.b, c = t.c;
+    const double ab = length(b - a), bc = length(c - b), ca = length(a - c);
+    if (bc >= ab && bc >= ca) {
+      const Vec3 o = a;
+      a = b, b = c, c = o;
+    } else if (ca >= ab && ca >= bc) {
+      const Vec3 o = a;
+      a = c, c = b, b = o;
+    }
+    const Vec3 m = (a + b) * 0.5;
+    for (const Tri& child : {rule(a, m, c), rule(m, b, c)}) {
+      total += child.q;
+      err += child.err;
+      heap.push_back(child);
+      std::push_heap(heap.begin(), heap.end(), worse);
+    }
+    ++cells;
+  }
+  if (in.stats) in.stats->cells += cells;
+  return total;
+}
 
 }  // namespace
 
@@ -797,6 +914,7 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
       integral += in.cell(t, 0);
     }
   }
+  if (in.cells >= kMaxCells) integral = global_adaptive(in, recv, nr, tolerance, area);
   if (!(area > 0) || !std::isfinite(integral)) return 0.0;
   return std::min(1.0, std::max(0.0, integral / area));
 }

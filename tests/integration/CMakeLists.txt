@@ -1,2 +1,4 @@
-# Whole-pipeline tests on the real Cornell box data: meshing + form factors + solver.
-rad_test(test_integration SOURCES cornell_test.cpp contacts_test.cpp LIBS rad::solver rad::meshing)
+# Whole-pipeline tests: meshing + form factors + solver (+ the display mesh), on the
+# Cornell box data and on scenes built in the tests.
+rad_test(test_integration SOURCES cornell_test.cpp contacts_test.cpp robust_input_test.cpp
+  LIBS rad::viewer rad::solver rad::meshing)

@@ -256,6 +256,31 @@ TEST(MeshingObj, DegenerateFacesAreDroppedWithAWarning) {
   EXPECT_EQ(s.warnings[1], p.string() + ":6: degenerate (zero-area) face dropped");
 }
 
+// A face with a hole as one outline (outside, in along a bridge, round the hole the other
+// way, back out), its repeated corners and doubled bridge kept: loaded as one polygon and
+// meshed to the outside's area minus the hole's, with nothing inside the hole.
+TEST(MeshingObj, KeyholeFaceIsAFaceWithAHole) {
+  ScratchDir dir;
+  const fs::path p = dir.write("a.obj",
+                               "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                               "v 0 0.3 0\nv 0.3 0.3 0\nv 0.3 0.6 0\nv 0.6 0.6 0\nv 0.6 0.3 0\n"
+                               "f 1 2 3 4 5 6 7 8 9 6 5\n");
+  const Scene s = load(p);
+  ASSERT_EQ(s.polygons.size(), 1u);
+  EXPECT_TRUE(s.warnings.empty());
+  for (const MeshingOptions opt : {MeshingOptions{10, 10}, MeshingOptions{0.2, 0.05}}) {
+    const Hierarchy h = build_hierarchy(s, opt);
+    double area = 0;
+    for (const Element& e : h.elements) {
+      area += e.area;
+      const bool in_hole = e.centroid.x > 0.3 && e.centroid.x < 0.6 && e.centroid.y > 0.3 && e.centroid.y < 0.6;
+      EXPECT_FALSE(in_hole) << "an element in the hole at " << e.centroid.x << " " << e.centroid.y;
+      EXPECT_GT(e.normal.z, 0.999);
+    }
+    EXPECT_NEAR(area, 1 - 0.09, 1e-12);
+  }
+}
+
 TEST(MeshingObj, NonPlanarFaceIsSplitIntoPlanarTriangles) {
   ScratchDir dir;
   const fs::path p = dir.write("a.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0.3\nv 0 1 0\nf 1 2 3 4\n");

@@ -326,3 +326,64 @@ TEST(PointToPolygonBatch, PerPointNormalsAndCornersInThePointsPlane) {
   EXPECT_EQ(nonzero, 4 * 23);
   EXPECT_LT(worst, 1e-10);
 }
+
+namespace {
+
+// A_e F(e -> p) two ways: integrated over the element towards the patch, and by
+// reciprocity over the patch towards the element. Both integrate the exact point kernel,
+// over different domains with different cells, so they agree only where both are right.
+struct TwoWays {
+  double via_element, via_patch;
+  int cells;
+};
+TwoWays two_ways(const std::vector<Vec3>& el, const std::vector<Vec3>& pa, double tol) {
+  auto normal = [](const std::vector<Vec3>& p) {
+    const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
+    return n / length(n);
+  };
+  auto area = [](const std::vector<Vec3>& p) {
+    double a = 0;
+    for (size_t k = 1; k + 1 < p.size(); ++k) a += 0.5 * length(cross(p[k] - p[0], p[k + 1] - p[0]));
+    return a;
+  };
+  rad::solver::detail::QuadratureStats st;
+  const double fe = rad::solver::detail::element_to_polygon(el.data(), static_cast<int>(el.size()), normal(el), pa.data(),
+                                                            static_cast<int>(pa.size()), normal(pa), 1e-9, &st, tol);
+  const double fp = rad::solver::detail::element_to_polygon(pa.data(), static_cast<int>(pa.size()), normal(pa), el.data(),
+                                                            static_cast<int>(el.size()), normal(el), 1e-9, nullptr, tol);
+  return {area(el) * fe, area(pa) * fp, st.cells};
+}
+
+}  // namespace
+
+// Issue 12 (awkward input): a sliver shooter (aspect 640) lying along the edge of a
+// perpendicular receiver, its factor concentrated within the sliver's width of that edge
+// and tapering to its tip. The recursive rules spent their 6000 cells depth first and left
+// the rest of the element coarse: A F came out 0.27x (the 0.2 element) and 0.5x (the 0.05
+// one) of the truth. The globally adaptive fallback (bisecting the worst cell) agrees with
+// the reciprocal integration over the sliver to 1e-5.
+TEST(ElementQuadrature, SliverShooterAlongTheReceiversEdge) {
+  const std::vector<Vec3> sliver = {{0, 0, 0}, {0, 0, 0.45125}, {0.000700651, 0, 0.45125}};
+  for (double ey : {0.05, 0.2}) {
+    const std::vector<Vec3> el = {{0, 0, 0}, {0, ey, 0}, {0, ey, 0.2}, {0, 0, 0.2}};  // facing +x
+    const TwoWays t = two_ways(el, sliver, 1e-5);
+    EXPECT_NEAR(t.via_element, t.via_patch, 1e-5 * t.via_patch) << "element width " << ey;
+    EXPECT_GT(t.via_patch, 0);
+  }
+}
+
+// Two perpendicular polygons meeting along an edge through different points (two
+// lattices): the shooter's corner lies inside the receiver's edge. Both rules agreed on a
+// value 8% too high at the first cell; the cell is now quartered until that corner is a
+// cell's corner. Several positions of the corner along the edge.
+TEST(ElementQuadrature, ShooterCornerInsideTheReceiversEdge) {
+  for (double y : {0.51, 0.554238, 0.56}) {
+    // Receiver: a wall triangle facing -x whose top edge runs along the ceiling's edge;
+    // shooter: a ceiling triangle facing -z with a corner at y on that edge.
+    const std::vector<Vec3> el = {{1.59775, 0.569014, 0.874242}, {1.59775, 0.497887, 0.9025}, {1.59775, 0.569014, 0.9025}};
+    const std::vector<Vec3> pa = {{1.59775, 0.831357, 0.9025}, {1.59775, y, 0.9025}, {1.4847, y, 0.9025}};
+    const TwoWays t = two_ways(el, pa, 1e-5);
+    EXPECT_NEAR(t.via_element, t.via_patch, 1e-5 * t.via_patch) << "corner at y = " << y;
+    EXPECT_LT(t.cells, 6000) << "corner at y = " << y;
+  }
+}
