@@ -12,6 +12,7 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/box_intersection_d.h>
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_2_algorithms.h>
@@ -82,6 +83,10 @@ struct ContactSplitter::Impl {
   std::vector<Vec3> normals;  // of each, its polygon's unit normal
   Tree tree;
   double scene_size = 0;
+  /// Per polygon, the others whose boxes (each padded by its own on-plane tolerance) meet
+  /// its box, ascending: the only ones split() looks at. Found once for all polygons by
+  /// CGAL's box intersection (O(n log^d n + pairs)) instead of every pair.
+  std::vector<std::vector<int>> near;
 
   Impl(const Scene& s, const std::vector<PolygonShape>& shapes) : scene(s) {
     info.resize(scene.polygons.size());
@@ -108,6 +113,25 @@ struct ContactSplitter::Impl {
     scene_size = bbox_diagonal(all);
     tree.insert(triangles.begin(), triangles.end());
     tree.build();
+
+    using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int, CGAL::Box_intersection_d::ID_EXPLICIT>;
+    std::vector<Box> boxes;
+    for (size_t i = 0; i < info.size(); ++i) {
+      if (!info[i].usable) continue;
+      const double pad = kOnPlane * info[i].size;
+      double lo[3] = {info[i].box.lo.x - pad, info[i].box.lo.y - pad, info[i].box.lo.z - pad};
+      double hi[3] = {info[i].box.hi.x + pad, info[i].box.hi.y + pad, info[i].box.hi.z + pad};
+      boxes.emplace_back(lo, hi, static_cast<int>(i));
+    }
+    near.resize(info.size());
+    CGAL::box_self_intersection_d(
+        boxes.begin(), boxes.end(),
+        [&](const Box& a, const Box& b) {
+          near[static_cast<size_t>(a.info())].push_back(b.info());
+          near[static_cast<size_t>(b.info())].push_back(a.info());
+        },
+        std::ptrdiff_t(10), CGAL::Box_intersection_d::CLOSED);
+    for (auto& n : near) std::sort(n.begin(), n.end());
   }
 
   // Whether every ray from just in front of `p` (the polygon's unit normal n) ends on the
@@ -166,9 +190,10 @@ ContactSplitter::Contacts ContactSplitter::split(int index) const {
 
   // The segments other polygons leave in A's plane.
   std::vector<std::pair<P2, P2>> cuts;
-  for (size_t b = 0; b < I.info.size(); ++b) {
+  for (const int bi : I.near[static_cast<size_t>(index)]) {
+    const size_t b = static_cast<size_t>(bi);
     const PolygonInfo& B = I.info[b];
-    if (static_cast<int>(b) == index || !B.usable || !A.box.meets(B.box, tol)) continue;
+    if (bi == index || !B.usable || !A.box.meets(B.box, tol)) continue;
     const std::vector<Vec3>& bv = I.scene.polygons[b].vertices;
     bool coplanar = true;
     for (const Vec3& x : bv) coplanar = coplanar && std::abs(side(x)) <= tol;

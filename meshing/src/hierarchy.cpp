@@ -570,7 +570,21 @@ class HierarchyBuilder {
       element_parts.push_back({std::move(q)});
     }
     std::vector<CutPolygon> enext;
+    // Only the lines whose segment's box meets the patch's: a polygon with many contacts
+    // (a floor under n^2 boxes, 4 n^2 segments) would otherwise test every segment against
+    // every patch's parts.
+    Vec3 lo = corners[0], hi = corners[0];
+    for (const Vec3& c : corners) {
+      lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+      hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+    }
+    auto near_patch = [&](const CutLine& l) {
+      return std::min(l.a.x, l.b.x) <= hi.x + eps && std::max(l.a.x, l.b.x) >= lo.x - eps &&
+             std::min(l.a.y, l.b.y) <= hi.y + eps && std::max(l.a.y, l.b.y) >= lo.y - eps &&
+             std::min(l.a.z, l.b.z) <= hi.z + eps && std::max(l.a.z, l.b.z) >= lo.z - eps;
+    };
     for (const CutLine& line : lines_) {
+      if (!near_patch(line)) continue;
       next.clear();
       std::vector<bool> was_cut;
       for (const CutPolygon& part : parts) {
