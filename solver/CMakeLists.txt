@@ -3,6 +3,7 @@ rad_module(solver
   src/kernel_batch.cpp
   src/visibility.cpp
   src/patch_row.cpp
+  src/pair_estimator.cpp
   src/occlusion.cpp
   src/sampling.cpp
   src/form_factor_engine.cpp

@@ -271,8 +271,10 @@ struct Visibility::Impl {
   }
 };
 
-Visibility::Visibility(const meshing::Hierarchy& hierarchy) : impl_(std::make_unique<Impl>()) {
-  if (hierarchy.triangle_vertices.size() % 3 != 0)
+Visibility::Visibility(const meshing::Hierarchy& hierarchy) : Visibility(hierarchy.triangle_vertices) {}
+
+Visibility::Visibility(const std::vector<Vec3>& triangle_vertices) : impl_(std::make_unique<Impl>()) {
+  if (triangle_vertices.size() % 3 != 0)
     throw std::invalid_argument("Visibility: triangle_vertices must hold 3 vertices per triangle");
   // This Embree is built on TBB: the BVH build runs in the caller's task arena.
   impl_->device = rtcNewDevice(nullptr);
@@ -284,7 +286,7 @@ Visibility::Visibility(const meshing::Hierarchy& hierarchy) : impl_(std::make_un
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
 
-  const size_t triangles = hierarchy.triangle_vertices.size() / 3;
+  const size_t triangles = triangle_vertices.size() / 3;
   if (triangles > 0) {
     RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
@@ -299,7 +301,7 @@ Visibility::Visibility(const meshing::Hierarchy& hierarchy) : impl_(std::make_un
     }
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     for (size_t k = 0; k < 3 * triangles; ++k) {
-      const Vec3& v = hierarchy.triangle_vertices[k];
+      const Vec3& v = triangle_vertices[k];
       vertices[3 * k + 0] = static_cast<float>(v.x);
       vertices[3 * k + 1] = static_cast<float>(v.y);
       vertices[3 * k + 2] = static_cast<float>(v.z);
@@ -420,6 +422,15 @@ void Visibility::triangles_in_box(const Vec3& lo, const Vec3& hi, std::vector<in
   rtcInitPointQueryContext(&context);
   rtcPointQuery(impl_->scene, &query, &context, box_query, &q);
 }
+
+void Visibility::triangle(int index, Vec3 out[3]) const {
+  for (int k = 0; k < 3; ++k) {
+    const float* v = impl_->vertices + 3 * (3 * static_cast<size_t>(index) + static_cast<size_t>(k));
+    out[k] = {v[0], v[1], v[2]};
+  }
+}
+
+double Visibility::plane_tolerance() const { return impl_->tolerance; }
 
 uint64_t Visibility::rays_cast() const {
   uint64_t total = 0;

@@ -27,6 +27,12 @@ struct SurfacePlane {
 /// Ray-traced visibility over the scene's input polygons (an Embree BVH).
 class Visibility {
  public:
+  /// Over a triangle soup: 3 vertices per triangle (what blocks light: the input
+  /// polygons' triangles, never the mesh -- cutting a surface changes what receives and
+  /// shoots, not what blocks). Throws std::invalid_argument when the count is not a
+  /// multiple of 3.
+  explicit Visibility(const std::vector<Vec3>& triangle_vertices);
+  /// Over hierarchy.triangle_vertices.
   explicit Visibility(const meshing::Hierarchy& hierarchy);
   ~Visibility();
   Visibility(const Visibility&) = delete;
@@ -71,6 +77,13 @@ class Visibility {
   /// triangle whose bounding box meets the box [lo, hi] (closed, widened by the plane
   /// tolerance): the candidates that may block a segment inside that box. Thread-safe.
   void triangles_in_box(const Vec3& lo, const Vec3& hi, std::vector<int>& out) const;
+
+  /// Triangle `index`'s corners as the BVH holds them (float precision).
+  void triangle(int index, Vec3 out[3]) const;
+
+  /// How far from a plane a hit still counts as on it (count_visible_between): 1e-6 of
+  /// the scene's extent plus 4 float ulps of its largest coordinate.
+  double plane_tolerance() const;
 
  private:
   struct Impl;

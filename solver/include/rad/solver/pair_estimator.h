@@ -1,0 +1,67 @@
+#pragma once
+// The unit of transport work (issue 13): one estimate of the form factor between two
+// convex planar nodes -- a hierarchy node, a patch, an element -- with its visibility and
+// an error bound, built from the exact point-to-polygon kernel, the adaptive receiver
+// quadrature and plane-aware shadow rays. Refinement oracles read its bound and the
+// kernel's variation across either node; the solvers read its F.
+#include <cstdint>
+#include <vector>
+
+#include "rad/solver/form_factor.h"
+
+namespace rad::solver {
+
+/// A convex planar polygon as transport sees it.
+struct NodeShape {
+  std::vector<Vec3> corners;  ///< counter-clockwise about `normal`, 3..32 of them
+  Vec3 normal;                ///< unit (Newell)
+  Vec3 centroid;              ///< of the area
+  double area = 0;
+  double radius = 0;          ///< largest corner distance from the centroid
+};
+
+/// The shape of `corners` (convex, planar, counter-clockwise seen from its front). Throws
+/// std::invalid_argument for fewer than 3 or more than 32 corners or a zero area.
+NodeShape make_node_shape(std::vector<Vec3> corners);
+
+struct EstimateSettings {
+  int rays = 16;                      ///< shadow rays for a pair something may block (1..4096)
+  double quadrature_tolerance = 1e-5; ///< relative budget of the receiver quadrature
+  uint64_t seed = 1;                  ///< the rays' pattern (results are reproducible)
+  uint64_t pair_id = 0;               ///< mixed into the pattern: distinct pairs, distinct rays
+};
+
+/// How the visibility of a pair was decided.
+enum class PairVisibility {
+  clear,    ///< nothing can block a segment between the two: V = 1, no rays
+  facing,   ///< the two do not face each other: F = 0, no rays
+  rays,     ///< shadow rays (kernel-weighted fraction)
+};
+
+struct PairEstimate {
+  /// F(receiver -> shooter) = (1/A_r) int_r int_s cos cos V / (pi r^2): the receiver's
+  /// area-mean of the point factor to the shooter, times the visibility. By reciprocity
+  /// A_r F(r -> s) = A_s F(s -> r).
+  double f = 0;
+  double f_unoccluded = 0;  ///< the same with V = 1 (exact up to the quadrature's budget)
+  double visibility = 1;    ///< f / f_unoccluded: the fraction of the pair's energy that gets through
+  /// A bound on |f - F|: the quadrature's acceptance threshold (10 x tolerance x
+  /// f_unoccluded) plus, for rays,
+  /// 3 standard errors of the visibility (at least 3 / rays when every ray agrees: the
+  /// rule of three, since agreeing rays prove nothing) times f_unoccluded.
+  double error = 0;
+  /// (max - min) / mean of the point factor over 5 points of the receiver (corners pulled
+  /// 1/8 towards the centroid, and the centroid) to the shooter, and the same over the
+  /// shooter's points to the receiver: how much the kernel varies across either node --
+  /// which of the two a refinement should split. 0 when the factor is 0 at every point.
+  double receiver_variation = 0;
+  double shooter_variation = 0;
+  int rays = 0;  ///< shadow rays traced
+  PairVisibility kind = PairVisibility::clear;
+};
+
+/// Estimates the pair (receiver, shooter) over the scene `vis` was built from. Thread-safe.
+PairEstimate estimate(const NodeShape& receiver, const NodeShape& shooter, const Visibility& vis,
+                      const EstimateSettings& settings = {});
+
+}  // namespace rad::solver
