@@ -4,6 +4,7 @@ rad_module(solver
   src/visibility.cpp
   src/patch_row.cpp
   src/pair_estimator.cpp
+  src/hierarchical.cpp
   src/occlusion.cpp
   src/sampling.cpp
   src/form_factor_engine.cpp

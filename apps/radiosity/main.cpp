@@ -279,7 +279,14 @@ int run_bake(const BakeArgs& a) {
             << "  patches           " << r.patches << "\n"
             << "  elements          " << r.elements << "\n"
             << rad::app::hidden_line(scene, hierarchy)
-            << "  form factors      " << r.form_factors_stored << " stored (patch -> element, "
+            << (r.solver == rad::solver::SolverKind::hierarchical
+                    ? "  links             " + std::to_string(r.links_coarse) + " patch -> patch (coarse), " +
+                          std::to_string(r.links_fine) + " patch -> element (fine; " +
+                          std::to_string(r.links_refined) + " coarse links refined), " +
+                          std::to_string(r.matrix_bytes) + " bytes\n"
+                    : std::string())
+            << "  form factors      " << r.form_factors_stored << " stored ("
+            << (r.solver == rad::solver::SolverKind::hierarchical ? "links" : "patch -> element") << ", "
             << r.form_factor_diagnostics.bytes_per_form_factor << " bytes each), "
             << rad::solver::to_string(sopt.form_factors.method)
             << (sopt.form_factors.method == rad::solver::FormFactorMethod::raycast
@@ -294,10 +301,13 @@ int run_bake(const BakeArgs& a) {
             << ", deviation from 1: max " << fmt_double(r.form_factor_diagnostics.max_row_sum_deviation, 3)
             << " mean " << fmt_double(r.form_factor_diagnostics.mean_row_sum_deviation, 3)
             << " (1 in a closed scene)\n"
-            << "  reciprocity       max |A_i F_ij - A_j F_ji| / max = "
-            << fmt_double(r.form_factor_diagnostics.max_reciprocity_error, 3) << " over "
-            << r.form_factor_diagnostics.reciprocity_pairs << " patch pairs, weighted by coupling "
-            << fmt_double(r.form_factor_diagnostics.weighted_reciprocity_error, 3) << "\n"
+            << (r.form_factor_diagnostics.reciprocity_pairs > 0 || r.solver != rad::solver::SolverKind::hierarchical
+                    ? "  reciprocity       max |A_i F_ij - A_j F_ji| / max = " +
+                          fmt_double(r.form_factor_diagnostics.max_reciprocity_error, 3) + " over " +
+                          std::to_string(r.form_factor_diagnostics.reciprocity_pairs) +
+                          " patch pairs, weighted by coupling " +
+                          fmt_double(r.form_factor_diagnostics.weighted_reciprocity_error, 3) + "\n"
+                    : "  reciprocity       exact (each pair is one link)\n")
             << "  load + mesh time  " << format_seconds(load_seconds + mesh_seconds) << "\n"
             << "  form-factor time  " << format_seconds(r.form_factor_seconds) << "\n"
             << "  solve time        " << format_seconds(r.solve_seconds) << "\n"
@@ -453,9 +463,9 @@ int main(int argc, char** argv) {
   bake_cmd->add_option("--seed", bake.seed, "Seed of the sample patterns")->capture_default_str();
   bake_cmd->add_flag("-q,--quiet", bake.quiet, "No progress output");
   bake_cmd->add_option("--solver", bake.solver,
-                       "progressive, gauss-seidel, jacobi or direct (default " +
+                       "progressive, gauss-seidel, jacobi, direct or hierarchical (default " +
                            rad::solver::to_string(rad::solver::kDefaultSolver) + ")")
-      ->check(CLI::IsMember({"progressive", "gauss-seidel", "jacobi", "direct"}));
+      ->check(CLI::IsMember({"progressive", "gauss-seidel", "jacobi", "direct", "hierarchical"}));
   bake_cmd->add_option("--history", bake.history_csv, "Write the convergence history (CSV)");
   bake_cmd->add_option("--max-seconds", bake.max_seconds, "Stop the solve after this many seconds (not converged)")
       ->check(CLI::NonNegativeNumber);

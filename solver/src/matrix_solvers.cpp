@@ -47,9 +47,10 @@ double residual_power(const Problem& pb, const std::vector<Rgb>& res) {
 // advances B by one sweep and returns the power of its change; `res` holds the residual
 // of B when `have_res` (the ambient correction and the history need it).
 template <class Step>
-Solution iterate(Problem& pb, const GatherMatrix& G, bool residual_every_iteration, Step&& step) {
+Solution iterate(Problem& pb, const GatherMatrix& G, bool residual_every_iteration, Step&& step,
+                 const std::vector<Rgb>* start = nullptr) {
   const SolverSettings& st = pb.settings;
-  std::vector<Rgb> B = first_iterate(pb), res;
+  std::vector<Rgb> B = start && !start->empty() ? *start : first_iterate(pb), res;
   const AmbientCorrection ambient(pb, G);
   ErrorEstimator estimator;
   ProgressThrottle progress;
@@ -92,28 +93,77 @@ Solution iterate(Problem& pb, const GatherMatrix& G, bool residual_every_iterati
   return sol;
 }
 
+// One Gauss-Seidel sweep: in element order, each element gathering the newest patch
+// means (the mean of the receiving element's own patch is updated as soon as the element
+// changes). Returns the power of the change.
+double gauss_seidel_sweep(const Problem& pb, const GatherMatrix& G, std::vector<Rgb>& B) {
+  std::vector<Rgb> mean = patch_means(pb, B);
+  double change = 0;
+  for (size_t j = 0; j < pb.elements(); ++j) {
+    const Rgb b = pb.emission[j] + pb.rho[j] * (pb.direct[j] + G.gather(j, mean));
+    const Rgb d = b - B[j];
+    B[j] = b;
+    const size_t p = static_cast<size_t>(pb.patch_of[j]);
+    const double Ap = pb.h.patches[p].area;
+    if (Ap > 0) mean[p] += d * (pb.area[j] / Ap);
+    change += pb.area[j] * (std::abs(d.r) + std::abs(d.g) + std::abs(d.b));
+  }
+  return change;
+}
+
 }  // namespace
 
 Solution solve_gauss_seidel(Problem& pb) {
   const GatherMatrix G = build_gather_matrix(pb, "gauss-seidel");
   if (!G.complete) return stopped_before_matrix(pb, G);
-  const size_t n = pb.elements();
-  return iterate(pb, G, false, [&](std::vector<Rgb>& B, std::vector<Rgb>&) {
-    // In element order, each element gathering the newest patch means: the mean of the
-    // receiving element's own patch is updated as soon as the element changes.
-    std::vector<Rgb> mean = patch_means(pb, B);
-    double change = 0;
-    for (size_t j = 0; j < n; ++j) {
-      const Rgb b = pb.emission[j] + pb.rho[j] * (pb.direct[j] + G.gather(j, mean));
-      const Rgb d = b - B[j];
-      B[j] = b;
-      const size_t p = static_cast<size_t>(pb.patch_of[j]);
-      const double Ap = pb.h.patches[p].area;
-      if (Ap > 0) mean[p] += d * (pb.area[j] / Ap);
-      change += pb.area[j] * (std::abs(d.r) + std::abs(d.g) + std::abs(d.b));
+  return iterate(pb, G, false, [&](std::vector<Rgb>& B, std::vector<Rgb>&) { return gauss_seidel_sweep(pb, G, B); });
+}
+
+// Links, solve, refine with the solved B, solve again from there, until no link changes
+// (at most kMaxRefineRounds refinements). A receiving patch's coarse links are refined,
+// largest first, until the sum of what those left may get wrong at its elements,
+// rho_q Bbar_p (half the kernel's spread + the estimate's error), is within
+// kLinkTolerance x tolerance x the area-weighted mean radiosity: the solver's own
+// tolerance, per receiver.
+Solution solve_hierarchical(Problem& pb) {
+  constexpr int kMaxRefineRounds = 4;
+  constexpr double kLinkTolerance = 1;
+  LinkState links;
+  link_patches(pb, links);
+  std::vector<Rgb> B;
+  Solution sol;
+  std::vector<HistoryRow> history;
+  int iterations = 0;
+  size_t refined_total = 0;
+  for (int round = 0;; ++round) {
+    const GatherMatrix G = links_matrix(pb, links);
+    sol = iterate(pb, G, false, [&](std::vector<Rgb>& b, std::vector<Rgb>&) { return gauss_seidel_sweep(pb, G, b); },
+                  &B);
+    for (HistoryRow row : sol.report.history) {
+      row.iteration += iterations;
+      history.push_back(row);
     }
-    return change;
-  });
+    iterations += sol.report.iterations;
+    if (!sol.report.converged || round == kMaxRefineRounds) break;
+    double power = 0, area = 0;
+    for (size_t j = 0; j < pb.elements(); ++j) {
+      power += sol.radiosity[j].sum() / 3 * pb.area[j];
+      area += pb.area[j];
+    }
+    const double threshold = kLinkTolerance * pb.settings.tolerance * (area > 0 ? power / area : 0.0);
+    const size_t refined = refine_links(pb, sol.radiosity, threshold, links);
+    refined_total += refined;
+    if (refined == 0) break;
+    B = sol.radiosity;
+  }
+  sol.report.iterations = iterations;
+  sol.report.history = std::move(history);
+  sol.report.links_coarse = 0;
+  for (const auto& c : links.coarse) sol.report.links_coarse += c.size();
+  sol.report.links_fine = 0;
+  for (const auto& f : links.fine) sol.report.links_fine += f.size();
+  sol.report.links_refined = refined_total;
+  return sol;
 }
 
 Solution solve_jacobi(Problem& pb) {

@@ -331,7 +331,7 @@ Solution finish_matrix_solution(const Problem& pb, const GatherMatrix& G, std::v
   r.unshot_fraction = pb.injected > 0 ? missing / pb.injected : 0.0;
   r.residual = relative_residual(pb, res, B);
   r.residual_seconds = seconds_since(t0);
-  r.form_factors_stored = G.col.size();
+  r.form_factors_stored = G.entries();
   r.matrix_bytes = G.bytes();
   r.form_factor_seconds = G.ff_seconds;
   r.solve_seconds = std::max(0.0, seconds_since(pb.start) - G.ff_seconds);
@@ -372,8 +372,9 @@ SolverKind parse_solver_kind(const std::string& name) {
   if (name == "gauss-seidel" || name == "gauss_seidel") return SolverKind::gauss_seidel;
   if (name == "jacobi") return SolverKind::jacobi;
   if (name == "direct") return SolverKind::direct;
+  if (name == "hierarchical") return SolverKind::hierarchical;
   throw std::invalid_argument("unknown solver '" + name +
-                              "' (use progressive, gauss-seidel, jacobi or direct)");
+                              "' (use progressive, gauss-seidel, jacobi, direct or hierarchical)");
 }
 
 std::string to_string(SolverKind kind) {
@@ -382,6 +383,7 @@ std::string to_string(SolverKind kind) {
     case SolverKind::gauss_seidel: return "gauss-seidel";
     case SolverKind::jacobi: return "jacobi";
     case SolverKind::direct: return "direct";
+    case SolverKind::hierarchical: return "hierarchical";
   }
   return "unknown";
 }
@@ -426,6 +428,7 @@ Solution solve(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
       case SolverKind::gauss_seidel: sol = detail::solve_gauss_seidel(pb); break;
       case SolverKind::jacobi: sol = detail::solve_jacobi(pb); break;
       case SolverKind::direct: sol = detail::solve_direct(pb); break;
+      case SolverKind::hierarchical: sol = detail::solve_hierarchical(pb); break;
     }
   });
   return sol;

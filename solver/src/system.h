@@ -94,15 +94,31 @@ struct GatherMatrix {
   bool complete = false;         // false: stopped (cancel / time) before every row was in
   FormFactorDiagnostics diagnostics;  // of the rows, before they were transposed
 
+  /// The hierarchical solver's coarse links (hierarchical.cpp): links from a whole
+  /// receiving patch q to a shooting patch, F(q -> p), which every element of q gathers
+  /// alike. Empty for the two-level matrix. coarse_ptr: patches + 1.
+  std::vector<int64_t> coarse_ptr;
+  std::vector<int> coarse_col;
+  std::vector<float> coarse_val;
+  const std::vector<int>* patch_of = nullptr;  // element -> patch, with the coarse links
+
   uint64_t bytes() const {
-    return row_ptr.size() * sizeof(int64_t) + col.size() * (sizeof(int) + sizeof(float));
+    return row_ptr.size() * sizeof(int64_t) + col.size() * (sizeof(int) + sizeof(float)) +
+           coarse_ptr.size() * sizeof(int64_t) + coarse_col.size() * (sizeof(int) + sizeof(float));
   }
-  /// sum_p F_jp x_p.
+  uint64_t entries() const { return col.size() + coarse_col.size(); }
+  /// sum_p F_jp x_p: the element's own entries, and its patch's coarse links.
   Rgb gather(size_t j, const std::vector<Rgb>& x_patch) const {
     Rgb s{};
     for (int64_t k = row_ptr[j]; k < row_ptr[j + 1]; ++k)
       s += x_patch[static_cast<size_t>(col[static_cast<size_t>(k)])] *
            static_cast<double>(val[static_cast<size_t>(k)]);
+    if (!coarse_ptr.empty()) {
+      const size_t q = static_cast<size_t>((*patch_of)[j]);
+      for (int64_t k = coarse_ptr[q]; k < coarse_ptr[q + 1]; ++k)
+        s += x_patch[static_cast<size_t>(coarse_col[static_cast<size_t>(k)])] *
+             static_cast<double>(coarse_val[static_cast<size_t>(k)]);
+    }
     return s;
   }
 };
@@ -112,6 +128,39 @@ struct GatherMatrix {
 /// (`who` names the solver in the message). Returns complete = false when an early stop
 /// hit while the rows were computed.
 GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who);
+
+/// The hierarchical solver's links (hierarchical.cpp), per receiving patch q: coarse
+/// links F(q -> p) that all of q's elements gather alike, each with what it may get wrong
+/// per unit of Bbar_p (half the kernel's spread across q, plus the estimate's error), and
+/// fine ones F(j -> p) for single elements j of q.
+struct LinkState {
+  struct Coarse {
+    int patch;
+    float f;
+    float uncertainty;
+    bool clear;  // nothing can block the pair: nor any part of it
+  };
+  struct Fine {
+    int element, patch;
+    float f;
+  };
+  std::vector<std::vector<Coarse>> coarse;
+  std::vector<std::vector<Fine>> fine;
+  double ff_seconds = 0;  // estimates so far
+  uint64_t estimates = 0;
+};
+
+/// Every facing patch pair as one coarse link (rad/solver/pair_estimator.h).
+void link_patches(const Problem& pb, LinkState& links);
+
+/// Refines coarse links into fine links of q's elements, per receiving patch q the ones
+/// with the largest bound on what they may get wrong there, rho_q Bbar_p uncertainty,
+/// until the bounds left sum to at most `threshold` (radiosity units). Returns how many
+/// links were refined.
+size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double threshold, LinkState& links);
+
+/// The gather matrix of the links: fine entries per element, coarse ones per patch.
+GatherMatrix links_matrix(const Problem& pb, const LinkState& links);
 
 /// res_j = E_j + rho_j (E_direct_j + sum_p F_jp Bbar_p) - B_j (the negative of the
 /// residual of the conventions: positive where B is too low); also H_j.
@@ -160,6 +209,7 @@ class ProgressThrottle {
 
 Solution solve_progressive(Problem& pb);
 Solution solve_gauss_seidel(Problem& pb);
+Solution solve_hierarchical(Problem& pb);
 Solution solve_jacobi(Problem& pb);
 Solution solve_direct(Problem& pb);
 

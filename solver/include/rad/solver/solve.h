@@ -24,9 +24,13 @@ enum class SolverKind {
   gauss_seidel,  ///< on the stored sparse gather matrix, ambient (coarse) correction
   jacobi,        ///< same matrix, same correction, one simultaneous update per iteration
   direct,        ///< LU of the patch-level system: the reference for small scenes
+  /// Links between patches (coarse: every element of the receiving patch gathers alike)
+  /// refined to elements where the oracle asks, Gauss-Seidel over them, refine with the
+  /// solved B, solve again (issue 13, first step; docs/conventions.md).
+  hierarchical,
 };
 
-/// "progressive" / "gauss-seidel" / "jacobi" / "direct" <-> SolverKind (underscores are
+/// "progressive" / "gauss-seidel" / "jacobi" / "direct" / "hierarchical" <-> SolverKind (underscores are
 /// accepted too). parse throws std::invalid_argument naming the choices.
 SolverKind parse_solver_kind(const std::string& name);
 std::string to_string(SolverKind kind);
@@ -147,6 +151,11 @@ struct SolveReport {
   double error_estimate = 0;        ///< estimated relative error of B at the end (see tolerance)
   uint64_t matrix_bytes = 0;        ///< bytes of stored rows / matrix at the end
   std::vector<HistoryRow> history;  ///< convergence, same columns for every solver
+  /// Hierarchical: links at the end, patch to patch (coarse) and patch to element (fine),
+  /// and how many coarse links were refined. 0 for the other solvers.
+  uint64_t links_coarse = 0;
+  uint64_t links_fine = 0;
+  uint64_t links_refined = 0;
   /// Row sums and reciprocity of the rows the solve stored (progressive: the cached ones;
   /// matrix solvers: all), rays cast and rays per form-factor second.
   FormFactorDiagnostics form_factor_diagnostics;

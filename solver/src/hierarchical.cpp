@@ -1,0 +1,194 @@
+// The hierarchical solver's links (issue 13, first step: the tree of each patch is the
+// patch over its elements, depth 2). Every facing patch pair (q receives, p shoots) is
+// one estimate (pair_estimator.h) and one coarse link F(q -> p) that all of q's elements
+// gather alike -- the patch-to-patch interaction of Hanrahan, Salzman and Aupperle --
+// unless the oracle refines it: then every element j of q gets its own F(j -> p), which
+// is the two-level system's entry. With every link refined this is the two-level matrix;
+// a pair that stays coarse costs one link instead of one per element.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <vector>
+
+#include "rad/solver/pair_estimator.h"
+#include "system.h"
+
+namespace rad::solver::detail {
+namespace {
+
+EstimateSettings estimate_settings(const Problem& pb, uint64_t pair_id) {
+  const FormFactorSettings& fs = pb.settings.form_factors;
+  EstimateSettings es;
+  es.rays = fs.visibility_rays > 0 ? fs.visibility_rays : 16;
+  es.quadrature_tolerance = fs.quadrature_tolerance;
+  es.seed = fs.seed;
+  es.pair_id = pair_id;
+  return es;
+}
+
+std::vector<NodeShape> patch_shapes(const Problem& pb) {
+  std::vector<NodeShape> s(pb.patches());
+  for (size_t p = 0; p < s.size(); ++p) s[p] = make_node_shape(pb.h.patches[p].corners);
+  return s;
+}
+
+}  // namespace
+
+void link_patches(const Problem& pb, LinkState& links) {
+  const auto t0 = Clock::now();
+  const size_t np = pb.patches();
+  const std::vector<NodeShape> shape = patch_shapes(pb);
+  links.coarse.assign(np, {});
+  links.fine.assign(np, {});
+  const Visibility& vis = pb.engine.visibility();
+  std::atomic<uint64_t> count{0};
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t q = range.begin(); q != range.end(); ++q) {
+      for (size_t p = 0; p < np; ++p) {
+        if (p == q) continue;
+        const PairEstimate e = estimate(shape[q], shape[p], vis, estimate_settings(pb, q * np + p));
+        if (!(e.f > 0)) continue;
+        // What the coarse link may get wrong at q's elements, per unit of Bbar_p: their F
+        // differ from the mean by about half the kernel's spread across q, plus the
+        // estimate's own error.
+        const double u = 0.5 * e.receiver_variation * e.f + e.error;
+        links.coarse[q].push_back(
+            {static_cast<int>(p), static_cast<float>(e.f), static_cast<float>(u), e.kind == PairVisibility::clear});
+      }
+      count += np - 1;
+    }
+  });
+  links.estimates += count.load();
+  links.ff_seconds += seconds_since(t0);
+}
+
+size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double threshold, LinkState& links) {
+  const auto t0 = Clock::now();
+  const size_t np = pb.patches();
+  const std::vector<NodeShape> shape = patch_shapes(pb);
+  const std::vector<Rgb> mean = patch_means(pb, B);
+  std::vector<double> max_rho(np, 0.0);
+  for (size_t j = 0; j < pb.elements(); ++j) {
+    const size_t q = static_cast<size_t>(pb.patch_of[j]);
+    max_rho[q] = std::max({max_rho[q], pb.rho[j].r, pb.rho[j].g, pb.rho[j].b});
+  }
+  const Visibility& vis = pb.engine.visibility();
+  std::atomic<size_t> refined{0};
+  std::atomic<uint64_t> count{0};
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t q = range.begin(); q != range.end(); ++q) {
+      const meshing::Patch& Q = pb.h.patches[q];
+      if (Q.element_count < 2) continue;  // one element: the coarse link is exact already
+      std::vector<LinkState::Coarse>& cl = links.coarse[q];
+      // The errors of q's coarse links add up at each of its elements: refine the largest
+      // bounds first until the sum of those left is within the threshold.
+      std::vector<double> bound(cl.size());
+      double total = 0;
+      for (size_t i = 0; i < cl.size(); ++i) {
+        bound[i] = max_rho[q] * mean[static_cast<size_t>(cl[i].patch)].sum() / 3 * cl[i].uncertainty;
+        total += bound[i];
+      }
+      std::vector<size_t> order(cl.size());
+      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return bound[a] > bound[b]; });
+      std::vector<char> split(cl.size(), 0);
+      for (size_t i : order) {
+        if (!(total > threshold)) break;
+        split[i] = 1;
+        total -= bound[i];
+      }
+      std::vector<LinkState::Coarse> keep;
+      std::vector<NodeShape> elements;
+      for (size_t i = 0; i < cl.size(); ++i) {
+        const LinkState::Coarse& c = cl[i];
+        if (!split[i]) {
+          keep.push_back(c);
+          continue;
+        }
+        if (elements.empty())
+          for (int k = Q.first_element; k < Q.first_element + Q.element_count; ++k) {
+            const meshing::Element& el = pb.h.elements[static_cast<size_t>(k)];
+            std::vector<Vec3> v;
+            for (int i : el.vertices) v.push_back(pb.h.vertices[static_cast<size_t>(i)]);
+            elements.push_back(make_node_shape(std::move(v)));
+          }
+        for (int k = 0; k < Q.element_count; ++k) {
+          const int j = Q.first_element + k;
+          EstimateSettings es =
+              estimate_settings(pb, (static_cast<uint64_t>(j) << 32) ^ static_cast<uint64_t>(c.patch));
+          es.known_clear = c.clear;  // an element of q sees p within the pair's clear shaft
+          const PairEstimate e = estimate(elements[static_cast<size_t>(k)], shape[static_cast<size_t>(c.patch)], vis, es);
+          if (e.f > 0) links.fine[q].push_back({j, c.patch, static_cast<float>(e.f)});
+        }
+        count += static_cast<uint64_t>(Q.element_count);
+        ++refined;
+      }
+      cl.swap(keep);
+    }
+  });
+  links.estimates += count.load();
+  links.ff_seconds += seconds_since(t0);
+  return refined.load();
+}
+
+GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {
+  const size_t np = pb.patches(), n = pb.elements();
+  GatherMatrix G;
+  G.patch_of = &pb.patch_of;
+  G.coarse_ptr.assign(np + 1, 0);
+  for (size_t q = 0; q < np; ++q)
+    G.coarse_ptr[q + 1] = G.coarse_ptr[q] + static_cast<int64_t>(links.coarse[q].size());
+  G.coarse_col.reserve(static_cast<size_t>(G.coarse_ptr[np]));
+  G.coarse_val.reserve(static_cast<size_t>(G.coarse_ptr[np]));
+  G.shoot_sum.assign(np, 0.0);
+  for (size_t q = 0; q < np; ++q)
+    for (const LinkState::Coarse& c : links.coarse[q]) {
+      G.coarse_col.push_back(c.patch);
+      G.coarse_val.push_back(c.f);
+      // sum_{j in q} F_pj = A_q F(q -> p) / A_p (reciprocity), with the float stored.
+      G.shoot_sum[static_cast<size_t>(c.patch)] +=
+          static_cast<double>(c.f) * pb.h.patches[q].area / pb.h.patches[static_cast<size_t>(c.patch)].area;
+    }
+  G.row_ptr.assign(n + 1, 0);
+  for (size_t q = 0; q < np; ++q)
+    for (const LinkState::Fine& e : links.fine[q]) ++G.row_ptr[static_cast<size_t>(e.element) + 1];
+  for (size_t j = 0; j < n; ++j) G.row_ptr[j + 1] += G.row_ptr[j];
+  G.col.resize(static_cast<size_t>(G.row_ptr[n]));
+  G.val.resize(G.col.size());
+  std::vector<int64_t> fill(G.row_ptr.begin(), G.row_ptr.end() - 1);
+  for (size_t q = 0; q < np; ++q)
+    for (const LinkState::Fine& e : links.fine[q]) {
+      const size_t k = static_cast<size_t>(fill[static_cast<size_t>(e.element)]++);
+      G.col[k] = e.patch;
+      G.val[k] = e.f;
+      G.shoot_sum[static_cast<size_t>(e.patch)] += static_cast<double>(e.f) * pb.area[static_cast<size_t>(e.element)] /
+                                                   pb.h.patches[static_cast<size_t>(e.patch)].area;
+    }
+  G.gather_sum.assign(n, 0.0);
+  for (size_t j = 0; j < n; ++j) {
+    for (int64_t k = G.row_ptr[j]; k < G.row_ptr[j + 1]; ++k) G.gather_sum[j] += G.val[static_cast<size_t>(k)];
+    const size_t q = static_cast<size_t>(pb.patch_of[j]);
+    for (int64_t k = G.coarse_ptr[q]; k < G.coarse_ptr[q + 1]; ++k)
+      G.gather_sum[j] += G.coarse_val[static_cast<size_t>(k)];
+  }
+  // Row sums from the links: sum_j F_pj = shoot_sum[p] (reciprocity, as stored). The
+  // links hold each pair once, so there is no reciprocity to check.
+  FormFactorDiagnostics& d = G.diagnostics;
+  d.rows = static_cast<int>(np);
+  d.form_factors_stored = G.entries();
+  double dev = 0;
+  for (size_t p = 0; p < np; ++p) {
+    d.max_row_sum = std::max(d.max_row_sum, G.shoot_sum[p]);
+    d.max_row_sum_deviation = std::max(d.max_row_sum_deviation, std::abs(1 - G.shoot_sum[p]));
+    dev += std::abs(1 - G.shoot_sum[p]);
+  }
+  d.mean_row_sum_deviation = np > 0 ? dev / static_cast<double>(np) : 0.0;
+  G.ff_seconds = links.ff_seconds;
+  G.complete = true;
+  return G;
+}
+
+}  // namespace rad::solver::detail

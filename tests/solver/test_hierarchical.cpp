@@ -1,0 +1,111 @@
+// The hierarchical solver (issue 13, first step: links between patches, refined to the
+// patches' elements where the oracle asks) against closed forms and the two-level system.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "rad/solver/solve.h"
+#include "rooms.h"
+
+using namespace rad;
+using rad::solver::SolverKind;
+using rad::solver::SolverSettings;
+using rad::solver::VisibilityMethod;
+using meshing::Rgb;
+
+namespace {
+
+Rgb grey(double x) { return {x, x, x}; }
+
+SolverSettings settings(SolverKind kind, double tol) {
+  SolverSettings s;
+  s.solver = kind;
+  s.tolerance = tol;
+  s.form_factors.visibility = VisibilityMethod::exact;
+  return s;
+}
+
+double worst_relative(const std::vector<Rgb>& B, double exact) {
+  double w = 0;
+  for (const Rgb& b : B) w = std::max(w, std::abs(b.r - exact) / exact);
+  return w;
+}
+
+void expect_energy_balance(const rad::solver::SolveReport& r) {
+  const double rhs = r.absorbed_power + r.escaped_power + r.unshot_fraction * r.injected_power;
+  EXPECT_NEAR(r.emitted_power, rhs, 1e-9 * r.emitted_power);
+}
+
+}  // namespace
+
+// A convex closed room, every face emitting E with reflectance rho: B = E / (1 - rho)
+// everywhere. An element's gather over its patch's coarse links and its own fine ones
+// sums to 1 - sum over the coarse links of (F(j -> p) - F(q -> p)): exactly the error
+// the refinement bounds per receiving patch, so B is within the tolerance.
+TEST(Hierarchical, ConvexFurnaceIsExact) {
+  for (double tol : {1e-2, 1e-3})
+    for (double rho : {0.5, 0.9, 0.99}) {
+      const rad::test::HandScene hs = rad::test::plan_room({{0, 0}}, 1.0, 1.0, 8, 2, grey(rho), grey(1.0));
+      const auto sol = rad::solver::solve(hs.scene, hs.hierarchy, settings(SolverKind::hierarchical, tol));
+      ASSERT_TRUE(sol.report.converged) << rho;
+      // The one knob: B within the tolerance. Measured: 0.6% / 0.3% / 0.4% at 1e-2 (24-48
+      // coarse links left), below 1e-5 at 1e-3 (every link refined in a room this small).
+      EXPECT_LT(worst_relative(sol.radiosity, 1 / (1 - rho)), tol) << tol << " " << rho;
+      if (tol >= 1e-2) EXPECT_GT(sol.report.links_coarse, 0u);
+      expect_energy_balance(sol.report);
+    }
+}
+
+// With a tolerance so tight that every link that can carry an error is refined, the
+// hierarchical solution is the two-level one: the depth-2 case, the same equations. A
+// convex room lit by one wall, where the kernel's spread matters everywhere.
+TEST(Hierarchical, EveryLinkRefinedIsTheTwoLevelSystem) {
+  rad::test::HandScene hs = rad::test::plan_room({{0, 0}, {1, 0}}, 1.0, 1.0, 4, 2, grey(0.7), grey(0.0));
+  // Light from the x = 0 wall only.
+  for (size_t k = 0; k < hs.hierarchy.elements.size(); ++k) {
+    const auto& e = hs.hierarchy.elements[k];
+    if (e.centroid.x < 1e-9) hs.scene.materials[static_cast<size_t>(e.material)].emission = grey(1.0);
+  }
+  const auto two = rad::solver::solve(hs.scene, hs.hierarchy, settings(SolverKind::gauss_seidel, 1e-9));
+  const auto hier = rad::solver::solve(hs.scene, hs.hierarchy, settings(SolverKind::hierarchical, 1e-9));
+  ASSERT_TRUE(hier.report.converged);
+  EXPECT_GT(hier.report.links_refined, 0u);
+  double worst = 0, scale = 0;
+  for (const Rgb& b : two.radiosity) scale = std::max(scale, b.r);
+  for (size_t j = 0; j < two.radiosity.size(); ++j)
+    worst = std::max(worst, std::abs(hier.radiosity[j].r - two.radiosity[j].r) / scale);
+  // Same kernel (the estimator equals patch_row's entries to 6e-8, test_pair_estimator),
+  // both solved to 1e-9; what differs is the links a spread of 0 leaves coarse (exact).
+  EXPECT_LT(worst, 1e-5);
+  expect_energy_balance(hier.report);
+}
+
+// At a loose tolerance some links stay coarse: fewer than the two-level matrix's
+// entries, with the surface means close to the two-level ones (the bench measures both
+// against the path-traced reference: docs/performance.md).
+TEST(Hierarchical, CoarseLinksStoreLessAndKeepTheSurfaceMeans) {
+  rad::test::HandScene hs = rad::test::l_room(8, 2, grey(0.5), grey(0.0));
+  for (size_t k = 0; k < hs.hierarchy.elements.size(); ++k) {
+    const auto& e = hs.hierarchy.elements[k];
+    if (e.centroid.z > 1 - 1e-9) hs.scene.materials[static_cast<size_t>(e.material)].emission = grey(1.0);
+  }
+  SolverSettings s2 = settings(SolverKind::gauss_seidel, 1e-3), sh = settings(SolverKind::hierarchical, 1e-2);
+  s2.form_factors.visibility = sh.form_factors.visibility = VisibilityMethod::rays;
+  const auto two = rad::solver::solve(hs.scene, hs.hierarchy, s2);
+  const auto hier = rad::solver::solve(hs.scene, hs.hierarchy, sh);
+  ASSERT_TRUE(hier.report.converged);
+  // Measured at 1e-2: 25,290 links against the two-level 35,658 entries (in a room this
+  // small most pairs are near), the surface means within 2%.
+  EXPECT_LT(hier.report.form_factors_stored, two.report.form_factors_stored * 4 / 5);
+  const auto m2 = rad::solver::summarize_surfaces(hs.scene, hs.hierarchy, two);
+  const auto mh = rad::solver::summarize_surfaces(hs.scene, hs.hierarchy, hier);
+  ASSERT_EQ(m2.size(), mh.size());
+  double worst = 0;
+  for (size_t k = 0; k < m2.size(); ++k)
+    if (m2[k].radiosity.r > 0)
+      worst = std::max(worst, std::abs(mh[k].radiosity.r - m2[k].radiosity.r) / m2[k].radiosity.r);
+  EXPECT_LT(worst, 0.02);
+  expect_energy_balance(hier.report);
+}
