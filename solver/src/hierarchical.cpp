@@ -13,6 +13,7 @@
 #include <cmath>
 #include <vector>
 
+#include "kernels.h"
 #include "rad/solver/pair_estimator.h"
 #include "system.h"
 
@@ -55,8 +56,7 @@ void link_patches(const Problem& pb, LinkState& links) {
         // differ from the mean by about half the kernel's spread across q, plus the
         // estimate's own error.
         const double u = 0.5 * e.receiver_variation * e.f + e.error;
-        links.coarse[q].push_back(
-            {static_cast<int>(p), static_cast<float>(e.f), static_cast<float>(u), e.kind == PairVisibility::clear});
+        links.coarse[q].push_back({static_cast<int>(p), static_cast<float>(e.f), static_cast<float>(u)});
       }
       count += np - 1;
     }
@@ -68,23 +68,20 @@ void link_patches(const Problem& pb, LinkState& links) {
 size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double threshold, LinkState& links) {
   const auto t0 = Clock::now();
   const size_t np = pb.patches();
-  const std::vector<NodeShape> shape = patch_shapes(pb);
   const std::vector<Rgb> mean = patch_means(pb, B);
   std::vector<double> max_rho(np, 0.0);
   for (size_t j = 0; j < pb.elements(); ++j) {
     const size_t q = static_cast<size_t>(pb.patch_of[j]);
     max_rho[q] = std::max({max_rho[q], pb.rho[j].r, pb.rho[j].g, pb.rho[j].b});
   }
-  const Visibility& vis = pb.engine.visibility();
-  std::atomic<size_t> refined{0};
-  std::atomic<uint64_t> count{0};
+  // 1. Per receiving patch, which coarse links to refine: the errors of q's coarse links
+  //    add up at each of its elements, so the largest bounds go first until the sum of
+  //    those left is within the threshold.
+  std::vector<std::vector<int>> split(np);  // per q, the shooters to refine
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t q = range.begin(); q != range.end(); ++q) {
-      const meshing::Patch& Q = pb.h.patches[q];
-      if (Q.element_count < 2) continue;  // one element: the coarse link is exact already
+      if (pb.h.patches[q].element_count < 2) continue;  // one element: the coarse link is exact
       std::vector<LinkState::Coarse>& cl = links.coarse[q];
-      // The errors of q's coarse links add up at each of its elements: refine the largest
-      // bounds first until the sum of those left is within the threshold.
       std::vector<double> bound(cl.size());
       double total = 0;
       for (size_t i = 0; i < cl.size(); ++i) {
@@ -93,45 +90,54 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       }
       std::vector<size_t> order(cl.size());
       for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return bound[a] > bound[b]; });
-      std::vector<char> split(cl.size(), 0);
+      std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return bound[x] > bound[y]; });
+      std::vector<char> out(cl.size(), 0);
       for (size_t i : order) {
         if (!(total > threshold)) break;
-        split[i] = 1;
+        out[i] = 1;
         total -= bound[i];
       }
       std::vector<LinkState::Coarse> keep;
-      std::vector<NodeShape> elements;
       for (size_t i = 0; i < cl.size(); ++i) {
-        const LinkState::Coarse& c = cl[i];
-        if (!split[i]) {
-          keep.push_back(c);
-          continue;
-        }
-        if (elements.empty())
-          for (int k = Q.first_element; k < Q.first_element + Q.element_count; ++k) {
-            const meshing::Element& el = pb.h.elements[static_cast<size_t>(k)];
-            std::vector<Vec3> v;
-            for (int i : el.vertices) v.push_back(pb.h.vertices[static_cast<size_t>(i)]);
-            elements.push_back(make_node_shape(std::move(v)));
-          }
-        for (int k = 0; k < Q.element_count; ++k) {
-          const int j = Q.first_element + k;
-          EstimateSettings es =
-              estimate_settings(pb, (static_cast<uint64_t>(j) << 32) ^ static_cast<uint64_t>(c.patch));
-          es.known_clear = c.clear;  // an element of q sees p within the pair's clear shaft
-          const PairEstimate e = estimate(elements[static_cast<size_t>(k)], shape[static_cast<size_t>(c.patch)], vis, es);
-          if (e.f > 0) links.fine[q].push_back({j, c.patch, static_cast<float>(e.f)});
-        }
-        count += static_cast<uint64_t>(Q.element_count);
-        ++refined;
+        if (out[i]) split[q].push_back(cl[i].patch);
+        else keep.push_back(cl[i]);
       }
       cl.swap(keep);
     }
   });
-  links.estimates += count.load();
+  // 2. The fine links of each shooter p to the receiving patches it was refined for: its
+  //    two-level row (patch_row, with its shared candidate occluders, batched rays and
+  //    vectorised kernel) over those patches' elements only, F_jp = A_p F_pj / A_j.
+  std::vector<std::vector<char>> wanted(np);
+  size_t refined = 0;
+  for (size_t q = 0; q < np; ++q)
+    for (int p : split[q]) {
+      std::vector<char>& w = wanted[static_cast<size_t>(p)];
+      if (w.empty()) w.assign(np, 0);
+      w[q] = 1;
+      ++refined;
+    }
+  const FormFactorSettings& fs = pb.settings.form_factors;
+  std::vector<std::vector<FormFactorEntry>> rows(np);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t p = range.begin(); p != range.end(); ++p) {
+      if (wanted[p].empty()) continue;
+      rows[p] = detail::patch_row(pb.h, pb.engine.visibility(), static_cast<int>(p), fs.visibility_rays, fs.seed,
+                                  fs.quadrature_tolerance, fs.visibility, nullptr, true, kFullRayShare, &wanted[p]);
+    }
+  });
+  for (size_t p = 0; p < np; ++p) {
+    const double Ap = pb.h.patches[p].area;
+    for (const FormFactorEntry& f : rows[p]) {
+      const size_t j = static_cast<size_t>(f.element);
+      if (!(pb.area[j] > 0)) continue;
+      const size_t q = static_cast<size_t>(pb.patch_of[j]);
+      links.fine[q].push_back({f.element, static_cast<int>(p), static_cast<float>(f.value * Ap / pb.area[j])});
+    }
+  }
+  links.estimates += refined;
   links.ff_seconds += seconds_since(t0);
-  return refined.load();
+  return refined;
 }
 
 GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {

@@ -181,10 +181,12 @@ constexpr double kFarPairRatio = 0.25;
 /// input polygon covers whole gets V = 0 without rays or quadrature) switched on or off
 /// (off is the plain reference the fast path is tested against), and the share above
 /// which a pair takes every ray (kFullRayShare; 0: every pair takes every ray, the plain
-/// reference of the allocation).
+/// reference of the allocation). With `receivers` (one flag per patch), only the elements
+/// of the flagged receiving patches: what the hierarchical solver needs of a row.
 std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, const Visibility& vis,
                                        int patch, int rays, uint64_t seed, double quadrature_tolerance,
                                        VisibilityMethod method, RowVisibilityStats* stats,
-                                       bool prove_hidden, double full_ray_share = kFullRayShare);
+                                       bool prove_hidden, double full_ray_share = kFullRayShare,
+                                       const std::vector<char>* receivers = nullptr);
 
 }  // namespace rad::solver::detail

@@ -107,7 +107,7 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
       hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     }
   std::vector<int> candidates;
-  if (!settings.known_clear) vis.triangles_in_box(lo, hi, candidates);
+  vis.triangles_in_box(lo, hi, candidates);
   // patch_row's test (kernels.h detail::may_block: the planes, then the shaft), at the
   // BVH's on-plane tolerance: triangles in either node's own plane never block (the
   // plane-aware rays ignore them).

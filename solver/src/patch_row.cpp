@@ -265,7 +265,7 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
                                        int patch, int rays, uint64_t seed,
                                        double quadrature_tolerance, VisibilityMethod method,
                                        RowVisibilityStats* stats, bool prove_hidden,
-                                       double full_ray_share) {
+                                       double full_ray_share, const std::vector<char>* receivers) {
   if (!(quadrature_tolerance > 0 && quadrature_tolerance < 1))
     throw std::invalid_argument("patch_row: quadrature tolerance must be in (0, 1)");
   if (patch < 0 || patch >= static_cast<int>(hierarchy.patches.size()))
@@ -642,6 +642,9 @@ std::vector<FormFactorEntry> patch_row(const meshing::Hierarchy& hierarchy, cons
         // Same input polygon: coplanar, F = 0 (for a non-convex polygon, split into
         // patches, this is what keeps its pieces from "seeing" each other).
         if (e.polygon == P.polygon) continue;
+        if (receivers && !(e.patch >= 0 && static_cast<size_t>(e.patch) < receivers->size() &&
+                           (*receivers)[static_cast<size_t>(e.patch)]))
+          continue;
         // Whole receiving patches first (elements come patch by patch, each inside its
         // patch's convex outline, in its plane): one that lies wholly behind the shooter's
         // plane, or with the shooter wholly behind its own, is skipped with all its

@@ -138,7 +138,6 @@ struct LinkState {
     int patch;
     float f;
     float uncertainty;
-    bool clear;  // nothing can block the pair: nor any part of it
   };
   struct Fine {
     int element, patch;

@@ -29,9 +29,6 @@ struct EstimateSettings {
   double quadrature_tolerance = 1e-5; ///< relative budget of the receiver quadrature
   uint64_t seed = 1;                  ///< the rays' pattern (results are reproducible)
   uint64_t pair_id = 0;               ///< mixed into the pattern: distinct pairs, distinct rays
-  /// The caller knows nothing can block the pair (a part of a pair found clear: its
-  /// segments lie inside the clear pair's shaft): skip the occluder search.
-  bool known_clear = false;
 };
 
 /// How the visibility of a pair was decided.
