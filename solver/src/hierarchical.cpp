@@ -27,6 +27,7 @@ EstimateSettings estimate_settings(const Problem& pb, uint64_t pair_id) {
   es.quadrature_tolerance = fs.quadrature_tolerance;
   es.seed = fs.seed;
   es.pair_id = pair_id;
+  es.exact = fs.visibility == VisibilityMethod::exact;
   return es;
 }
 

@@ -123,8 +123,8 @@ Solution solve_gauss_seidel(Problem& pb) {
 // (at most kMaxRefineRounds refinements). A receiving patch's coarse links are refined,
 // largest first, until the sum of what those left may get wrong at its elements,
 // rho_q Bbar_p (half the kernel's spread + the estimate's error), is within
-// kLinkTolerance x tolerance x the area-weighted mean radiosity: the solver's own
-// tolerance, per receiver.
+// kLinkTolerance x tolerance x the area-weighted mean radiosity x (1 - the mean
+// reflectance): the solver's own tolerance on B, per receiver.
 Solution solve_hierarchical(Problem& pb) {
   constexpr int kMaxRefineRounds = 4;
   constexpr double kLinkTolerance = 1;
@@ -145,12 +145,17 @@ Solution solve_hierarchical(Problem& pb) {
     }
     iterations += sol.report.iterations;
     if (!sol.report.converged || round == kMaxRefineRounds) break;
-    double power = 0, area = 0;
+    // The budget is for B's error: what a receiver gets wrong is reflected again and
+    // again, 1 / (1 - rho) times in all (rho the scene's area-weighted mean reflectance),
+    // so the first bounce's share is (1 - rho) of it.
+    double power = 0, area = 0, rho = 0;
     for (size_t j = 0; j < pb.elements(); ++j) {
       power += sol.radiosity[j].sum() / 3 * pb.area[j];
+      rho += pb.rho[j].sum() / 3 * pb.area[j];
       area += pb.area[j];
     }
-    const double threshold = kLinkTolerance * pb.settings.tolerance * (area > 0 ? power / area : 0.0);
+    const double mean_b = area > 0 ? power / area : 0.0, mean_rho = area > 0 ? rho / area : 0.0;
+    const double threshold = kLinkTolerance * pb.settings.tolerance * mean_b * (1 - mean_rho);
     const size_t refined = refine_links(pb, sol.radiosity, threshold, links);
     refined_total += refined;
     if (refined == 0) break;

@@ -113,13 +113,32 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
   // plane-aware rays ignore them).
   const double on_plane = vis.plane_tolerance();
   bool blockable = false;
+  std::vector<Vec3> occluders;  // the exact mode's: every candidate that may block
   for (int t : candidates) {
     Vec3 tri[3];
     vis.triangle(t, tri);
     if (detail::may_block(tri, r.corners.data(), static_cast<int>(r.corners.size()), r.normal, s.corners.data(),
                           static_cast<int>(s.corners.size()), s.normal, std::max({eps_r, eps_s, on_plane}))) {
       blockable = true;
-      break;
+      if (!settings.exact) break;
+      occluders.insert(occluders.end(), tri, tri + 3);
+    }
+  }
+  constexpr int kMaxExactOccluders = 24;  // as patch_row
+  if (blockable && settings.exact && out.f_unoccluded > 0 &&
+      occluders.size() / 3 <= static_cast<size_t>(kMaxExactOccluders)) {
+    thread_local detail::ShadowScratch scratch;
+    scratch.overflow = false;
+    const double f = detail::element_to_polygon(r.corners.data(), static_cast<int>(r.corners.size()), r.normal,
+                                                s.corners.data(), static_cast<int>(s.corners.size()), s.normal, eps_s,
+                                                nullptr, settings.quadrature_tolerance, occluders.data(),
+                                                static_cast<int>(occluders.size() / 3), &scratch);
+    if (!scratch.overflow) {
+      out.kind = PairVisibility::exact;
+      out.f = std::min(f, out.f_unoccluded);
+      out.visibility = out.f / out.f_unoccluded;
+      out.error = quadrature_error;
+      return out;
     }
   }
   if (!blockable || !(out.f_unoccluded > 0)) {

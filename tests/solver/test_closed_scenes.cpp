@@ -118,7 +118,8 @@ INSTANTIATE_TEST_SUITE_P(Rooms, ClosedRoom,
 TEST(ClosedRoomSolvers, EverySolverHoldsTheLShapedFurnace) {
   const double rho = 0.999, exact = 1 / (1 - rho);
   const HandScene hs = rad::test::l_room(4, 2, grey(rho), grey(1.0));
-  for (SolverKind kind : {SolverKind::gauss_seidel, SolverKind::jacobi, SolverKind::direct, SolverKind::progressive}) {
+  for (SolverKind kind : {SolverKind::gauss_seidel, SolverKind::jacobi, SolverKind::direct, SolverKind::progressive,
+                          SolverKind::hierarchical}) {
     SolverSettings s = settings(kind, VisibilityMethod::exact, 1e-5);
     s.max_iterations = 2000000;
     const auto sol = rad::solver::solve(hs.scene, hs.hierarchy, s);

@@ -50,10 +50,14 @@ TEST(Hierarchical, ConvexFurnaceIsExact) {
       const rad::test::HandScene hs = rad::test::plan_room({{0, 0}}, 1.0, 1.0, 8, 2, grey(rho), grey(1.0));
       const auto sol = rad::solver::solve(hs.scene, hs.hierarchy, settings(SolverKind::hierarchical, tol));
       ASSERT_TRUE(sol.report.converged) << rho;
-      // The one knob: B within the tolerance. Measured: 0.6% / 0.3% / 0.4% at 1e-2 (24-48
-      // coarse links left), below 1e-5 at 1e-3 (every link refined in a room this small).
+      // The one knob: B within the tolerance. The refinement budget scales with 1 - rho
+      // (what a receiver gets wrong is reflected 1 / (1 - rho) times), so only the rho = 0.5
+      // room at 1e-2 keeps coarse links in a room this small (measured: 0.6% off); the
+      // others refine every link (below 1e-5).
       EXPECT_LT(worst_relative(sol.radiosity, 1 / (1 - rho)), tol) << tol << " " << rho;
-      if (tol >= 1e-2) EXPECT_GT(sol.report.links_coarse, 0u);
+      if (tol >= 1e-2 && rho <= 0.5) {
+        EXPECT_GT(sol.report.links_coarse, 0u);
+      }
       expect_energy_balance(sol.report);
     }
 }
@@ -91,12 +95,12 @@ TEST(Hierarchical, CoarseLinksStoreLessAndKeepTheSurfaceMeans) {
     const auto& e = hs.hierarchy.elements[k];
     if (e.centroid.z > 1 - 1e-9) hs.scene.materials[static_cast<size_t>(e.material)].emission = grey(1.0);
   }
-  SolverSettings s2 = settings(SolverKind::gauss_seidel, 1e-3), sh = settings(SolverKind::hierarchical, 1e-2);
+  SolverSettings s2 = settings(SolverKind::gauss_seidel, 1e-3), sh = settings(SolverKind::hierarchical, 3e-2);
   s2.form_factors.visibility = sh.form_factors.visibility = VisibilityMethod::rays;
   const auto two = rad::solver::solve(hs.scene, hs.hierarchy, s2);
   const auto hier = rad::solver::solve(hs.scene, hs.hierarchy, sh);
   ASSERT_TRUE(hier.report.converged);
-  // Measured at 1e-2: 25,290 links against the two-level 35,658 entries (in a room this
+  // Measured at 3e-2: 22,870 links against the two-level 35,658 entries (in a room this
   // small most pairs are near), the surface means within 2%.
   EXPECT_LT(hier.report.form_factors_stored, two.report.form_factors_stored * 4 / 5);
   const auto m2 = rad::solver::summarize_surfaces(hs.scene, hs.hierarchy, two);

@@ -195,3 +195,20 @@ TEST(PairEstimator, PatchRowsAreItsDepthTwoCase) {
   EXPECT_GT(compared, 1000);
   EXPECT_LT(worst, 1e-6);  // measured 5.8e-8 over 7,392 pairs: the rows' float storage
 }
+
+// The exact mode on the half-hidden pair: integrated past the plate, F_unoccluded / 2 to
+// the quadrature's accuracy, no rays, and a bound that holds.
+TEST(PairEstimator, ExactModeIntegratesPastTheOccluders) {
+  const auto lower = square_z(0, 1, 0, 1, 0, true), upper = square_z(0, 1, 0, 1, 2, false);
+  const auto plate = square_z(-1, 0.5, -1, 2, 1, true);
+  const Visibility vis(soup({lower, upper, plate}));
+  EstimateSettings st;
+  st.exact = true;
+  const auto e = estimate(make_node_shape(lower), make_node_shape(upper), vis, st);
+  const double exact = 0.5 * test::ff_parallel_rects(1, 1, 2);
+  EXPECT_EQ(e.kind, PairVisibility::exact);
+  EXPECT_EQ(e.rays, 0);
+  EXPECT_NEAR(e.f, exact, 1e-5 * exact);
+  EXPECT_GE(e.error, std::abs(e.f - exact));
+  EXPECT_NEAR(e.visibility, 0.5, 1e-5);
+}

@@ -29,6 +29,10 @@ struct EstimateSettings {
   double quadrature_tolerance = 1e-5; ///< relative budget of the receiver quadrature
   uint64_t seed = 1;                  ///< the rays' pattern (results are reproducible)
   uint64_t pair_id = 0;               ///< mixed into the pattern: distinct pairs, distinct rays
+  /// A pair that something may block is integrated exactly past its candidate occluders
+  /// (the occluded point kernel, as `--visibility exact`) instead of by rays, when there
+  /// are at most 24 of them and the visible region stays followable; else rays.
+  bool exact = false;
 };
 
 /// How the visibility of a pair was decided.
@@ -36,6 +40,7 @@ enum class PairVisibility {
   clear,    ///< nothing can block a segment between the two: V = 1, no rays
   facing,   ///< the two do not face each other: F = 0, no rays
   rays,     ///< shadow rays (kernel-weighted fraction)
+  exact,    ///< integrated past the candidate occluders (EstimateSettings::exact)
 };
 
 struct PairEstimate {
