@@ -10,7 +10,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 #include "kernels.h"
@@ -37,6 +39,39 @@ std::vector<NodeShape> patch_shapes(const Problem& pb) {
   return s;
 }
 
+// The early stops that end link making (a cancel, the time budget; not the iteration
+// cap, which counts sweeps), and progress from the solving thread only (the callback need
+// not be thread-safe), as build_gather_matrix does for rows.
+struct LinkProgress {
+  const Problem& pb;
+  std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int> done{0};
+  int total;
+  Clock::time_point last = Clock::now();
+  std::atomic<bool> stop{false};
+
+  LinkProgress(const Problem& p, int n) : pb(p), total(n) {}
+  bool should_stop() {
+    if (stop.load(std::memory_order_relaxed)) return true;
+    const Stop s = early_stop(pb, 0);
+    if (s == Stop::cancelled || s == Stop::max_seconds) stop = true;
+    return stop.load();
+  }
+  void tick() {
+    const int d = ++done;
+    if (!pb.progress || std::this_thread::get_id() != caller) return;
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last).count() < 0.25) return;
+    last = now;
+    Progress pr;
+    pr.rows_done = d;
+    pr.rows_total = total;
+    pr.rays_cast = pb.engine.rays_cast();
+    pr.elapsed_seconds = std::chrono::duration<double>(now - pb.start).count();
+    pb.progress(pr);
+  }
+};
+
 }  // namespace
 
 void link_patches(const Problem& pb, LinkState& links) {
@@ -47,8 +82,10 @@ void link_patches(const Problem& pb, LinkState& links) {
   links.fine.assign(np, {});
   const Visibility& vis = pb.engine.visibility();
   std::atomic<uint64_t> count{0};
+  LinkProgress progress(pb, static_cast<int>(np));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t q = range.begin(); q != range.end(); ++q) {
+      if (progress.should_stop()) return;
       for (size_t p = 0; p < np; ++p) {
         if (p == q) continue;
         const PairEstimate e = estimate(shape[q], shape[p], vis, estimate_settings(pb, q * np + p));
@@ -60,10 +97,12 @@ void link_patches(const Problem& pb, LinkState& links) {
         links.coarse[q].push_back({static_cast<int>(p), static_cast<float>(e.f), static_cast<float>(u)});
       }
       count += np - 1;
+      progress.tick();
     }
   });
   links.estimates += count.load();
   links.ff_seconds += seconds_since(t0);
+  links.stopped = progress.stop.load();
 }
 
 size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double threshold, LinkState& links) {
@@ -78,7 +117,7 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
   // 1. Per receiving patch, which coarse links to refine: the errors of q's coarse links
   //    add up at each of its elements, so the largest bounds go first until the sum of
   //    those left is within the threshold.
-  std::vector<std::vector<int>> split(np);  // per q, the shooters to refine
+  std::vector<std::vector<LinkState::Coarse>> split(np);  // per q, the links to refine
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t q = range.begin(); q != range.end(); ++q) {
       if (pb.h.patches[q].element_count < 2) continue;  // one element: the coarse link is exact
@@ -100,7 +139,7 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       }
       std::vector<LinkState::Coarse> keep;
       for (size_t i = 0; i < cl.size(); ++i) {
-        if (out[i]) split[q].push_back(cl[i].patch);
+        if (out[i]) split[q].push_back(cl[i]);
         else keep.push_back(cl[i]);
       }
       cl.swap(keep);
@@ -111,23 +150,38 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
   //    vectorised kernel) over those patches' elements only, F_jp = A_p F_pj / A_j.
   std::vector<std::vector<char>> wanted(np);
   size_t refined = 0;
+  int shooters = 0;
   for (size_t q = 0; q < np; ++q)
-    for (int p : split[q]) {
-      std::vector<char>& w = wanted[static_cast<size_t>(p)];
-      if (w.empty()) w.assign(np, 0);
+    for (const LinkState::Coarse& c : split[q]) {
+      std::vector<char>& w = wanted[static_cast<size_t>(c.patch)];
+      if (w.empty()) {
+        w.assign(np, 0);
+        ++shooters;
+      }
       w[q] = 1;
-      ++refined;
     }
   const FormFactorSettings& fs = pb.settings.form_factors;
   std::vector<std::vector<FormFactorEntry>> rows(np);
+  std::vector<char> computed(np, 0);
+  LinkProgress progress(pb, shooters);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t p = range.begin(); p != range.end(); ++p) {
-      if (wanted[p].empty()) continue;
+      if (wanted[p].empty() || progress.should_stop()) continue;
       rows[p] = detail::patch_row(pb.h, pb.engine.visibility(), static_cast<int>(p), fs.visibility_rays, fs.seed,
                                   fs.quadrature_tolerance, fs.visibility, nullptr, true, kFullRayShare, &wanted[p]);
+      computed[p] = 1;
+      progress.tick();
     }
   });
+  // A shooter whose row was not computed (stopped) keeps its coarse links.
+  for (size_t q = 0; q < np; ++q)
+    for (const LinkState::Coarse& c : split[q]) {
+      if (computed[static_cast<size_t>(c.patch)]) ++refined;
+      else links.coarse[q].push_back(c);
+    }
+  links.stopped = progress.stop.load();
   for (size_t p = 0; p < np; ++p) {
+    if (!computed[p]) continue;
     const double Ap = pb.h.patches[p].area;
     for (const FormFactorEntry& f : rows[p]) {
       const size_t j = static_cast<size_t>(f.element);

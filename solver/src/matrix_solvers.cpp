@@ -129,7 +129,19 @@ Solution solve_hierarchical(Problem& pb) {
   constexpr int kMaxRefineRounds = 4;
   constexpr double kLinkTolerance = 1;
   LinkState links;
+  auto count_links = [&](SolveReport& r, size_t refined) {
+    r.links_coarse = 0;
+    for (const auto& c : links.coarse) r.links_coarse += c.size();
+    r.links_fine = 0;
+    for (const auto& f : links.fine) r.links_fine += f.size();
+    r.links_refined = refined;
+  };
   link_patches(pb, links);
+  if (links.stopped) {
+    Solution stopped = stopped_before_matrix(pb, links_matrix(pb, links));
+    count_links(stopped.report, 0);
+    return stopped;
+  }
   std::vector<Rgb> B;
   Solution sol;
   std::vector<HistoryRow> history;
@@ -158,16 +170,19 @@ Solution solve_hierarchical(Problem& pb) {
     const double threshold = kLinkTolerance * pb.settings.tolerance * mean_b * (1 - mean_rho);
     const size_t refined = refine_links(pb, sol.radiosity, threshold, links);
     refined_total += refined;
+    if (links.stopped) {
+      // The last solve stands (its links are what it solved); it is not the answer the
+      // tolerance asked for.
+      sol.report.converged = false;
+      sol.report.stop_reason = to_string(early_stop(pb, 0));
+      break;
+    }
     if (refined == 0) break;
     B = sol.radiosity;
   }
   sol.report.iterations = iterations;
   sol.report.history = std::move(history);
-  sol.report.links_coarse = 0;
-  for (const auto& c : links.coarse) sol.report.links_coarse += c.size();
-  sol.report.links_fine = 0;
-  for (const auto& f : links.fine) sol.report.links_fine += f.size();
-  sol.report.links_refined = refined_total;
+  count_links(sol.report, refined_total);
   return sol;
 }
 

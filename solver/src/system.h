@@ -147,6 +147,10 @@ struct LinkState {
   std::vector<std::vector<Fine>> fine;
   double ff_seconds = 0;  // estimates so far
   uint64_t estimates = 0;
+  /// A cancel or the time budget hit while links were made: link_patches then left the
+  /// patches not reached without links, refine_links left the links it had not finished
+  /// coarse (the state stays consistent either way).
+  bool stopped = false;
 };
 
 /// Every facing patch pair as one coarse link (rad/solver/pair_estimator.h).

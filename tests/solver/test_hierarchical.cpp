@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <vector>
 
@@ -112,4 +113,24 @@ TEST(Hierarchical, CoarseLinksStoreLessAndKeepTheSurfaceMeans) {
       worst = std::max(worst, std::abs(mh[k].radiosity.r - m2[k].radiosity.r) / m2[k].radiosity.r);
   EXPECT_LT(worst, 0.02);
   expect_energy_balance(hier.report);
+}
+
+// Stopped while the links are made (a cancel, the time budget): a valid first iterate,
+// marked not converged with the reason, the energy balance intact.
+TEST(Hierarchical, StopsEarlyWithAValidSolution) {
+  const rad::test::HandScene hs = rad::test::l_room(4, 2, grey(0.5), grey(1.0));
+  SolverSettings s = settings(SolverKind::hierarchical, 1e-3);
+  s.max_seconds = 1e-9;
+  const auto timed = rad::solver::solve(hs.scene, hs.hierarchy, s);
+  EXPECT_FALSE(timed.report.converged);
+  EXPECT_EQ(timed.report.stop_reason, "max_seconds");
+  for (const Rgb& b : timed.radiosity) EXPECT_NEAR(b.r, 1.0, 1e-12);  // B = E: nothing gathered yet
+  expect_energy_balance(timed.report);
+  std::atomic<bool> cancel{true};
+  s.max_seconds = 0;
+  s.cancel = &cancel;
+  const auto cancelled = rad::solver::solve(hs.scene, hs.hierarchy, s);
+  EXPECT_FALSE(cancelled.report.converged);
+  EXPECT_EQ(cancelled.report.stop_reason, "cancelled");
+  expect_energy_balance(cancelled.report);
 }
