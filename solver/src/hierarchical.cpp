@@ -63,11 +63,9 @@ struct LinkProgress {
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - last).count() < 0.25) return;
     last = now;
-    Progress pr;
+    Progress pr = progress_now(pb);
     pr.rows_done = d;
     pr.rows_total = total;
-    pr.rays_cast = pb.engine.rays_cast();
-    pr.elapsed_seconds = std::chrono::duration<double>(now - pb.start).count();
     pb.progress(pr);
   }
 };

@@ -186,11 +186,9 @@ GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who) {
         const auto now = Clock::now();
         if (std::chrono::duration<double>(now - last_progress).count() >= 0.25) {
           last_progress = now;
-          Progress pr;
+          Progress pr = progress_now(pb);
           pr.rows_done = done;
           pr.rows_total = static_cast<int>(np);
-          pr.rays_cast = pb.engine.rays_cast();
-          pr.elapsed_seconds = std::chrono::duration<double>(now - pb.start).count();
           pb.progress(pr);
         }
       }
@@ -357,12 +355,17 @@ void ProgressThrottle::operator()(const Problem& pb, int iteration, double unsho
   if (!force && !first_ && std::chrono::duration<double>(now - last_).count() < 0.25) return;
   first_ = false;
   last_ = now;
-  Progress pr;
+  Progress pr = progress_now(pb);
   pr.iteration = iteration;
   pr.unshot_fraction = unshot_fraction;
-  pr.rays_cast = pb.engine.rays_cast();
-  pr.elapsed_seconds = std::chrono::duration<double>(now - pb.start).count();
   pb.progress(pr);
+}
+
+Progress progress_now(const Problem& pb) {
+  Progress pr;
+  pr.rays_cast = pb.engine.rays_cast();
+  pr.elapsed_seconds = seconds_since(pb.start);
+  return pr;
 }
 
 }  // namespace detail

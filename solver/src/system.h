@@ -200,6 +200,9 @@ Solution finish_matrix_solution(const Problem& pb, const GatherMatrix& G, std::v
 /// injected power, rays).
 void fill_common_report(const Problem& pb, SolveReport& r);
 
+/// A Progress with the rays so far and the elapsed time filled in.
+Progress progress_now(const Problem& pb);
+
 /// Calls pb.progress (when set) at most every 0.25 s, or always when `force`.
 class ProgressThrottle {
  public:
