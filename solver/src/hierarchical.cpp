@@ -42,6 +42,28 @@ std::vector<NodeShape> patch_shapes(const Problem& pb) {
 // The early stops that end link making (a cancel, the time budget; not the iteration
 // cap, which counts sweeps), and progress from the solving thread only (the callback need
 // not be thread-safe), as build_gather_matrix does for rows.
+/// The most element-to-element links one pair refined on the shooting side may make
+/// (16 x 16: the Cornell box's 4 x 4 patches). A pair of larger patches needs the nodes
+/// between a patch and its elements that the depth-2 tree does not have.
+constexpr int kMaxElementwisePairs = 256;
+
+// Which of a receiver's links to refine: the largest bounds first, until those left sum
+// to at most `threshold` (their errors add up at each of its elements). Flags per link.
+std::vector<char> over_budget(const std::vector<double>& bound, double threshold) {
+  double total = 0;
+  for (double b : bound) total += b;
+  std::vector<size_t> order(bound.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return bound[x] > bound[y]; });
+  std::vector<char> out(bound.size(), 0);
+  for (size_t i : order) {
+    if (!(total > threshold) || !(bound[i] > 0)) break;
+    out[i] = 1;
+    total -= bound[i];
+  }
+  return out;
+}
+
 struct LinkProgress {
   const Problem& pb;
   std::thread::id caller = std::this_thread::get_id();
@@ -78,6 +100,7 @@ void link_patches(const Problem& pb, LinkState& links) {
   const std::vector<NodeShape> shape = patch_shapes(pb);
   links.coarse.assign(np, {});
   links.fine.assign(np, {});
+  links.refined.assign(np, {});
   const Visibility& vis = pb.engine.visibility();
   std::atomic<uint64_t> count{0};
   LinkProgress progress(pb, static_cast<int>(np));
@@ -92,7 +115,8 @@ void link_patches(const Problem& pb, LinkState& links) {
         // differ from the mean by about half the kernel's spread across q, plus the
         // estimate's own error.
         const double u = 0.5 * e.receiver_variation * e.f + e.error;
-        links.coarse[q].push_back({static_cast<int>(p), static_cast<float>(e.f), static_cast<float>(u)});
+        links.coarse[q].push_back({static_cast<int>(p), static_cast<float>(e.f), static_cast<float>(u),
+                                   static_cast<float>(e.shooter_variation), e.kind == PairVisibility::clear});
       }
       count += np - 1;
       progress.tick();
@@ -121,20 +145,9 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       if (pb.h.patches[q].element_count < 2) continue;  // one element: the coarse link is exact
       std::vector<LinkState::Coarse>& cl = links.coarse[q];
       std::vector<double> bound(cl.size());
-      double total = 0;
-      for (size_t i = 0; i < cl.size(); ++i) {
+      for (size_t i = 0; i < cl.size(); ++i)
         bound[i] = max_rho[q] * mean[static_cast<size_t>(cl[i].patch)].sum() / 3 * cl[i].uncertainty;
-        total += bound[i];
-      }
-      std::vector<size_t> order(cl.size());
-      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return bound[x] > bound[y]; });
-      std::vector<char> out(cl.size(), 0);
-      for (size_t i : order) {
-        if (!(total > threshold)) break;
-        out[i] = 1;
-        total -= bound[i];
-      }
+      const std::vector<char> out = over_budget(bound, threshold);
       std::vector<LinkState::Coarse> keep;
       for (size_t i = 0; i < cl.size(); ++i) {
         if (out[i]) split[q].push_back(cl[i]);
@@ -174,8 +187,12 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
   // A shooter whose row was not computed (stopped) keeps its coarse links.
   for (size_t q = 0; q < np; ++q)
     for (const LinkState::Coarse& c : split[q]) {
-      if (computed[static_cast<size_t>(c.patch)]) ++refined;
-      else links.coarse[q].push_back(c);
+      if (computed[static_cast<size_t>(c.patch)]) {
+        ++refined;
+        links.refined[q].push_back({c.patch, c.f, c.shooter_variation, c.clear});
+      } else {
+        links.coarse[q].push_back(c);
+      }
     }
   links.stopped = progress.stop.load();
   for (size_t p = 0; p < np; ++p) {
@@ -188,9 +205,88 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       links.fine[q].push_back({f.element, static_cast<int>(p), static_cast<float>(f.value * Ap / pb.area[j])});
     }
   }
-  links.estimates += refined;
+  if (links.stopped) {
+    links.ff_seconds += seconds_since(t0);
+    return refined;
+  }
+
+  // 3. The shooting side: a pair refined on the receiving side uses the shooter's mean B,
+  //    which is off where B varies across the shooter and the kernel with it: about
+  //    F x (variation / 2) x (spread of B / 2) at each receiving element. Per receiving
+  //    patch, the largest of those bounds go element to element until the rest sum
+  //    within the threshold.
+  std::vector<double> b_lo(np, 1e300), b_hi(np, -1e300);
+  for (size_t j = 0; j < pb.elements(); ++j) {
+    const size_t p = static_cast<size_t>(pb.patch_of[j]);
+    const double b = B[j].sum() / 3;
+    b_lo[p] = std::min(b_lo[p], b);
+    b_hi[p] = std::max(b_hi[p], b);
+  }
+  std::vector<NodeShape> element_shape(pb.elements());
+  for (size_t j = 0; j < pb.elements(); ++j) {
+    const meshing::Element& el = pb.h.elements[j];
+    std::vector<Vec3> v;
+    for (int i : el.vertices) v.push_back(pb.h.vertices[static_cast<size_t>(i)]);
+    element_shape[j] = make_node_shape(std::move(v));
+  }
+  const Visibility& vis = pb.engine.visibility();
+  std::atomic<size_t> elementwise{0};
+  LinkProgress progress2(pb, static_cast<int>(np));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t q = range.begin(); q != range.end(); ++q) {
+      if (progress2.should_stop()) return;
+      std::vector<LinkState::Refined>& rl = links.refined[q];
+      std::vector<double> bound(rl.size(), 0.0);
+      for (size_t i = 0; i < rl.size(); ++i) {
+        if (rl[i].elementwise) continue;
+        const size_t p = static_cast<size_t>(rl[i].patch);
+        if (pb.h.patches[p].element_count < 2) continue;
+        // Element to element costs |q| x |p| links: without nodes between a patch and its
+        // elements, only for patches of a few elements each.
+        if (pb.h.patches[q].element_count * pb.h.patches[p].element_count > kMaxElementwisePairs) continue;
+        bound[i] = max_rho[q] * rl[i].f * 0.25 * rl[i].shooter_variation * (b_hi[p] - b_lo[p]);
+      }
+      const std::vector<char> out = over_budget(bound, threshold);
+      std::vector<int> go;
+      std::vector<char> go_clear(np, 0);
+      for (size_t i = 0; i < rl.size(); ++i) {
+        if (!out[i]) continue;
+        go.push_back(rl[i].patch);
+        go_clear[static_cast<size_t>(rl[i].patch)] = rl[i].clear;
+        rl[i].elementwise = true;
+      }
+      if (go.empty()) {
+        progress2.tick();
+        continue;
+      }
+      std::sort(go.begin(), go.end());
+      std::vector<LinkState::Fine>& fl = links.fine[q];
+      std::vector<LinkState::Fine> keep;
+      for (const LinkState::Fine& f : fl)
+        if (f.patch < 0 || !std::binary_search(go.begin(), go.end(), f.patch)) keep.push_back(f);
+      const meshing::Patch& Q = pb.h.patches[q];
+      for (int p : go) {
+        const meshing::Patch& P = pb.h.patches[static_cast<size_t>(p)];
+        for (int j = Q.first_element; j < Q.first_element + Q.element_count; ++j)
+          for (int i = P.first_element; i < P.first_element + P.element_count; ++i) {
+            EstimateSettings es = estimate_settings(
+                pb, (static_cast<uint64_t>(j) << 32) ^ static_cast<uint64_t>(i) ^ 0x8000000000000000ull);
+            es.variations = false;                               // element links are not refined further
+            es.known_clear = go_clear[static_cast<size_t>(p)] != 0;  // inside the patch pair's clear shaft
+            const PairEstimate e =
+                estimate(element_shape[static_cast<size_t>(j)], element_shape[static_cast<size_t>(i)], vis, es);
+            if (e.f > 0) keep.push_back({j, -1 - i, static_cast<float>(e.f)});
+          }
+        ++elementwise;
+      }
+      fl.swap(keep);
+      progress2.tick();
+    }
+  });
+  links.stopped = progress2.stop.load();
+  links.estimates += refined + elementwise.load();
   links.ff_seconds += seconds_since(t0);
-  return refined;
+  return refined + elementwise.load();
 }
 
 GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {
@@ -212,14 +308,42 @@ GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {
           static_cast<double>(c.f) * pb.h.patches[q].area / pb.h.patches[static_cast<size_t>(c.patch)].area;
     }
   G.row_ptr.assign(n + 1, 0);
+  bool any_elementwise = false;
   for (size_t q = 0; q < np; ++q)
-    for (const LinkState::Fine& e : links.fine[q]) ++G.row_ptr[static_cast<size_t>(e.element) + 1];
+    for (const LinkState::Fine& e : links.fine[q]) {
+      if (e.patch < 0) {
+        any_elementwise = true;
+        continue;
+      }
+      ++G.row_ptr[static_cast<size_t>(e.element) + 1];
+    }
+  if (any_elementwise) {
+    G.elem_ptr.assign(n + 1, 0);
+    G.elem_shoot_sum.assign(n, 0.0);
+    for (size_t q = 0; q < np; ++q)
+      for (const LinkState::Fine& e : links.fine[q])
+        if (e.patch < 0) ++G.elem_ptr[static_cast<size_t>(e.element) + 1];
+    for (size_t j = 0; j < n; ++j) G.elem_ptr[j + 1] += G.elem_ptr[j];
+    G.elem_col.resize(static_cast<size_t>(G.elem_ptr[n]));
+    G.elem_val.resize(G.elem_col.size());
+    std::vector<int64_t> at(G.elem_ptr.begin(), G.elem_ptr.end() - 1);
+    for (size_t q = 0; q < np; ++q)
+      for (const LinkState::Fine& e : links.fine[q]) {
+        if (e.patch >= 0) continue;
+        const size_t i = static_cast<size_t>(-1 - e.patch), j = static_cast<size_t>(e.element);
+        const size_t k = static_cast<size_t>(at[j]++);
+        G.elem_col[k] = static_cast<int>(i);
+        G.elem_val[k] = e.f;
+        if (pb.area[i] > 0) G.elem_shoot_sum[i] += static_cast<double>(e.f) * pb.area[j] / pb.area[i];
+      }
+  }
   for (size_t j = 0; j < n; ++j) G.row_ptr[j + 1] += G.row_ptr[j];
   G.col.resize(static_cast<size_t>(G.row_ptr[n]));
   G.val.resize(G.col.size());
   std::vector<int64_t> fill(G.row_ptr.begin(), G.row_ptr.end() - 1);
   for (size_t q = 0; q < np; ++q)
     for (const LinkState::Fine& e : links.fine[q]) {
+      if (e.patch < 0) continue;
       const size_t k = static_cast<size_t>(fill[static_cast<size_t>(e.element)]++);
       G.col[k] = e.patch;
       G.val[k] = e.f;
@@ -232,6 +356,8 @@ GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {
     const size_t q = static_cast<size_t>(pb.patch_of[j]);
     for (int64_t k = G.coarse_ptr[q]; k < G.coarse_ptr[q + 1]; ++k)
       G.gather_sum[j] += G.coarse_val[static_cast<size_t>(k)];
+    if (!G.elem_ptr.empty())
+      for (int64_t k = G.elem_ptr[j]; k < G.elem_ptr[j + 1]; ++k) G.gather_sum[j] += G.elem_val[static_cast<size_t>(k)];
   }
   // Row sums from the links: sum_j F_pj = shoot_sum[p] (reciprocity, as stored). The
   // links hold each pair once, so there is no reciprocity to check.

@@ -100,7 +100,7 @@ double gauss_seidel_sweep(const Problem& pb, const GatherMatrix& G, std::vector<
   std::vector<Rgb> mean = patch_means(pb, B);
   double change = 0;
   for (size_t j = 0; j < pb.elements(); ++j) {
-    const Rgb b = pb.emission[j] + pb.rho[j] * (pb.direct[j] + G.gather(j, mean));
+    const Rgb b = pb.emission[j] + pb.rho[j] * (pb.direct[j] + G.gather(j, mean, &B));
     const Rgb d = b - B[j];
     B[j] = b;
     const size_t p = static_cast<size_t>(pb.patch_of[j]);

@@ -92,8 +92,10 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
   out.f_unoccluded = detail::element_to_polygon(r.corners.data(), static_cast<int>(r.corners.size()), r.normal,
                                                 s.corners.data(), static_cast<int>(s.corners.size()), s.normal, eps_s,
                                                 nullptr, settings.quadrature_tolerance);
-  out.receiver_variation = variation(r, s, eps_s);
-  out.shooter_variation = variation(s, r, eps_r);
+  if (settings.variations) {
+    out.receiver_variation = variation(r, s, eps_s);
+    out.shooter_variation = variation(s, r, eps_r);
+  }
   // The quadrature accepts a cell when its two rules agree to 10x the tolerance (kernels.h
   // Thresholds): that, not the tolerance itself, bounds its error (measured: 1.5x the
   // tolerance at a shared edge).
@@ -107,7 +109,7 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
       hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     }
   std::vector<int> candidates;
-  vis.triangles_in_box(lo, hi, candidates);
+  if (!settings.known_clear) vis.triangles_in_box(lo, hi, candidates);
   // patch_row's test (kernels.h detail::may_block: the planes, then the shaft), at the
   // BVH's on-plane tolerance: triangles in either node's own plane never block (the
   // plane-aware rays ignore them).

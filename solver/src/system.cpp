@@ -246,7 +246,7 @@ void residual_vector(const Problem& pb, const GatherMatrix& G, const std::vector
   if (H) H->resize(n);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 512), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t j = r.begin(); j != r.end(); ++j) {
-      const Rgb h = pb.direct[j] + G.gather(j, mean);
+      const Rgb h = pb.direct[j] + G.gather(j, mean, &B);
       res[j] = pb.emission[j] + pb.rho[j] * h - B[j];
       if (H) (*H)[j] = h;
     }
@@ -268,7 +268,7 @@ AmbientCorrection::AmbientCorrection(const Problem& pb, const GatherMatrix& G) {
   const size_t n = pb.elements();
   w_.resize(n);
   for (size_t j = 0; j < n; ++j) {
-    w_[j] = pb.rho[j] - pb.rho[j] * G.gather(j, rho_mean);
+    w_[j] = pb.rho[j] - pb.rho[j] * G.gather(j, rho_mean, &pb.rho);
     denominator_ += w_[j] * pb.area[j];
   }
 }
@@ -322,6 +322,8 @@ Solution finish_matrix_solution(const Problem& pb, const GatherMatrix& G, std::v
   double escaped = 0;
   for (size_t p = 0; p < pb.patches(); ++p)
     escaped += mean[p].sum() * pb.h.patches[p].area * (1.0 - G.shoot_sum[p]);
+  // Element links deliver part of their shooters' power (the hierarchical solver).
+  for (size_t i = 0; i < G.elem_shoot_sum.size(); ++i) escaped -= B[i].sum() * pb.area[i] * G.elem_shoot_sum[i];
   r.absorbed_power = absorbed * m2;
   r.escaped_power = escaped * m2;
   // emitted = absorbed + escaped + sum_j A_j res_j exactly (up to summation rounding): the

@@ -101,15 +101,29 @@ struct GatherMatrix {
   std::vector<int> coarse_col;
   std::vector<float> coarse_val;
   const std::vector<int>* patch_of = nullptr;  // element -> patch, with the coarse links
+  /// The hierarchical solver's links from single shooting elements (shooter refinement):
+  /// per receiving element j, F(j -> element i), gathered over B_i itself; and per
+  /// element i, sum_j A_j F(j -> i) / A_i (what of its power they deliver). Empty
+  /// otherwise. elem_ptr: elements + 1.
+  std::vector<int64_t> elem_ptr;
+  std::vector<int> elem_col;
+  std::vector<float> elem_val;
+  std::vector<double> elem_shoot_sum;
 
   uint64_t bytes() const {
     return row_ptr.size() * sizeof(int64_t) + col.size() * (sizeof(int) + sizeof(float)) +
-           coarse_ptr.size() * sizeof(int64_t) + coarse_col.size() * (sizeof(int) + sizeof(float));
+           coarse_ptr.size() * sizeof(int64_t) + coarse_col.size() * (sizeof(int) + sizeof(float)) +
+           elem_ptr.size() * sizeof(int64_t) + elem_col.size() * (sizeof(int) + sizeof(float));
   }
-  uint64_t entries() const { return col.size() + coarse_col.size(); }
-  /// sum_p F_jp x_p: the element's own entries, and its patch's coarse links.
-  Rgb gather(size_t j, const std::vector<Rgb>& x_patch) const {
+  uint64_t entries() const { return col.size() + coarse_col.size() + elem_col.size(); }
+  /// sum_p F_jp x_p: the element's own entries, and its patch's coarse links; plus
+  /// sum_i F_ji x_elem_i over the element links (x_elem must be given when there are any).
+  Rgb gather(size_t j, const std::vector<Rgb>& x_patch, const std::vector<Rgb>* x_elem = nullptr) const {
     Rgb s{};
+    if (!elem_ptr.empty() && x_elem)
+      for (int64_t k = elem_ptr[j]; k < elem_ptr[j + 1]; ++k)
+        s += (*x_elem)[static_cast<size_t>(elem_col[static_cast<size_t>(k)])] *
+             static_cast<double>(elem_val[static_cast<size_t>(k)]);
     for (int64_t k = row_ptr[j]; k < row_ptr[j + 1]; ++k)
       s += x_patch[static_cast<size_t>(col[static_cast<size_t>(k)])] *
            static_cast<double>(val[static_cast<size_t>(k)]);
@@ -138,13 +152,24 @@ struct LinkState {
     int patch;
     float f;
     float uncertainty;
+    float shooter_variation;  // the kernel's (max - min) / mean across the shooter
+    bool clear;               // nothing can block the pair (nor any part of it)
   };
   struct Fine {
-    int element, patch;
+    int element, patch;  // patch: the shooting patch, or -1 - i for the shooting element i
     float f;
+  };
+  /// A pair refined on the receiving side: kept to judge it for the shooting side.
+  struct Refined {
+    int patch;
+    float f;
+    float shooter_variation;
+    bool clear;
+    bool elementwise = false;  // refined on the shooting side too: element to element
   };
   std::vector<std::vector<Coarse>> coarse;
   std::vector<std::vector<Fine>> fine;
+  std::vector<std::vector<Refined>> refined;
   double ff_seconds = 0;  // estimates so far
   uint64_t estimates = 0;
   /// A cancel or the time budget hit while links were made: link_patches then left the

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <map>
+#include <tuple>
 #include <vector>
 
 #include "rad/solver/solve.h"
@@ -63,55 +65,77 @@ TEST(Hierarchical, ConvexFurnaceIsExact) {
     }
 }
 
-// With a tolerance so tight that every link that can carry an error is refined, the
-// hierarchical solution is the two-level one: the depth-2 case, the same equations. A
-// convex room lit by one wall, where the kernel's spread matters everywhere.
-TEST(Hierarchical, EveryLinkRefinedIsTheTwoLevelSystem) {
-  rad::test::HandScene hs = rad::test::plan_room({{0, 0}, {1, 0}}, 1.0, 1.0, 4, 2, grey(0.7), grey(0.0));
-  // Light from the x = 0 wall only.
-  for (size_t k = 0; k < hs.hierarchy.elements.size(); ++k) {
-    const auto& e = hs.hierarchy.elements[k];
-    if (e.centroid.x < 1e-9) hs.scene.materials[static_cast<size_t>(e.material)].emission = grey(1.0);
-  }
-  const auto two = rad::solver::solve(hs.scene, hs.hierarchy, settings(SolverKind::gauss_seidel, 1e-9));
-  const auto hier = rad::solver::solve(hs.scene, hs.hierarchy, settings(SolverKind::hierarchical, 1e-9));
+// With a tolerance so tight that every link that can carry an error is refined on both
+// sides, the hierarchical solution is the element-to-element system: the two-level one
+// with one-element patches (the same elements, the same kernel: the estimator equals
+// patch_row's entries to 6e-8, test_pair_estimator). A room lit by one wall, where the
+// kernel's spread and B's matter everywhere; elements matched by centroid.
+TEST(Hierarchical, EveryLinkRefinedIsTheElementToElementSystem) {
+  auto lit = [](int patches) {
+    rad::test::HandScene hs = rad::test::plan_room({{0, 0}, {1, 0}}, 1.0, 1.0, 4, patches, grey(0.7), grey(0.0));
+    for (size_t k = 0; k < hs.hierarchy.elements.size(); ++k) {
+      const auto& e = hs.hierarchy.elements[k];
+      if (e.centroid.x < 1e-9) hs.scene.materials[static_cast<size_t>(e.material)].emission = grey(1.0);
+    }
+    return hs;
+  };
+  const rad::test::HandScene coarse = lit(2), fine = lit(4);
+  const auto hier = rad::solver::solve(coarse.scene, coarse.hierarchy, settings(SolverKind::hierarchical, 1e-9));
+  const auto flat = rad::solver::solve(fine.scene, fine.hierarchy, settings(SolverKind::gauss_seidel, 1e-9));
   ASSERT_TRUE(hier.report.converged);
   EXPECT_GT(hier.report.links_refined, 0u);
+  ASSERT_EQ(coarse.hierarchy.elements.size(), fine.hierarchy.elements.size());
+  auto key = [](const meshing::Vec3& c) {
+    return std::make_tuple(std::round(c.x * 1e6), std::round(c.y * 1e6), std::round(c.z * 1e6));
+  };
+  std::map<std::tuple<double, double, double>, double> by_centroid;
+  for (size_t j = 0; j < fine.hierarchy.elements.size(); ++j)
+    by_centroid[key(fine.hierarchy.elements[j].centroid)] = flat.radiosity[j].r;
   double worst = 0, scale = 0;
-  for (const Rgb& b : two.radiosity) scale = std::max(scale, b.r);
-  for (size_t j = 0; j < two.radiosity.size(); ++j)
-    worst = std::max(worst, std::abs(hier.radiosity[j].r - two.radiosity[j].r) / scale);
-  // Same kernel (the estimator equals patch_row's entries to 6e-8, test_pair_estimator),
-  // both solved to 1e-9; what differs is the links a spread of 0 leaves coarse (exact).
+  for (const Rgb& b : flat.radiosity) scale = std::max(scale, b.r);
+  for (size_t j = 0; j < coarse.hierarchy.elements.size(); ++j) {
+    const auto it = by_centroid.find(key(coarse.hierarchy.elements[j].centroid));
+    ASSERT_NE(it, by_centroid.end());
+    worst = std::max(worst, std::abs(hier.radiosity[j].r - it->second) / scale);
+  }
   EXPECT_LT(worst, 1e-5);
   expect_energy_balance(hier.report);
 }
 
-// At a loose tolerance some links stay coarse: fewer than the two-level matrix's
-// entries, with the surface means close to the two-level ones (the bench measures both
-// against the path-traced reference: docs/performance.md).
-TEST(Hierarchical, CoarseLinksStoreLessAndKeepTheSurfaceMeans) {
-  rad::test::HandScene hs = rad::test::l_room(8, 2, grey(0.5), grey(0.0));
-  for (size_t k = 0; k < hs.hierarchy.elements.size(); ++k) {
-    const auto& e = hs.hierarchy.elements[k];
-    if (e.centroid.z > 1 - 1e-9) hs.scene.materials[static_cast<size_t>(e.material)].emission = grey(1.0);
-  }
-  SolverSettings s2 = settings(SolverKind::gauss_seidel, 1e-3), sh = settings(SolverKind::hierarchical, 3e-2);
-  s2.form_factors.visibility = sh.form_factors.visibility = VisibilityMethod::rays;
+// At a loose tolerance most links stay coarse or patch to element, and element to element
+// only where the light changes fast: far fewer links than the element-to-element system
+// (the two-level one with one-element patches), whose answer it approaches from the
+// two-level one's -- a room lit from its ceiling, surface means compared.
+TEST(Hierarchical, FewLinksTowardsTheElementToElementAnswer) {
+  auto lit = [](int patches) {
+    rad::test::HandScene hs = rad::test::l_room(8, patches, grey(0.5), grey(0.0));
+    for (size_t k = 0; k < hs.hierarchy.elements.size(); ++k) {
+      const auto& e = hs.hierarchy.elements[k];
+      if (e.centroid.z > 1 - 1e-9) hs.scene.materials[static_cast<size_t>(e.material)].emission = grey(1.0);
+    }
+    return hs;
+  };
+  const rad::test::HandScene hs = lit(2), flat_hs = lit(8);
+  SolverSettings s2 = settings(SolverKind::gauss_seidel, 1e-6), sh = settings(SolverKind::hierarchical, 3e-2);
   const auto two = rad::solver::solve(hs.scene, hs.hierarchy, s2);
+  const auto flat = rad::solver::solve(flat_hs.scene, flat_hs.hierarchy, s2);
   const auto hier = rad::solver::solve(hs.scene, hs.hierarchy, sh);
   ASSERT_TRUE(hier.report.converged);
-  // Measured at 3e-2: 22,870 links against the two-level 35,658 entries (in a room this
-  // small most pairs are near), the surface means within 2%.
-  EXPECT_LT(hier.report.form_factors_stored, two.report.form_factors_stored * 4 / 5);
   const auto m2 = rad::solver::summarize_surfaces(hs.scene, hs.hierarchy, two);
+  const auto mf = rad::solver::summarize_surfaces(flat_hs.scene, flat_hs.hierarchy, flat);
   const auto mh = rad::solver::summarize_surfaces(hs.scene, hs.hierarchy, hier);
   ASSERT_EQ(m2.size(), mh.size());
-  double worst = 0;
-  for (size_t k = 0; k < m2.size(); ++k)
-    if (m2[k].radiosity.r > 0)
-      worst = std::max(worst, std::abs(mh[k].radiosity.r - m2[k].radiosity.r) / m2[k].radiosity.r);
-  EXPECT_LT(worst, 0.02);
+  ASSERT_EQ(mf.size(), mh.size());
+  double off_two = 0, off_hier = 0;
+  for (size_t k = 0; k < mf.size(); ++k) {
+    if (!(mf[k].radiosity.r > 0)) continue;
+    off_two = std::max(off_two, std::abs(m2[k].radiosity.r - mf[k].radiosity.r) / mf[k].radiosity.r);
+    off_hier = std::max(off_hier, std::abs(mh[k].radiosity.r - mf[k].radiosity.r) / mf[k].radiosity.r);
+  }
+  // Measured: 40,109 links against the element system's 559,024 (the two-level: 35,904);
+  // the worst surface mean 0.20% from the element system's, the two-level's 0.59%.
+  EXPECT_LT(hier.report.form_factors_stored, flat.report.form_factors_stored / 4);
+  EXPECT_LT(off_hier, off_two / 2);
   expect_energy_balance(hier.report);
 }
 

@@ -33,6 +33,12 @@ struct EstimateSettings {
   /// (the occluded point kernel, as `--visibility exact`) instead of by rays, when there
   /// are at most 24 of them and the visible region stays followable; else rays.
   bool exact = false;
+  /// Compute receiver_/shooter_variation (10 point kernels); off when no refinement will
+  /// read them.
+  bool variations = true;
+  /// The caller knows nothing can block the pair (a part of a pair proved clear: its
+  /// segments lie in that pair's clear shaft): skip the occluder search.
+  bool known_clear = false;
 };
 
 /// How the visibility of a pair was decided.
