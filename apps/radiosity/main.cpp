@@ -281,9 +281,10 @@ int run_bake(const BakeArgs& a) {
             << rad::app::hidden_line(scene, hierarchy)
             << (r.solver == rad::solver::SolverKind::hierarchical
                     ? "  links             " + std::to_string(r.links_coarse) + " patch -> patch (coarse), " +
-                          std::to_string(r.links_fine) + " patch -> element (fine; " +
-                          std::to_string(r.links_refined) + " coarse links refined), " +
-                          std::to_string(r.matrix_bytes) + " bytes\n"
+                          std::to_string(r.links_fine) + " patch -> element, " +
+                          std::to_string(r.links_element) + " element -> element (" +
+                          std::to_string(r.links_refined) + " refined), " + std::to_string(r.matrix_bytes) +
+                          " bytes\n"
                     : std::string())
             << "  form factors      " << r.form_factors_stored << " stored ("
             << (r.solver == rad::solver::SolverKind::hierarchical ? "links" : "patch -> element") << ", "

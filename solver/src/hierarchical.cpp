@@ -361,14 +361,21 @@ GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {
   }
   // Row sums from the links: sum_j F_pj = shoot_sum[p] (reciprocity, as stored). The
   // links hold each pair once, so there is no reciprocity to check.
+  // With element links, a patch's row sum also counts what its elements deliver through
+  // them (area-weighted: the row sum of a uniform patch).
+  std::vector<double> row_sum = G.shoot_sum;
+  for (size_t i = 0; i < G.elem_shoot_sum.size(); ++i) {
+    const size_t p = static_cast<size_t>(pb.patch_of[i]);
+    row_sum[p] += G.elem_shoot_sum[i] * pb.area[i] / pb.h.patches[p].area;
+  }
   FormFactorDiagnostics& d = G.diagnostics;
   d.rows = static_cast<int>(np);
   d.form_factors_stored = G.entries();
   double dev = 0;
   for (size_t p = 0; p < np; ++p) {
-    d.max_row_sum = std::max(d.max_row_sum, G.shoot_sum[p]);
-    d.max_row_sum_deviation = std::max(d.max_row_sum_deviation, std::abs(1 - G.shoot_sum[p]));
-    dev += std::abs(1 - G.shoot_sum[p]);
+    d.max_row_sum = std::max(d.max_row_sum, row_sum[p]);
+    d.max_row_sum_deviation = std::max(d.max_row_sum_deviation, std::abs(1 - row_sum[p]));
+    dev += std::abs(1 - row_sum[p]);
   }
   d.mean_row_sum_deviation = np > 0 ? dev / static_cast<double>(np) : 0.0;
   G.ff_seconds = links.ff_seconds;

@@ -132,8 +132,9 @@ Solution solve_hierarchical(Problem& pb) {
   auto count_links = [&](SolveReport& r, size_t refined) {
     r.links_coarse = 0;
     for (const auto& c : links.coarse) r.links_coarse += c.size();
-    r.links_fine = 0;
-    for (const auto& f : links.fine) r.links_fine += f.size();
+    r.links_fine = r.links_element = 0;
+    for (const auto& fl : links.fine)
+      for (const auto& f : fl) (f.patch < 0 ? r.links_element : r.links_fine) += 1;
     r.links_refined = refined;
   };
   link_patches(pb, links);

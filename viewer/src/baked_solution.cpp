@@ -42,6 +42,7 @@ void add_report(const solver::SolveReport& r, std::map<std::string, std::string>
   meta["report.escaped_power"] = format_number(r.escaped_power);
   meta["report.links_coarse"] = format_number(r.links_coarse);
   meta["report.links_fine"] = format_number(r.links_fine);
+  meta["report.links_element"] = format_number(r.links_element);
   meta["report.links_refined"] = format_number(r.links_refined);
   meta["report.residual_seconds"] = format_number(r.residual_seconds);
 }
