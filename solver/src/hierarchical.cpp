@@ -2,9 +2,9 @@
 // patch over its elements, depth 2). Every facing patch pair (q receives, p shoots) is
 // one estimate (pair_estimator.h) and one coarse link F(q -> p) that all of q's elements
 // gather alike -- the patch-to-patch interaction of Hanrahan, Salzman and Aupperle --
-// unless the oracle refines it: then every element j of q gets its own F(j -> p), which
-// is the two-level system's entry. With every link refined this is the two-level matrix;
-// a pair that stays coarse costs one link instead of one per element.
+// unless the oracle refines it: on the receiving side every element j of q gets its own
+// F(j -> p) (the two-level system's entry), and then, on the shooting side, F(j -> i)
+// for every element i of p. A pair that stays coarse costs one link, not one per element.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -39,9 +39,6 @@ std::vector<NodeShape> patch_shapes(const Problem& pb) {
   return s;
 }
 
-// The early stops that end link making (a cancel, the time budget; not the iteration
-// cap, which counts sweeps), and progress from the solving thread only (the callback need
-// not be thread-safe), as build_gather_matrix does for rows.
 /// The most element-to-element links one pair refined on the shooting side may make
 /// (16 x 16: the Cornell box's 4 x 4 patches). A pair of larger patches needs the nodes
 /// between a patch and its elements that the depth-2 tree does not have.
@@ -64,6 +61,9 @@ std::vector<char> over_budget(const std::vector<double>& bound, double threshold
   return out;
 }
 
+// The early stops that end link making (a cancel, the time budget; not the iteration
+// cap, which counts sweeps), and progress from the solving thread only (the callback need
+// not be thread-safe), as build_gather_matrix does for rows.
 struct LinkProgress {
   const Problem& pb;
   std::thread::id caller = std::this_thread::get_id();
@@ -102,7 +102,6 @@ void link_patches(const Problem& pb, LinkState& links) {
   links.fine.assign(np, {});
   links.refined.assign(np, {});
   const Visibility& vis = pb.engine.visibility();
-  std::atomic<uint64_t> count{0};
   LinkProgress progress(pb, static_cast<int>(np));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t q = range.begin(); q != range.end(); ++q) {
@@ -118,11 +117,9 @@ void link_patches(const Problem& pb, LinkState& links) {
         links.coarse[q].push_back({static_cast<int>(p), static_cast<float>(e.f), static_cast<float>(u),
                                    static_cast<float>(e.shooter_variation), e.kind == PairVisibility::clear});
       }
-      count += np - 1;
       progress.tick();
     }
   });
-  links.estimates += count.load();
   links.ff_seconds += seconds_since(t0);
   links.stopped = progress.stop.load();
 }
@@ -222,13 +219,16 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
     b_lo[p] = std::min(b_lo[p], b);
     b_hi[p] = std::max(b_hi[p], b);
   }
-  std::vector<NodeShape> element_shape(pb.elements());
-  for (size_t j = 0; j < pb.elements(); ++j) {
-    const meshing::Element& el = pb.h.elements[j];
-    std::vector<Vec3> v;
-    for (int i : el.vertices) v.push_back(pb.h.vertices[static_cast<size_t>(i)]);
-    element_shape[j] = make_node_shape(std::move(v));
+  if (links.element_shape.empty()) {  // once per solve, not per round
+    links.element_shape.resize(pb.elements());
+    for (size_t j = 0; j < pb.elements(); ++j) {
+      const meshing::Element& el = pb.h.elements[j];
+      std::vector<Vec3> v;
+      for (int i : el.vertices) v.push_back(pb.h.vertices[static_cast<size_t>(i)]);
+      links.element_shape[j] = make_node_shape(std::move(v));
+    }
   }
+  const std::vector<NodeShape>& element_shape = links.element_shape;
   const Visibility& vis = pb.engine.visibility();
   std::atomic<size_t> elementwise{0};
   LinkProgress progress2(pb, static_cast<int>(np));
@@ -247,32 +247,37 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
         bound[i] = max_rho[q] * rl[i].f * 0.25 * rl[i].shooter_variation * (b_hi[p] - b_lo[p]);
       }
       const std::vector<char> out = over_budget(bound, threshold);
-      std::vector<int> go;
-      std::vector<char> go_clear(np, 0);
+      std::vector<const LinkState::Refined*> go;
       for (size_t i = 0; i < rl.size(); ++i) {
         if (!out[i]) continue;
-        go.push_back(rl[i].patch);
-        go_clear[static_cast<size_t>(rl[i].patch)] = rl[i].clear;
+        go.push_back(&rl[i]);
         rl[i].elementwise = true;
       }
       if (go.empty()) {
         progress2.tick();
         continue;
       }
-      std::sort(go.begin(), go.end());
+      std::sort(go.begin(), go.end(),
+                [](const LinkState::Refined* x, const LinkState::Refined* y) { return x->patch < y->patch; });
+      auto going = [&](int p) {
+        const auto it = std::lower_bound(go.begin(), go.end(), p,
+                                         [](const LinkState::Refined* r, int x) { return r->patch < x; });
+        return it != go.end() && (*it)->patch == p;
+      };
       std::vector<LinkState::Fine>& fl = links.fine[q];
       std::vector<LinkState::Fine> keep;
       for (const LinkState::Fine& f : fl)
-        if (f.patch < 0 || !std::binary_search(go.begin(), go.end(), f.patch)) keep.push_back(f);
+        if (f.patch < 0 || !going(f.patch)) keep.push_back(f);
       const meshing::Patch& Q = pb.h.patches[q];
-      for (int p : go) {
+      for (const LinkState::Refined* r : go) {
+        const int p = r->patch;
         const meshing::Patch& P = pb.h.patches[static_cast<size_t>(p)];
         for (int j = Q.first_element; j < Q.first_element + Q.element_count; ++j)
           for (int i = P.first_element; i < P.first_element + P.element_count; ++i) {
             EstimateSettings es = estimate_settings(
                 pb, (static_cast<uint64_t>(j) << 32) ^ static_cast<uint64_t>(i) ^ 0x8000000000000000ull);
             es.variations = false;                               // element links are not refined further
-            es.known_clear = go_clear[static_cast<size_t>(p)] != 0;  // inside the patch pair's clear shaft
+            es.known_clear = r->clear;                          // inside the patch pair's clear shaft
             const PairEstimate e =
                 estimate(element_shape[static_cast<size_t>(j)], element_shape[static_cast<size_t>(i)], vis, es);
             if (e.f > 0) keep.push_back({j, -1 - i, static_cast<float>(e.f)});
@@ -284,7 +289,6 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
     }
   });
   links.stopped = progress2.stop.load();
-  links.estimates += refined + elementwise.load();
   links.ff_seconds += seconds_since(t0);
   return refined + elementwise.load();
 }
@@ -350,19 +354,9 @@ GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {
       G.shoot_sum[static_cast<size_t>(e.patch)] += static_cast<double>(e.f) * pb.area[static_cast<size_t>(e.element)] /
                                                    pb.h.patches[static_cast<size_t>(e.patch)].area;
     }
-  G.gather_sum.assign(n, 0.0);
-  for (size_t j = 0; j < n; ++j) {
-    for (int64_t k = G.row_ptr[j]; k < G.row_ptr[j + 1]; ++k) G.gather_sum[j] += G.val[static_cast<size_t>(k)];
-    const size_t q = static_cast<size_t>(pb.patch_of[j]);
-    for (int64_t k = G.coarse_ptr[q]; k < G.coarse_ptr[q + 1]; ++k)
-      G.gather_sum[j] += G.coarse_val[static_cast<size_t>(k)];
-    if (!G.elem_ptr.empty())
-      for (int64_t k = G.elem_ptr[j]; k < G.elem_ptr[j + 1]; ++k) G.gather_sum[j] += G.elem_val[static_cast<size_t>(k)];
-  }
-  // Row sums from the links: sum_j F_pj = shoot_sum[p] (reciprocity, as stored). The
-  // links hold each pair once, so there is no reciprocity to check.
-  // With element links, a patch's row sum also counts what its elements deliver through
-  // them (area-weighted: the row sum of a uniform patch).
+  // Row sums from the links: sum_j F_pj = shoot_sum[p] (reciprocity, as stored), plus
+  // what a patch's elements deliver through element links (area-weighted: the row sum of
+  // a uniform patch). The links hold each pair once: no reciprocity to check.
   std::vector<double> row_sum = G.shoot_sum;
   for (size_t i = 0; i < G.elem_shoot_sum.size(); ++i) {
     const size_t p = static_cast<size_t>(pb.patch_of[i]);

@@ -231,10 +231,6 @@ GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who) {
     G.shoot_sum[p] = s;
     std::vector<FormFactorEntry>().swap(rows[p]);
   }
-  G.gather_sum.assign(n, 0.0);
-  for (size_t j = 0; j < n; ++j)
-    for (int64_t k = G.row_ptr[j]; k < G.row_ptr[j + 1]; ++k)
-      G.gather_sum[j] += G.val[static_cast<size_t>(k)];
   return G;
 }
 

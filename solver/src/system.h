@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "rad/solver/form_factors.h"
+#include "rad/solver/pair_estimator.h"
 #include "rad/solver/solve.h"
 
 namespace rad::solver::detail {
@@ -89,7 +90,6 @@ struct GatherMatrix {
   std::vector<int> col;          // patch
   std::vector<float> val;        // F_jp
   std::vector<double> shoot_sum; // per patch: sum_j F_pj (escaped power)
-  std::vector<double> gather_sum;// per element: sum_p F_jp
   double ff_seconds = 0;         // wall time of the rows (parallel over patches)
   bool complete = false;         // false: stopped (cancel / time) before every row was in
   FormFactorDiagnostics diagnostics;  // of the rows, before they were transposed
@@ -171,7 +171,7 @@ struct LinkState {
   std::vector<std::vector<Fine>> fine;
   std::vector<std::vector<Refined>> refined;
   double ff_seconds = 0;  // estimates so far
-  uint64_t estimates = 0;
+  std::vector<NodeShape> element_shape;  // built on the first shooting-side refinement
   /// A cancel or the time budget hit while links were made: link_patches then left the
   /// patches not reached without links, refine_links left the links it had not finished
   /// coarse (the state stays consistent either way).

@@ -14,6 +14,7 @@
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
 #include "rad/solver/solve.h"
+#include "scene_builder.h"
 
 using namespace rad;
 using meshing::Vec3;
@@ -25,19 +26,7 @@ namespace {
 struct Builder {
   meshing::Scene scene;
   void quad(const std::string& name, Vec3 a, Vec3 b, Vec3 c, Vec3 d, double rho = 0.5, double emission = 0) {
-    meshing::Material m;
-    m.name = name;
-    m.rho = {rho, rho, rho};
-    m.emission = {emission, emission, emission};
-    scene.materials.push_back(m);
-    scene.surfaces.push_back({name});
-    meshing::Polygon p;
-    p.vertices = {a, b, c, d};
-    p.material = static_cast<int>(scene.materials.size()) - 1;
-    p.surface = static_cast<int>(scene.surfaces.size()) - 1;
-    p.file = "contacts_test";
-    p.line = static_cast<int>(scene.polygons.size()) + 1;
-    scene.polygons.push_back(p);
+    test::add_polygon(scene, {a, b, c, d}, test::add_grey_surface(scene, name, rho, emission), "contacts_test");
   }
   // An axis-aligned box lo..hi, its faces facing out (a solid), `faces` a bit mask of
   // which to make: 1 -x, 2 +x, 4 -y, 8 +y, 16 -z (bottom), 32 +z (top).

@@ -24,6 +24,7 @@
 #include "rad/meshing/scene.h"
 #include "rad/solver/solve.h"
 #include "rad/viewer/baked_solution.h"
+#include "scene_builder.h"
 
 using namespace rad;
 using meshing::Vec3;
@@ -85,25 +86,13 @@ struct Builder {
   meshing::Scene scene;
   double polygon_area = 0;
 
-  int surface(const std::string& name, double emission) {
-    meshing::Material m;
-    m.name = name;
-    m.rho = {kRho, kRho, kRho};
-    m.emission = {emission, emission, emission};
-    scene.materials.push_back(m);
-    scene.surfaces.push_back({name});
-    return static_cast<int>(scene.surfaces.size()) - 1;
-  }
   // The face o + s u + t v, (s, t) in the unit square, facing u x v; one surface.
   void face(const std::string& name, Vec3 o, Vec3 u, Vec3 v, const Tiling& tiling) {
-    const int s = surface(name, kE);
+    const test::SurfaceIndex at = test::add_grey_surface(scene, name, kRho, kE);
     for (const auto& poly : tiling) {
-      meshing::Polygon p;
-      for (const P2& q : poly) p.vertices.push_back(o + u * q.s + v * q.t);
-      p.material = p.surface = s;
-      p.file = "robust_input_test";
-      p.line = static_cast<int>(scene.polygons.size()) + 1;
-      scene.polygons.push_back(p);
+      std::vector<Vec3> vertices;
+      for (const P2& q : poly) vertices.push_back(o + u * q.s + v * q.t);
+      test::add_polygon(scene, std::move(vertices), at, "robust_input_test");
       // Shoelace in (s, t), scaled: the keyhole's bridge cancels, its hole is subtracted.
       double a2 = 0;
       for (size_t i = 0; i < poly.size(); ++i) {

@@ -267,6 +267,7 @@ DisplayMesh conforming_display_mesh(const std::vector<Vec3>& points, const std::
   // sides' own values: on a seam, the mean of the two surfaces' reconstructions, which
   // changes smoothly along the seam however close the two lattices' points come.
   struct Side {
+    int surface = 0;
     std::vector<int> corners;
     bool has_original = false;
     Rgb own;
@@ -317,18 +318,23 @@ DisplayMesh conforming_display_mesh(const std::vector<Vec3>& points, const std::
     };
     std::stable_partition(classes.begin() + static_cast<std::ptrdiff_t>(begin), classes.end(), owns);
   }
+  // Each corner's angle, once (the sides' weights and their means both use it).
+  std::vector<double> angle(corners.size());
+  for (std::size_t k = 0; k < corners.size(); ++k) angle[k] = corner_angle(corners[k]);
   for (Class& cls : classes) {
     for (int k : cls.corners) {
       const Corner& c = corners[static_cast<std::size_t>(k)];
       const int surface = cells[static_cast<std::size_t>(c.cell)].surface;
       Side* side = nullptr;
       for (Side& sd : cls.sides)
-        if (cells[static_cast<std::size_t>(corners[static_cast<std::size_t>(sd.corners.front())].cell)].surface == surface)
-          side = &sd;
-      if (side == nullptr) side = &cls.sides.emplace_back();
+        if (sd.surface == surface) side = &sd;
+      if (side == nullptr) {
+        side = &cls.sides.emplace_back();
+        side->surface = surface;
+      }
       side->corners.push_back(k);
       side->has_original = side->has_original || c.point >= 0;
-      side->angle += corner_angle(c);
+      side->angle += angle[static_cast<std::size_t>(k)];
       cls.has_original = cls.has_original || c.point >= 0;
     }
   }
@@ -339,7 +345,7 @@ DisplayMesh conforming_display_mesh(const std::vector<Vec3>& points, const std::
     double w = 0;
     for (int k : ks) {
       const Corner& c = corners[static_cast<std::size_t>(k)];
-      const double a = corner_angle(c);
+      const double a = angle[static_cast<std::size_t>(k)];
       sum += cells[static_cast<std::size_t>(c.cell)].value * a;
       w += a;
     }
