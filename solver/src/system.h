@@ -170,7 +170,7 @@ struct LinkState {
   std::vector<std::vector<Coarse>> coarse;
   std::vector<std::vector<Fine>> fine;
   std::vector<std::vector<Refined>> refined;
-  double ff_seconds = 0;  // estimates so far
+  double ff_seconds = 0;  // time spent making links so far
   std::vector<NodeShape> element_shape;  // built on the first shooting-side refinement
   /// A cancel or the time budget hit while links were made: link_patches then left the
   /// patches not reached without links, refine_links left the links it had not finished

@@ -204,6 +204,9 @@ Solution solve(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
 /// solve() with the rows from `engine` instead of make_form_factor_engine(settings): for
 /// tests with exact form factors, or to share one engine between solves. settings.
 /// form_factors is then only reported. Point lights use engine.visibility().
+/// The hierarchical solver makes its own links from the geometry, settings.form_factors
+/// and engine.visibility(): it reads no rows from `engine` (a table of exact rows is not
+/// what it solves).
 Solution solve(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
                const SolverSettings& settings, const FormFactorEngine& engine,
                const ProgressCallback& progress = {});
