@@ -32,6 +32,21 @@ class SolverCli : public rad::test::TempDirTest {
                (dir_ / (name + ".csv")).string() + "' --patch-size 140 --element-size 70 -q " + flags);
   }
 
+  // sum over surfaces and channels of area x |B_a - B_b|, over the sum of area x B_a: the
+  // stopping rule's power norm (both maps from surfaces()).
+  static double power_difference(const std::map<std::string, std::vector<double>>& a,
+                                 const std::map<std::string, std::vector<double>>& b) {
+    double num = 0, den = 0;
+    for (const auto& [name, va] : a) {
+      const auto& vb = b.at(name);
+      for (int c = 1; c <= 3; ++c) {
+        num += va[0] * std::abs(va[c] - vb[c]);
+        den += va[0] * va[c];
+      }
+    }
+    return den > 0 ? num / den : 0.0;
+  }
+
   // surface -> (area, B_r, B_g, B_b) from a --surfaces CSV.
   std::map<std::string, std::vector<double>> surfaces(const std::string& name) {
     std::ifstream in(dir_ / (name + ".csv"));
@@ -62,15 +77,7 @@ TEST_F(SolverCli, DirectAndDefaultAgreeOnTheCornellBox) {
   const auto a = surfaces("direct"), b = surfaces("default");
   ASSERT_EQ(a.size(), b.size());
   ASSERT_FALSE(a.empty());
-  double num = 0, den = 0;
-  for (const auto& [name, va] : a) {
-    const auto& vb = b.at(name);
-    for (int c = 1; c <= 3; ++c) {
-      num += va[0] * std::abs(va[c] - vb[c]);
-      den += va[0] * va[c];
-    }
-  }
-  EXPECT_LT(num / den, 1e-3);
+  EXPECT_LT(power_difference(a, b), 1e-3);
   const auto meta_d = rad::viewer::read_solution(dir_ / "direct.vtp").metadata;
   const auto meta_g = rad::viewer::read_solution(dir_ / "default.vtp").metadata;
   EXPECT_EQ(meta_d.at("settings.solver"), "direct");
@@ -134,4 +141,28 @@ TEST_F(SolverCli, MatrixOverBudgetFallsBackToProgressiveUnlessASolverWasNamed) {
   EXPECT_NE(r.err.find("needs more than 0.1 MiB"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "named.vtp"));
   EXPECT_FALSE(fs::exists(dir_ / "named.csv"));
+}
+
+// The hierarchical solver end to end: a converged solution with its links in the file,
+// and surface means near the default's on the same mesh in the power norm (its shooting
+// side makes it more accurate, not equal: the block faces move most). An unknown solver name is refused
+// with the choices, exit 2, and nothing written.
+TEST_F(SolverCli, HierarchicalBakesAndUnknownSolversAreRefused) {
+  Output h = bake("hier", "--solver hierarchical --tolerance 1e-2");
+  ASSERT_EQ(h.exit_code, 0) << h.err << h.out;
+  Output g = bake("default", "");
+  ASSERT_EQ(g.exit_code, 0) << g.err << g.out;
+  const rad::viewer::BakedSolution s = rad::viewer::read_solution(dir_ / "hier.vtp");
+  EXPECT_EQ(s.metadata.at("report.converged"), "true");
+  EXPECT_EQ(s.metadata.at("settings.solver"), "hierarchical");
+  EXPECT_GT(std::stoull(s.metadata.at("report.links_coarse")), 0u);
+  const auto a = surfaces("hier"), b = surfaces("default");
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_LT(power_difference(a, b), 0.02);  // measured 0.26%
+
+  Output bad = bake("bad", "--solver multigrid");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("hierarchical"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad.vtp"));
+  EXPECT_FALSE(fs::exists(dir_ / "bad.csv"));
 }
