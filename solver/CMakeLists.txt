@@ -5,6 +5,7 @@ rad_module(solver
   src/patch_row.cpp
   src/pair_estimator.cpp
   src/hierarchical.cpp
+  src/node_tree.cpp
   src/occlusion.cpp
   src/sampling.cpp
   src/form_factor_engine.cpp

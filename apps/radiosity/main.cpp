@@ -280,11 +280,12 @@ int run_bake(const BakeArgs& a) {
             << "  elements          " << r.elements << "\n"
             << rad::app::hidden_line(scene, hierarchy)
             << (r.solver == rad::solver::SolverKind::hierarchical
-                    ? "  links             " + std::to_string(r.links_coarse) + " patch -> patch (coarse), " +
-                          std::to_string(r.links_fine) + " patch -> element, " +
+                    ? "  links             " + std::to_string(r.links_coarse) + " patch -> patch, " +
+                          std::to_string(r.links_fine) + " below a patch on one side or both, " +
                           std::to_string(r.links_element) + " element -> element (" +
-                          std::to_string(r.links_refined) + " refined), " + std::to_string(r.matrix_bytes) +
-                          " bytes\n"
+                          std::to_string(r.links_refined) + " split; " + std::to_string(r.nodes) + " nodes" +
+                          (r.links_capped ? "; refinement stopped at --max-matrix-MiB" : "") + "), " +
+                          std::to_string(r.matrix_bytes) + " bytes\n"
                     : std::string())
             << "  form factors      " << r.form_factors_stored << " stored ("
             << (r.solver == rad::solver::SolverKind::hierarchical ? "links" : "patch -> element") << ", "

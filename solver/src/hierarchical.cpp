@@ -1,22 +1,24 @@
-// The hierarchical solver's links (issue 13, first step: the tree of each patch is the
-// patch over its elements, depth 2). Every facing patch pair (q receives, p shoots) is
-// one estimate (pair_estimator.h) and one coarse link F(q -> p) that all of q's elements
-// gather alike -- the patch-to-patch interaction of Hanrahan, Salzman and Aupperle --
-// unless the oracle refines it: on the receiving side every element j of q gets its own
-// F(j -> p) (the two-level system's entry), and then, on the shooting side, F(j -> i)
-// for every element i of p. A pair that stays coarse costs one link, not one per element.
+// The hierarchical solver's links (issue 13) on the patches' node trees (node_tree.h):
+// every facing patch pair (q receives, p shoots) starts as one link between the roots --
+// the patch-to-patch interaction of Hanrahan, Salzman and Aupperle -- and the oracle
+// splits the links whose bound is large, on the receiving side (each child of the
+// receiver gets its own link to the shooter) or on the shooting side (the receiver gets a
+// link to each child of the shooter), down to element-to-element links where the light
+// asks. Each link is one estimate (pair_estimator.h); a pair that stays coarse costs one
+// link, not one per element pair.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <thread>
 #include <vector>
 
-#include "kernels.h"
 #include "rad/solver/pair_estimator.h"
+#include "kernels.h"
 #include "system.h"
 
 namespace rad::solver::detail {
@@ -31,34 +33,6 @@ EstimateSettings estimate_settings(const Problem& pb, uint64_t pair_id) {
   es.pair_id = pair_id;
   es.exact = fs.visibility == VisibilityMethod::exact;
   return es;
-}
-
-std::vector<NodeShape> patch_shapes(const Problem& pb) {
-  std::vector<NodeShape> s(pb.patches());
-  for (size_t p = 0; p < s.size(); ++p) s[p] = make_node_shape(pb.h.patches[p].corners);
-  return s;
-}
-
-/// The most element-to-element links one pair refined on the shooting side may make
-/// (16 x 16: the Cornell box's 4 x 4 patches). A pair of larger patches needs the nodes
-/// between a patch and its elements that the depth-2 tree does not have.
-constexpr int kMaxElementwisePairs = 256;
-
-// Which of a receiver's links to refine: the largest bounds first, until those left sum
-// to at most `threshold` (their errors add up at each of its elements). Flags per link.
-std::vector<char> over_budget(const std::vector<double>& bound, double threshold) {
-  double total = 0;
-  for (double b : bound) total += b;
-  std::vector<size_t> order(bound.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return bound[x] > bound[y]; });
-  std::vector<char> out(bound.size(), 0);
-  for (size_t i : order) {
-    if (!(total > threshold) || !(bound[i] > 0)) break;
-    out[i] = 1;
-    total -= bound[i];
-  }
-  return out;
 }
 
 // The early stops that end link making (a cancel, the time budget; not the iteration
@@ -92,30 +66,68 @@ struct LinkProgress {
   }
 };
 
+// The link of the pair (r receives, s shoots) from one estimate; false when F = 0.
+// The visibility uncertainty of an unproved hidden pair, times its unoccluded F.
+constexpr double kUnprovedHidden = 0.5;
+
+// `fu`: the pair's F with V = 1 when known (>= 0), and on return the estimate's.
+bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_clear, LinkState::Link& out,
+               double& fu) {
+  EstimateSettings es = estimate_settings(pb, (static_cast<uint64_t>(r) << 32) ^ static_cast<uint64_t>(s));
+  es.variations = !(t.is_leaf(r) && t.is_leaf(s));  // element links are not split further
+  es.known_clear = known_clear;
+  es.f_unoccluded = fu;
+  const PairEstimate e = estimate(t.shape[static_cast<size_t>(r)], t.shape[static_cast<size_t>(s)],
+                                  pb.engine.visibility(), es);
+  fu = e.f_unoccluded;
+  // Hidden by the exact integration is not proved hidden: a thin visible wedge of a large
+  // receiver can fall between the quadrature's points (measured: an L room's ceiling
+  // node saw a wall node through a sliver its children found, 1.4e-4 of the wall's row).
+  // Kept (F = 0, uncertain) while a split can tell, so that refinement looks closer.
+  // (Hidden by every ray is kept dropped: on the Cornell box keeping those made the
+  // block faces worse, 1.2% -> 3.8%, through rays that slip past contact lines.)
+  const bool unproved = e.f_unoccluded > 0 && e.kind == PairVisibility::exact && !(t.is_leaf(r) && t.is_leaf(s));
+  if (!(e.f > 0) && !unproved) return false;
+  out.fu = e.f_unoccluded;
+  out.receiver = r;
+  out.shooter = s;
+  out.f = static_cast<float>(e.f);
+  double centre = 0;
+  for (int k = 0; k < 4; ++k) {
+    out.dev[k] = static_cast<float>(e.receiver_profile[k] * e.f);
+    out.sdev[k + 1] = static_cast<float>(e.shooter_profile[k] * e.f);
+    centre -= e.shooter_profile[k];
+  }
+  out.sdev[0] = static_cast<float>(centre * e.f);
+  out.u_shooter = static_cast<float>(0.25 * e.shooter_variation * e.f);
+  out.u_visibility = e.kind == PairVisibility::rays || e.kind == PairVisibility::exact
+                         ? static_cast<float>(e.f_unoccluded * (e.f > 0 ? std::min(e.visibility, 1 - e.visibility) : kUnprovedHidden))
+                         : 0.0f;
+  out.clear = e.kind == PairVisibility::clear;
+  return true;
+}
+
+// Bytes a link costs while refining and stored (the record and its matrix entry).
+constexpr double kBytesPerLink = sizeof(LinkState::Link) + sizeof(int) + sizeof(float);
+
 }  // namespace
 
 void link_patches(const Problem& pb, LinkState& links) {
   const auto t0 = Clock::now();
   const size_t np = pb.patches();
-  const std::vector<NodeShape> shape = patch_shapes(pb);
-  links.coarse.assign(np, {});
-  links.fine.assign(np, {});
-  links.refined.assign(np, {});
-  const Visibility& vis = pb.engine.visibility();
+  links.tree = build_node_tree(pb.h);
+  const NodeTree& t = links.tree;
+  links.links.assign(np, {});
   LinkProgress progress(pb, static_cast<int>(np));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t q = range.begin(); q != range.end(); ++q) {
       if (progress.should_stop()) return;
       for (size_t p = 0; p < np; ++p) {
         if (p == q) continue;
-        const PairEstimate e = estimate(shape[q], shape[p], vis, estimate_settings(pb, q * np + p));
-        if (!(e.f > 0)) continue;
-        // What the coarse link may get wrong at q's elements, per unit of Bbar_p: their F
-        // differ from the mean by about half the kernel's spread across q, plus the
-        // estimate's own error.
-        const double u = 0.5 * e.receiver_variation * e.f + e.error;
-        links.coarse[q].push_back({static_cast<int>(p), static_cast<float>(e.f), static_cast<float>(u),
-                                   static_cast<float>(e.shooter_variation), e.kind == PairVisibility::clear});
+        LinkState::Link l;
+        double fu = -1;
+        if (make_link(pb, t, t.root(static_cast<int>(q)), t.root(static_cast<int>(p)), false, l, fu))
+          links.links[q].push_back(l);
       }
       progress.tick();
     }
@@ -126,241 +138,280 @@ void link_patches(const Problem& pb, LinkState& links) {
 
 size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double threshold, LinkState& links) {
   const auto t0 = Clock::now();
-  const size_t np = pb.patches();
-  const std::vector<Rgb> mean = patch_means(pb, B);
-  std::vector<double> max_rho(np, 0.0);
-  for (size_t j = 0; j < pb.elements(); ++j) {
-    const size_t q = static_cast<size_t>(pb.patch_of[j]);
-    max_rho[q] = std::max({max_rho[q], pb.rho[j].r, pb.rho[j].g, pb.rho[j].b});
+  const NodeTree& t = links.tree;
+  const size_t np = pb.patches(), nn = t.nodes.size();
+  // Per node: the mean B (the shooter's), the spread of B over it, the largest reflectance.
+  std::vector<double> mean(nn, 0.0), spread(nn, 0.0), rho(nn, 0.0);
+  for (size_t k = 0; k < nn; ++k) {
+    const NodeTree::Node& K = t.nodes[k];
+    double lo = 1e300, hi = -1e300, s = 0;
+    for (int i = K.first; i < K.first + K.count; ++i) {
+      const size_t e = static_cast<size_t>(k < static_cast<size_t>(t.leaves) ? static_cast<int>(k)
+                                                                              : t.order[static_cast<size_t>(i)]);
+      const double b = B[e].sum() / 3;
+      lo = std::min(lo, b);
+      hi = std::max(hi, b);
+      s += b * pb.area[e];
+      rho[k] = std::max({rho[k], pb.rho[e].r, pb.rho[e].g, pb.rho[e].b});
+    }
+    mean[k] = K.area > 0 ? s / K.area : 0.0;
+    spread[k] = K.count > 0 ? hi - lo : 0.0;
   }
-  // 1. Per receiving patch, which coarse links to refine: the errors of q's coarse links
-  //    add up at each of its elements, so the largest bounds go first until the sum of
-  //    those left is within the threshold.
-  std::vector<std::vector<LinkState::Coarse>> split(np);  // per q, the links to refine
+  // B under each node's profile points, for the shooters' signed error.
+  std::vector<std::array<double, 5>> sampled(nn);
+  for (size_t k = 0; k < nn; ++k)
+    for (size_t i = 0; i < 5; ++i) {
+      const int e = t.sample_element[k][i];
+      sampled[k][i] = e >= 0 ? B[static_cast<size_t>(e)].sum() / 3 : mean[k];
+    }
+  const double max_links = pb.settings.max_matrix_MiB * 1048576.0 / kBytesPerLink;
+  std::atomic<uint64_t> total{0};
+  for (const auto& q : links.links) total += q.size();
+  std::atomic<size_t> refined{0};
+  std::atomic<bool> capped{false};
+  LinkProgress progress(pb, static_cast<int>(np));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
+    std::vector<int> kids;
     for (size_t q = range.begin(); q != range.end(); ++q) {
-      if (pb.h.patches[q].element_count < 2) continue;  // one element: the coarse link is exact
-      std::vector<LinkState::Coarse>& cl = links.coarse[q];
-      std::vector<double> bound(cl.size());
-      for (size_t i = 0; i < cl.size(); ++i)
-        bound[i] = max_rho[q] * mean[static_cast<size_t>(cl[i].patch)].sum() / 3 * cl[i].uncertainty;
-      const std::vector<char> out = over_budget(bound, threshold);
-      std::vector<LinkState::Coarse> keep;
-      for (size_t i = 0; i < cl.size(); ++i) {
-        if (out[i]) split[q].push_back(cl[i]);
-        else keep.push_back(cl[i]);
+      if (progress.should_stop()) return;
+      std::vector<LinkState::Link>& L = links.links[q];
+      const int patch = static_cast<int>(q);
+      const int m = t.local_size(patch, pb.h);
+      // Local nodes: parents before children (node_tree.h), so path sums run forwards.
+      std::vector<int> parent(static_cast<size_t>(m), -1), global(static_cast<size_t>(m), -1);
+      global[0] = t.root(patch);
+      for (int i = 0; i < t.inner_count[q]; ++i) global[static_cast<size_t>(1 + i)] = t.inner_begin[q] + i;
+      const int first_leaf = 1 + t.inner_count[q];
+      for (int i = 0; i < pb.h.patches[q].element_count; ++i)
+        global[static_cast<size_t>(first_leaf + i)] = pb.h.patches[q].first_element + i;
+      for (int i = 1; i < m; ++i)
+        parent[static_cast<size_t>(i)] = t.local(t[global[static_cast<size_t>(i)]].parent, pb.h);
+      // What each node's links may get wrong at its elements, in three parts:
+      //  - the irradiance they push down uniformly while it differs across the node:
+      //    D[k][c] = sum over its links of Bbar_s (F at the node's profile point c - F),
+      //    signed, so that the shooters' deviations cancel where they do (in a closed
+      //    room of one radiosity, exactly); rho x half the largest |D|, where the node can
+      //    be split;
+      //  - the shooters' B against their kernel profile (the Bbar_s they are gathered
+      //    over misses B's covariance with the kernel across them), signed: S[k];
+      //  - the unsigned parts, per link: the worst case of the shooter's kernel spread
+      //    against its B spread (what its 5 points may miss) and partial visibility, added
+      //    in quadrature (independent links, errors of either sign).
+      std::vector<std::array<double, 4>> D(static_cast<size_t>(m), {0, 0, 0, 0});
+      std::vector<double> unsigned_sq(static_cast<size_t>(m), 0.0), acc(static_cast<size_t>(m), 0.0);
+      std::vector<std::vector<int>> at(static_cast<size_t>(m));
+      struct Judged {
+        double es = 0;       // its shooter-side error, signed (0 for a leaf shooter)
+        double fixed_r = 0;  // its unsigned bound a receiver split reduces (visibility)
+        double fixed_s = 0;  // and a shooter split (the worst case, visibility)
+        int local = 0;
+        bool dead = false;
+      };
+      std::vector<Judged> J;
+      std::vector<double> S(static_cast<size_t>(m), 0.0);
+      auto receiver_error = [&](size_t k) {
+        if (static_cast<int>(k) >= first_leaf) return 0.0;
+        double w = 0;
+        for (double d : D[k]) w = std::max(w, std::abs(d));
+        return 0.5 * rho[static_cast<size_t>(global[k])] * w;
+      };
+      auto value = [&](size_t k) { return receiver_error(k) + std::abs(S[k]) + std::sqrt(std::max(0.0, unsigned_sq[k])); };
+      auto add = [&](size_t i) {
+        const LinkState::Link& l = L[i];
+        const size_t r = static_cast<size_t>(l.receiver), s = static_cast<size_t>(l.shooter);
+        const bool can_r = !t.is_leaf(l.receiver), can_s = !t.is_leaf(l.shooter);
+        const double w = rho[r];
+        // The shooter side: f x the mean over its points of the kernel's deviation times B
+        // there (the covariance of the two across the shooter, signed), and the worst
+        // case (kernel spread x B spread / 4) for what the 5 points miss.
+        double es = 0;
+        for (size_t c = 0; c < 5; ++c) es += static_cast<double>(l.sdev[c]) * sampled[s][c];
+        const int points = t.shape[s].corners.size() > 3 ? 5 : 4;
+        es *= w / points;
+        const double safety = w * spread[s] * l.u_shooter, b_v = w * mean[s] * l.u_visibility;
+        // Partial visibility is resolved by splitting the larger node.
+        const bool v_to_r = can_r && (!can_s || t.nodes[r].area >= t.nodes[s].area);
+        Judged j;
+        j.local = t.local(l.receiver, pb.h);
+        if (can_s) {
+          j.es = es;
+          j.fixed_s = safety + (v_to_r ? 0.0 : b_v);
+        }
+        if (v_to_r) j.fixed_r = b_v;
+        J.push_back(j);
+        const size_t k = static_cast<size_t>(j.local);
+        at[k].push_back(static_cast<int>(i));
+        unsigned_sq[k] += (j.fixed_r + j.fixed_s) * (j.fixed_r + j.fixed_s);
+        S[k] += j.es;
+        for (int c = 0; c < 4; ++c) D[k][static_cast<size_t>(c)] += mean[s] * l.dev[c];
+      };
+      // How much splitting link i on either side would reduce its node's error now: its
+      // share of the largest receiver deviation / of the shooter error, when of the same
+      // sign, plus its unsigned parts on that side.
+      auto receiver_gain = [&](size_t i) {
+        const size_t k = static_cast<size_t>(J[i].local);
+        if (static_cast<int>(k) >= first_leaf) return 0.0;
+        size_t c = 0;
+        for (size_t x = 1; x < 4; ++x)
+          if (std::abs(D[k][x]) > std::abs(D[k][c])) c = x;
+        const double contribution = mean[static_cast<size_t>(L[i].shooter)] * L[i].dev[c];
+        const double same = D[k][c] > 0 ? contribution : -contribution;
+        return 0.5 * rho[static_cast<size_t>(global[k])] * std::max(0.0, same) + J[i].fixed_r;
+      };
+      auto shooter_gain = [&](size_t i) {
+        if (t.is_leaf(L[i].shooter)) return 0.0;
+        const size_t k = static_cast<size_t>(J[i].local);
+        const double same = S[k] > 0 ? J[i].es : -J[i].es;
+        return std::max(0.0, same) + J[i].fixed_s;
+      };
+      for (size_t i = 0; i < L.size(); ++i) add(i);
+      auto path_sum = [&](int leaf) {
+        double x = 0;
+        for (int k = leaf; k >= 0; k = parent[static_cast<size_t>(k)]) x += value(static_cast<size_t>(k));
+        return x;
+      };
+      size_t made = 0;
+      bool done = false;
+      std::vector<std::pair<double, int>> cand;
+      std::vector<std::pair<double, int>> over;
+      while (!done) {
+        // The elements whose links (their own and their ancestors') may get too much
+        // wrong, worst first; each path split until within the threshold, then again.
+        acc[0] = value(0);
+        for (int k = 1; k < m; ++k)
+          acc[static_cast<size_t>(k)] = acc[static_cast<size_t>(parent[static_cast<size_t>(k)])] + value(static_cast<size_t>(k));
+        over.clear();
+        for (int k = first_leaf; k < m; ++k)
+          if (acc[static_cast<size_t>(k)] > threshold) over.push_back({acc[static_cast<size_t>(k)], k});
+        if (over.empty()) break;
+        std::sort(over.begin(), over.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+        bool progressed = false;
+        for (const auto& [a0, leaf] : over) {
+          if (done) break;
+          for (;;) {
+            if (!(path_sum(leaf) > threshold)) break;
+            // Its path's links, largest gain first, split until the path is within the limit.
+            cand.clear();
+            for (int k = leaf; k >= 0; k = parent[static_cast<size_t>(k)])
+              for (int i : at[static_cast<size_t>(k)]) {
+                const double g = std::max(receiver_gain(static_cast<size_t>(i)), shooter_gain(static_cast<size_t>(i)));
+                if (g > 0) cand.push_back({g, i});
+              }
+            if (cand.empty()) break;
+            // The largest 16 (a batch rarely gets further before a new link outgrows the rest).
+            const auto larger = [](const auto& x, const auto& y) { return x.first > y.first; };
+            if (cand.size() > 16) {
+              std::nth_element(cand.begin(), cand.begin() + 16, cand.end(), larger);
+              cand.resize(16);
+            }
+            std::sort(cand.begin(), cand.end(), larger);
+            double made_gain = 0;  // the largest gain a split of this batch made
+            bool any = false;
+            for (const auto& [g0, pick] : cand) {
+              if (!(path_sum(leaf) > threshold)) break;
+              // A new link larger than the next candidate: look again from the worst element.
+              if (made_gain > g0) break;
+              if (static_cast<double>(total.load(std::memory_order_relaxed)) > max_links) {
+                capped = true;
+                done = true;
+                break;
+              }
+              if (progress.should_stop()) {
+                done = true;
+                break;
+              }
+              // Gains change as the node's deviations do: judged again now.
+              const double gr = receiver_gain(static_cast<size_t>(pick));
+              const double gs = shooter_gain(static_cast<size_t>(pick));
+              if (!(std::max(gr, gs) > 0)) continue;
+              const bool split_receiver = gr >= gs;
+              const LinkState::Link l = L[static_cast<size_t>(pick)];
+              Judged& jp = J[static_cast<size_t>(pick)];
+              jp.dead = true;
+              const size_t k0 = static_cast<size_t>(jp.local);
+              unsigned_sq[k0] -= (jp.fixed_r + jp.fixed_s) * (jp.fixed_r + jp.fixed_s);
+              S[k0] -= jp.es;
+              for (int c = 0; c < 4; ++c) D[k0][static_cast<size_t>(c)] -= mean[static_cast<size_t>(l.shooter)] * l.dev[c];
+              std::vector<int>& v = at[k0];
+              v.erase(std::find(v.begin(), v.end(), pick));
+              linkable_children(t, split_receiver ? l.receiver : l.shooter, kids);
+              // Unoccluded, the children's factors add up to the parent's (receiver: area-
+              // weighted), so the last child's is what the others leave: one quadrature fewer,
+              // and the split conserves the pair's F exactly (unless that is cancellation).
+              const double parent_area = t.shape[static_cast<size_t>(split_receiver ? l.receiver : l.shooter)].area;
+              double left = l.fu * (split_receiver ? parent_area : 1.0);
+              for (size_t ci = 0; ci < kids.size(); ++ci) {
+                const int c = kids[ci];
+                const double ca = split_receiver ? t.shape[static_cast<size_t>(c)].area : 1.0;
+                double fu = -1;
+                if (ci + 1 == kids.size() && left > 1e-3 * l.fu * (split_receiver ? parent_area : 1.0)) fu = left / ca;
+                LinkState::Link nl;
+                const bool linked =
+                    make_link(pb, t, split_receiver ? c : l.receiver, split_receiver ? l.shooter : c, l.clear, nl, fu);
+                left -= fu * ca;
+                if (!linked) continue;
+                L.push_back(nl);
+                add(L.size() - 1);
+                made_gain = std::max({made_gain, shooter_gain(L.size() - 1), receiver_gain(L.size() - 1)});
+                ++total;
+              }
+              --total;
+              ++made;
+              any = true;
+            }
+            if (!any) break;
+            progressed = true;
+          }
+        }
+        if (!progressed) break;
       }
-      cl.swap(keep);
-    }
-  });
-  // 2. The fine links of each shooter p to the receiving patches it was refined for: its
-  //    two-level row (patch_row, with its shared candidate occluders, batched rays and
-  //    vectorised kernel) over those patches' elements only, F_jp = A_p F_pj / A_j.
-  std::vector<std::vector<char>> wanted(np);
-  size_t refined = 0;
-  int shooters = 0;
-  for (size_t q = 0; q < np; ++q)
-    for (const LinkState::Coarse& c : split[q]) {
-      std::vector<char>& w = wanted[static_cast<size_t>(c.patch)];
-      if (w.empty()) {
-        w.assign(np, 0);
-        ++shooters;
+      if (made > 0) {
+        std::vector<LinkState::Link> keep;
+        keep.reserve(L.size());
+        for (size_t i = 0; i < L.size(); ++i)
+          if (!J[i].dead) keep.push_back(L[i]);
+        L.swap(keep);
+        refined += made;
       }
-      w[q] = 1;
-    }
-  const FormFactorSettings& fs = pb.settings.form_factors;
-  std::vector<std::vector<FormFactorEntry>> rows(np);
-  std::vector<char> computed(np, 0);
-  LinkProgress progress(pb, shooters);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t p = range.begin(); p != range.end(); ++p) {
-      if (wanted[p].empty() || progress.should_stop()) continue;
-      rows[p] = detail::patch_row(pb.h, pb.engine.visibility(), static_cast<int>(p), fs.visibility_rays, fs.seed,
-                                  fs.quadrature_tolerance, fs.visibility, nullptr, true, kFullRayShare, &wanted[p]);
-      computed[p] = 1;
       progress.tick();
     }
   });
-  // A shooter whose row was not computed (stopped) keeps its coarse links.
-  for (size_t q = 0; q < np; ++q)
-    for (const LinkState::Coarse& c : split[q]) {
-      if (computed[static_cast<size_t>(c.patch)]) {
-        ++refined;
-        links.refined[q].push_back({c.patch, c.f, c.shooter_variation, c.clear});
-      } else {
-        links.coarse[q].push_back(c);
-      }
-    }
   links.stopped = progress.stop.load();
-  for (size_t p = 0; p < np; ++p) {
-    if (!computed[p]) continue;
-    const double Ap = pb.h.patches[p].area;
-    for (const FormFactorEntry& f : rows[p]) {
-      const size_t j = static_cast<size_t>(f.element);
-      if (!(pb.area[j] > 0)) continue;
-      const size_t q = static_cast<size_t>(pb.patch_of[j]);
-      links.fine[q].push_back({f.element, static_cast<int>(p), static_cast<float>(f.value * Ap / pb.area[j])});
-    }
-  }
-  if (links.stopped) {
-    links.ff_seconds += seconds_since(t0);
-    return refined;
-  }
-
-  // 3. The shooting side: a pair refined on the receiving side uses the shooter's mean B,
-  //    which is off where B varies across the shooter and the kernel with it: about
-  //    F x (variation / 2) x (spread of B / 2) at each receiving element. Per receiving
-  //    patch, the largest of those bounds go element to element until the rest sum
-  //    within the threshold.
-  std::vector<double> b_lo(np, 1e300), b_hi(np, -1e300);
-  for (size_t j = 0; j < pb.elements(); ++j) {
-    const size_t p = static_cast<size_t>(pb.patch_of[j]);
-    const double b = B[j].sum() / 3;
-    b_lo[p] = std::min(b_lo[p], b);
-    b_hi[p] = std::max(b_hi[p], b);
-  }
-  if (links.element_shape.empty()) {  // once per solve, not per round
-    links.element_shape.resize(pb.elements());
-    for (size_t j = 0; j < pb.elements(); ++j) {
-      const meshing::Element& el = pb.h.elements[j];
-      std::vector<Vec3> v;
-      for (int i : el.vertices) v.push_back(pb.h.vertices[static_cast<size_t>(i)]);
-      links.element_shape[j] = make_node_shape(std::move(v));
-    }
-  }
-  const std::vector<NodeShape>& element_shape = links.element_shape;
-  const Visibility& vis = pb.engine.visibility();
-  std::atomic<size_t> elementwise{0};
-  LinkProgress progress2(pb, static_cast<int>(np));
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t q = range.begin(); q != range.end(); ++q) {
-      if (progress2.should_stop()) return;
-      std::vector<LinkState::Refined>& rl = links.refined[q];
-      std::vector<double> bound(rl.size(), 0.0);
-      for (size_t i = 0; i < rl.size(); ++i) {
-        if (rl[i].elementwise) continue;
-        const size_t p = static_cast<size_t>(rl[i].patch);
-        if (pb.h.patches[p].element_count < 2) continue;
-        // Element to element costs |q| x |p| links: without nodes between a patch and its
-        // elements, only for patches of a few elements each.
-        if (pb.h.patches[q].element_count * pb.h.patches[p].element_count > kMaxElementwisePairs) continue;
-        bound[i] = max_rho[q] * rl[i].f * 0.25 * rl[i].shooter_variation * (b_hi[p] - b_lo[p]);
-      }
-      const std::vector<char> out = over_budget(bound, threshold);
-      std::vector<const LinkState::Refined*> go;
-      for (size_t i = 0; i < rl.size(); ++i) {
-        if (!out[i]) continue;
-        go.push_back(&rl[i]);
-        rl[i].elementwise = true;
-      }
-      if (go.empty()) {
-        progress2.tick();
-        continue;
-      }
-      std::sort(go.begin(), go.end(),
-                [](const LinkState::Refined* x, const LinkState::Refined* y) { return x->patch < y->patch; });
-      auto going = [&](int p) {
-        const auto it = std::lower_bound(go.begin(), go.end(), p,
-                                         [](const LinkState::Refined* r, int x) { return r->patch < x; });
-        return it != go.end() && (*it)->patch == p;
-      };
-      std::vector<LinkState::Fine>& fl = links.fine[q];
-      std::vector<LinkState::Fine> keep;
-      for (const LinkState::Fine& f : fl)
-        if (f.patch < 0 || !going(f.patch)) keep.push_back(f);
-      const meshing::Patch& Q = pb.h.patches[q];
-      for (const LinkState::Refined* r : go) {
-        const int p = r->patch;
-        const meshing::Patch& P = pb.h.patches[static_cast<size_t>(p)];
-        for (int j = Q.first_element; j < Q.first_element + Q.element_count; ++j)
-          for (int i = P.first_element; i < P.first_element + P.element_count; ++i) {
-            EstimateSettings es = estimate_settings(
-                pb, (static_cast<uint64_t>(j) << 32) ^ static_cast<uint64_t>(i) ^ 0x8000000000000000ull);
-            es.variations = false;                               // element links are not refined further
-            es.known_clear = r->clear;                          // inside the patch pair's clear shaft
-            const PairEstimate e =
-                estimate(element_shape[static_cast<size_t>(j)], element_shape[static_cast<size_t>(i)], vis, es);
-            if (e.f > 0) keep.push_back({j, -1 - i, static_cast<float>(e.f)});
-          }
-        ++elementwise;
-      }
-      fl.swap(keep);
-      progress2.tick();
-    }
-  });
-  links.stopped = progress2.stop.load();
+  links.capped = links.capped || capped.load();
   links.ff_seconds += seconds_since(t0);
-  return refined + elementwise.load();
+  return refined.load();
 }
 
 GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {
-  const size_t np = pb.patches(), n = pb.elements();
+  const size_t np = pb.patches();
+  const NodeTree& t = links.tree;
+  const size_t nn = t.nodes.size();
   GatherMatrix G;
-  G.patch_of = &pb.patch_of;
-  G.coarse_ptr.assign(np + 1, 0);
-  for (size_t q = 0; q < np; ++q)
-    G.coarse_ptr[q + 1] = G.coarse_ptr[q] + static_cast<int64_t>(links.coarse[q].size());
-  G.coarse_col.reserve(static_cast<size_t>(G.coarse_ptr[np]));
-  G.coarse_val.reserve(static_cast<size_t>(G.coarse_ptr[np]));
+  G.row_ptr.assign(pb.elements() + 1, 0);  // no two-level entries
   G.shoot_sum.assign(np, 0.0);
-  for (size_t q = 0; q < np; ++q)
-    for (const LinkState::Coarse& c : links.coarse[q]) {
-      G.coarse_col.push_back(c.patch);
-      G.coarse_val.push_back(c.f);
-      // sum_{j in q} F_pj = A_q F(q -> p) / A_p (reciprocity), with the float stored.
-      G.shoot_sum[static_cast<size_t>(c.patch)] +=
-          static_cast<double>(c.f) * pb.h.patches[q].area / pb.h.patches[static_cast<size_t>(c.patch)].area;
+  G.tree = &t;
+  G.node_ptr.assign(nn + 1, 0);
+  for (const auto& q : links.links)
+    for (const LinkState::Link& l : q) ++G.node_ptr[static_cast<size_t>(l.receiver) + 1];
+  for (size_t k = 0; k < nn; ++k) G.node_ptr[k + 1] += G.node_ptr[k];
+  G.node_col.resize(static_cast<size_t>(G.node_ptr[nn]));
+  G.node_val.resize(G.node_col.size());
+  G.node_shoot_sum.assign(nn, 0.0);
+  std::vector<int64_t> fill(G.node_ptr.begin(), G.node_ptr.end() - 1);
+  for (const auto& q : links.links)
+    for (const LinkState::Link& l : q) {
+      const size_t r = static_cast<size_t>(l.receiver), s = static_cast<size_t>(l.shooter);
+      const size_t k = static_cast<size_t>(fill[r]++);
+      G.node_col[k] = l.shooter;
+      G.node_val[k] = l.f;
+      // A_r F(r -> s) / A_s = F(s -> r) (reciprocity), with the float stored.
+      if (t.nodes[s].area > 0) G.node_shoot_sum[s] += static_cast<double>(l.f) * t.nodes[r].area / t.nodes[s].area;
     }
-  G.row_ptr.assign(n + 1, 0);
-  bool any_elementwise = false;
-  for (size_t q = 0; q < np; ++q)
-    for (const LinkState::Fine& e : links.fine[q]) {
-      if (e.patch < 0) {
-        any_elementwise = true;
-        continue;
-      }
-      ++G.row_ptr[static_cast<size_t>(e.element) + 1];
-    }
-  if (any_elementwise) {
-    G.elem_ptr.assign(n + 1, 0);
-    G.elem_shoot_sum.assign(n, 0.0);
-    for (size_t q = 0; q < np; ++q)
-      for (const LinkState::Fine& e : links.fine[q])
-        if (e.patch < 0) ++G.elem_ptr[static_cast<size_t>(e.element) + 1];
-    for (size_t j = 0; j < n; ++j) G.elem_ptr[j + 1] += G.elem_ptr[j];
-    G.elem_col.resize(static_cast<size_t>(G.elem_ptr[n]));
-    G.elem_val.resize(G.elem_col.size());
-    std::vector<int64_t> at(G.elem_ptr.begin(), G.elem_ptr.end() - 1);
-    for (size_t q = 0; q < np; ++q)
-      for (const LinkState::Fine& e : links.fine[q]) {
-        if (e.patch >= 0) continue;
-        const size_t i = static_cast<size_t>(-1 - e.patch), j = static_cast<size_t>(e.element);
-        const size_t k = static_cast<size_t>(at[j]++);
-        G.elem_col[k] = static_cast<int>(i);
-        G.elem_val[k] = e.f;
-        if (pb.area[i] > 0) G.elem_shoot_sum[i] += static_cast<double>(e.f) * pb.area[j] / pb.area[i];
-      }
-  }
-  for (size_t j = 0; j < n; ++j) G.row_ptr[j + 1] += G.row_ptr[j];
-  G.col.resize(static_cast<size_t>(G.row_ptr[n]));
-  G.val.resize(G.col.size());
-  std::vector<int64_t> fill(G.row_ptr.begin(), G.row_ptr.end() - 1);
-  for (size_t q = 0; q < np; ++q)
-    for (const LinkState::Fine& e : links.fine[q]) {
-      if (e.patch < 0) continue;
-      const size_t k = static_cast<size_t>(fill[static_cast<size_t>(e.element)]++);
-      G.col[k] = e.patch;
-      G.val[k] = e.f;
-      G.shoot_sum[static_cast<size_t>(e.patch)] += static_cast<double>(e.f) * pb.area[static_cast<size_t>(e.element)] /
-                                                   pb.h.patches[static_cast<size_t>(e.patch)].area;
-    }
-  // Row sums from the links: sum_j F_pj = shoot_sum[p] (reciprocity, as stored), plus
-  // what a patch's elements deliver through element links (area-weighted: the row sum of
-  // a uniform patch). The links hold each pair once: no reciprocity to check.
-  std::vector<double> row_sum = G.shoot_sum;
-  for (size_t i = 0; i < G.elem_shoot_sum.size(); ++i) {
-    const size_t p = static_cast<size_t>(pb.patch_of[i]);
-    row_sum[p] += G.elem_shoot_sum[i] * pb.area[i] / pb.h.patches[p].area;
+  // Row sums: what each patch's nodes deliver, area-weighted to the patch.
+  std::vector<double> row_sum(np, 0.0);
+  for (size_t k = 0; k < nn; ++k) {
+    const size_t p = static_cast<size_t>(t.nodes[k].patch);
+    if (pb.h.patches[p].area > 0) row_sum[p] += G.node_shoot_sum[k] * t.nodes[k].area / pb.h.patches[p].area;
   }
   FormFactorDiagnostics& d = G.diagnostics;
   d.rows = static_cast<int>(np);

@@ -97,15 +97,26 @@ Solution iterate(Problem& pb, const GatherMatrix& G, bool residual_every_iterati
 // means (the mean of the receiving element's own patch is updated as soon as the element
 // changes). Returns the power of the change.
 double gauss_seidel_sweep(const Problem& pb, const GatherMatrix& G, std::vector<Rgb>& B) {
-  std::vector<Rgb> mean = patch_means(pb, B);
+  std::vector<Rgb> mean = patch_means(pb, B), nodes = G.node_values(B);
+  // The hierarchical links above the elements gathered once per sweep (each node's once,
+  // not once per element under it); the elements' own links with the newest values.
+  const std::vector<Rgb> pushed = G.node_gathers(nodes, true);
   double change = 0;
   for (size_t j = 0; j < pb.elements(); ++j) {
-    const Rgb b = pb.emission[j] + pb.rho[j] * (pb.direct[j] + G.gather(j, mean, &B));
+    const Rgb b = pb.emission[j] + pb.rho[j] * (pb.direct[j] + (G.tree ? G.gather_pushed(j, mean, pushed) +
+                                                                             G.node_links(j, nodes)
+                                                                       : G.gather(j, mean, nodes)));
     const Rgb d = b - B[j];
     B[j] = b;
     const size_t p = static_cast<size_t>(pb.patch_of[j]);
     const double Ap = pb.h.patches[p].area;
     if (Ap > 0) mean[p] += d * (pb.area[j] / Ap);
+    if (G.tree) {  // the means of the element's node and its ancestors
+      const NodeTree& t = *G.tree;
+      nodes[j] = b;
+      for (int k = t[static_cast<int>(j)].parent; k >= 0; k = t[k].parent)
+        if (t[k].area > 0) nodes[static_cast<size_t>(k)] += d * (t[static_cast<int>(j)].area / t[k].area);
+    }
     change += pb.area[j] * (std::abs(d.r) + std::abs(d.g) + std::abs(d.b));
   }
   return change;
@@ -130,12 +141,17 @@ Solution solve_hierarchical(Problem& pb) {
   constexpr double kLinkTolerance = 1;
   LinkState links;
   auto count_links = [&](SolveReport& r, size_t refined) {
-    r.links_coarse = 0;
-    for (const auto& c : links.coarse) r.links_coarse += c.size();
-    r.links_fine = r.links_element = 0;
-    for (const auto& fl : links.fine)
-      for (const auto& f : fl) (f.patch < 0 ? r.links_element : r.links_fine) += 1;
+    r.links_coarse = r.links_fine = r.links_element = 0;
+    const NodeTree& t = links.tree;
+    const int leaves = t.leaves, roots = t.leaves + static_cast<int>(pb.patches());
+    for (const auto& q : links.links)
+      for (const LinkState::Link& l : q) {
+        const bool root = l.receiver >= leaves && l.receiver < roots && l.shooter >= leaves && l.shooter < roots;
+        (root ? r.links_coarse : t.is_leaf(l.receiver) && t.is_leaf(l.shooter) ? r.links_element : r.links_fine) += 1;
+      }
     r.links_refined = refined;
+    r.nodes = t.nodes.size();
+    r.links_capped = links.capped;
   };
   link_patches(pb, links);
   if (links.stopped) {
@@ -263,7 +279,7 @@ Solution solve_direct(Problem& pb) {
       for (int k = 0; k < channels; ++k) mean[p][grey ? k : c] = x(Eigen::Index(p), k);
   }
   std::vector<Rgb> B(n);
-  for (size_t j = 0; j < n; ++j) B[j] = b[j] + pb.rho[j] * G.gather(j, mean);
+  for (size_t j = 0; j < n; ++j) B[j] = b[j] + pb.rho[j] * G.gather(j, mean, {});
   SolveReport r;
   r.iterations = 1;
   r.converged = true;

@@ -24,33 +24,45 @@ bool any_in_front(const NodeShape& a, const NodeShape& b, double eps) {
   return false;
 }
 
-// The point factor at x (on `from`) to the polygon `to`, 0 behind `to`'s plane.
-double point_factor(const NodeShape& from, const Vec3& x, const NodeShape& to, double eps) {
-  if (!in_front(to, x, eps)) return 0;
-  return detail::point_to_polygon(x, from.normal, to.corners.data(), static_cast<int>(to.corners.size()));
-}
-
 // (max - min) / mean of the point factor over 5 points of `from` (its corners pulled 1/8
-// towards the centroid, at most 4 of them, and the centroid).
-double variation(const NodeShape& from, const NodeShape& to, double eps) {
+// towards the centroid, at most 4 of them, and the centroid), in one batch of the
+// vectorised kernel; points behind `to`'s plane count 0. `profile` (when given): the
+// factor at the 5 points (0 where there is none).
+double variation(const NodeShape& from, const NodeShape& to, double eps, double* profile = nullptr) {
+  Vec3 x[5];
+  const int n = profile_points(from, x);
+  Vec3 front[5];
+  int idx[5], nf = 0;
+  for (int i = 0; i < n; ++i)
+    if (in_front(to, x[i], eps)) {
+      idx[nf] = i;
+      front[nf++] = x[i];
+    }
+  double f[5] = {0, 0, 0, 0, 0}, g[5];
+  if (nf > 0) detail::point_to_polygon_batch(front, nf, from.normal, to.corners.data(), static_cast<int>(to.corners.size()), g);
+  for (int i = 0; i < nf; ++i) f[idx[i]] = g[i];
   double lo = 1e300, hi = -1e300, sum = 0;
-  int n = 0;
-  auto take = [&](const Vec3& x) {
-    const double f = point_factor(from, x, to, eps);
-    lo = std::min(lo, f);
-    hi = std::max(hi, f);
-    sum += f;
-    ++n;
-  };
-  take(from.centroid);
-  const size_t m = from.corners.size();
-  const size_t step = m > 4 ? m / 4 : 1;
-  for (size_t k = 0; k < m && n < 5; k += step) take(from.centroid + (from.corners[k] - from.centroid) * 0.875);
+  for (int i = 0; i < n; ++i) {
+    lo = std::min(lo, f[i]);
+    hi = std::max(hi, f[i]);
+    sum += f[i];
+  }
   const double mean = sum / n;
+  if (profile)
+    for (int i = 0; i < 5; ++i) profile[i] = i < n ? f[i] : 0.0;
   return mean > 0 ? (hi - lo) / mean : 0.0;
 }
 
 }  // namespace
+
+int profile_points(const NodeShape& node, Vec3 out[5]) {
+  int n = 0;
+  out[n++] = node.centroid;
+  const size_t m = node.corners.size();
+  const size_t step = m > 4 ? m / 4 : 1;
+  for (size_t k = 0; k < m && n < 5; k += step) out[n++] = node.centroid + (node.corners[k] - node.centroid) * 0.875;
+  return n;
+}
 
 NodeShape make_node_shape(std::vector<Vec3> corners) {
   const int n = static_cast<int>(corners.size());
@@ -89,12 +101,24 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
     out.visibility = 0;
     return out;
   }
-  out.f_unoccluded = detail::element_to_polygon(r.corners.data(), static_cast<int>(r.corners.size()), r.normal,
+  out.f_unoccluded = settings.f_unoccluded >= 0 ? settings.f_unoccluded : detail::element_to_polygon(r.corners.data(), static_cast<int>(r.corners.size()), r.normal,
                                                 s.corners.data(), static_cast<int>(s.corners.size()), s.normal, eps_s,
                                                 nullptr, settings.quadrature_tolerance);
   if (settings.variations) {
-    out.receiver_variation = variation(r, s, eps_s);
-    out.shooter_variation = variation(s, r, eps_r);
+    double rf[5], sf[5];
+    out.receiver_variation = variation(r, s, eps_s, rf);
+    out.shooter_variation = variation(s, r, eps_r, sf);
+    // Relative to the pair's F: the receiver's points against its area mean (what a
+    // uniform push gets wrong there), the shooter's against its own 5 points' mean.
+    double smean = 0;
+    const int sn = s.corners.size() > 3 ? 5 : 4, rn = r.corners.size() > 3 ? 5 : 4;
+    for (int i = 0; i < sn; ++i) smean += sf[i];
+    smean /= sn;
+    for (int i = 0; i < 4; ++i) {
+      out.receiver_profile[i] =
+          out.f_unoccluded > 0 && i + 1 < rn ? rf[i + 1] / out.f_unoccluded - 1 : 0.0;
+      out.shooter_profile[i] = smean > 0 && i + 1 < sn ? sf[i + 1] / smean - 1 : 0.0;
+    }
   }
   // The quadrature accepts a cell when its two rules agree to 10x the tolerance (kernels.h
   // Thresholds): that, not the tolerance itself, bounds its error (measured: 1.5x the
@@ -108,13 +132,23 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
       lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
       hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     }
+  // A blocked segment between the centroids proves the pair blockable without the
+  // candidate scan (what the scan would conclude: the triangle hit meets the pair's
+  // shaft); the exact mode needs every occluder, so it scans.
+  bool centre_blocked = false;
+  if (!settings.known_clear && !settings.exact) {
+    const SurfacePlane rp{r.centroid, r.normal}, spl{s.centroid, s.normal};
+    uint8_t seen = 1;
+    vis.count_visible_between(&r.centroid, &s.centroid, 1, &rp, &spl, &seen);
+    centre_blocked = seen == 0;
+  }
   std::vector<int> candidates;
-  if (!settings.known_clear) vis.triangles_in_box(lo, hi, candidates);
+  if (!settings.known_clear && !centre_blocked) vis.triangles_in_box(lo, hi, candidates);
   // patch_row's test (kernels.h detail::may_block: the planes, then the shaft), at the
   // BVH's on-plane tolerance: triangles in either node's own plane never block (the
   // plane-aware rays ignore them).
   const double on_plane = vis.plane_tolerance();
-  bool blockable = false;
+  bool blockable = centre_blocked;
   std::vector<Vec3> occluders;  // the exact mode's: every candidate that may block
   for (int t : candidates) {
     Vec3 tri[3];

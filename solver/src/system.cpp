@@ -157,6 +157,36 @@ std::vector<Rgb> patch_means(const Problem& pb, const std::vector<Rgb>& x) {
   return m;
 }
 
+std::vector<Rgb> GatherMatrix::node_values(const std::vector<Rgb>& x) const {
+  std::vector<Rgb> out;
+  if (!tree) return out;
+  const NodeTree& t = *tree;
+  out.assign(t.nodes.size(), Rgb{});
+  for (size_t j = 0; j < static_cast<size_t>(t.leaves); ++j) out[j] = x[j];
+  for (size_t k = static_cast<size_t>(t.leaves); k < t.nodes.size(); ++k) {
+    const NodeTree::Node& K = t.nodes[k];
+    if (!(K.area > 0)) continue;
+    Rgb s{};
+    for (int i = K.first; i < K.first + K.count; ++i) {
+      const size_t e = static_cast<size_t>(t.order[static_cast<size_t>(i)]);
+      s += x[e] * t.nodes[e].area;
+    }
+    out[k] = s / K.area;
+  }
+  return out;
+}
+
+std::vector<Rgb> GatherMatrix::node_gathers(const std::vector<Rgb>& x_node, bool inner_only) const {
+  std::vector<Rgb> h;
+  if (!tree) return h;
+  const size_t nn = tree->nodes.size(), first = inner_only ? static_cast<size_t>(tree->leaves) : 0;
+  h.assign(nn, Rgb{});
+  tbb::parallel_for(tbb::blocked_range<size_t>(first, nn, 256), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k != r.end(); ++k) h[k] = node_links(k, x_node);
+  });
+  return h;
+}
+
 GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who) {
   const size_t n = pb.elements(), np = pb.patches();
   GatherMatrix G;
@@ -236,13 +266,13 @@ GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who) {
 
 void residual_vector(const Problem& pb, const GatherMatrix& G, const std::vector<Rgb>& B,
                      std::vector<Rgb>& res, std::vector<Rgb>* H) {
-  const std::vector<Rgb> mean = patch_means(pb, B);
+  const std::vector<Rgb> mean = patch_means(pb, B), pushed = G.node_gathers(G.node_values(B));
   const size_t n = pb.elements();
   res.resize(n);
   if (H) H->resize(n);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 512), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t j = r.begin(); j != r.end(); ++j) {
-      const Rgb h = pb.direct[j] + G.gather(j, mean, &B);
+      const Rgb h = pb.direct[j] + G.gather_pushed(j, mean, pushed);
       res[j] = pb.emission[j] + pb.rho[j] * h - B[j];
       if (H) (*H)[j] = h;
     }
@@ -260,11 +290,11 @@ double relative_residual(const Problem& pb, const std::vector<Rgb>& res, const s
 }
 
 AmbientCorrection::AmbientCorrection(const Problem& pb, const GatherMatrix& G) {
-  const std::vector<Rgb> rho_mean = patch_means(pb, pb.rho);
+  const std::vector<Rgb> rho_mean = patch_means(pb, pb.rho), rho_pushed = G.node_gathers(G.node_values(pb.rho));
   const size_t n = pb.elements();
   w_.resize(n);
   for (size_t j = 0; j < n; ++j) {
-    w_[j] = pb.rho[j] - pb.rho[j] * G.gather(j, rho_mean, &pb.rho);
+    w_[j] = pb.rho[j] - pb.rho[j] * G.gather_pushed(j, rho_mean, rho_pushed);
     denominator_ += w_[j] * pb.area[j];
   }
 }
@@ -318,8 +348,12 @@ Solution finish_matrix_solution(const Problem& pb, const GatherMatrix& G, std::v
   double escaped = 0;
   for (size_t p = 0; p < pb.patches(); ++p)
     escaped += mean[p].sum() * pb.h.patches[p].area * (1.0 - G.shoot_sum[p]);
-  // Element links deliver part of their shooters' power (the hierarchical solver).
-  for (size_t i = 0; i < G.elem_shoot_sum.size(); ++i) escaped -= B[i].sum() * pb.area[i] * G.elem_shoot_sum[i];
+  // The hierarchical solver's links deliver part of their shooters' power.
+  if (G.tree) {
+    const std::vector<Rgb> nodes = G.node_values(B);
+    for (size_t k = 0; k < G.node_shoot_sum.size(); ++k)
+      escaped -= nodes[k].sum() * (*G.tree)[static_cast<int>(k)].area * G.node_shoot_sum[k];
+  }
   r.absorbed_power = absorbed * m2;
   r.escaped_power = escaped * m2;
   // emitted = absorbed + escaped + sum_j A_j res_j exactly (up to summation rounding): the

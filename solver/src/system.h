@@ -14,6 +14,7 @@
 #include "rad/solver/form_factors.h"
 #include "rad/solver/pair_estimator.h"
 #include "rad/solver/solve.h"
+#include "node_tree.h"
 
 namespace rad::solver::detail {
 
@@ -94,45 +95,57 @@ struct GatherMatrix {
   bool complete = false;         // false: stopped (cancel / time) before every row was in
   FormFactorDiagnostics diagnostics;  // of the rows, before they were transposed
 
-  /// The hierarchical solver's coarse links (hierarchical.cpp): links from a whole
-  /// receiving patch q to a shooting patch, F(q -> p), which every element of q gathers
-  /// alike. Empty for the two-level matrix. coarse_ptr: patches + 1.
-  std::vector<int64_t> coarse_ptr;
-  std::vector<int> coarse_col;
-  std::vector<float> coarse_val;
-  const std::vector<int>* patch_of = nullptr;  // element -> patch, with the coarse links
-  /// The hierarchical solver's links from single shooting elements (shooter refinement):
-  /// per receiving element j, F(j -> element i), gathered over B_i itself; and per
-  /// element i, sum_j A_j F(j -> i) / A_i (what of its power they deliver). Empty
-  /// otherwise. elem_ptr: elements + 1.
-  std::vector<int64_t> elem_ptr;
-  std::vector<int> elem_col;
-  std::vector<float> elem_val;
-  std::vector<double> elem_shoot_sum;
+  /// The hierarchical solver's links (hierarchical.cpp) on the node tree of node_tree.h:
+  /// per receiving node k, F(k -> s) for shooting nodes s, gathered over the shooter's
+  /// area-weighted mean x_node[s] (node_values: the pull); every element gathers its own
+  /// links and every ancestor's (the push). node_shoot_sum[s] = sum over its links of
+  /// A_k F(k -> s) / A_s: what of its power they deliver. Empty for the two-level matrix.
+  const NodeTree* tree = nullptr;
+  std::vector<int64_t> node_ptr;  // nodes + 1
+  std::vector<int> node_col;
+  std::vector<float> node_val;
+  std::vector<double> node_shoot_sum;
 
   uint64_t bytes() const {
     return row_ptr.size() * sizeof(int64_t) + col.size() * (sizeof(int) + sizeof(float)) +
-           coarse_ptr.size() * sizeof(int64_t) + coarse_col.size() * (sizeof(int) + sizeof(float)) +
-           elem_ptr.size() * sizeof(int64_t) + elem_col.size() * (sizeof(int) + sizeof(float));
+           node_ptr.size() * sizeof(int64_t) + node_col.size() * (sizeof(int) + sizeof(float));
   }
-  uint64_t entries() const { return col.size() + coarse_col.size() + elem_col.size(); }
-  /// sum_p F_jp x_p: the element's own entries, and its patch's coarse links; plus
-  /// sum_i F_ji x_elem_i over the element links (x_elem must be given when there are any).
-  Rgb gather(size_t j, const std::vector<Rgb>& x_patch, const std::vector<Rgb>* x_elem = nullptr) const {
+  uint64_t entries() const { return col.size() + node_col.size(); }
+  /// Every node's area-weighted mean of x (leaves: x itself); empty without a tree.
+  std::vector<Rgb> node_values(const std::vector<Rgb>& x) const;
+  /// Per node, what its own links gather from x_node (node_values): sum F x_node[s];
+  /// empty without a tree. `inner_only`: leaves left 0.
+  std::vector<Rgb> node_gathers(const std::vector<Rgb>& x_node, bool inner_only = false) const;
+  /// What node k's own links gather from x_node: sum F x_node[s].
+  Rgb node_links(size_t k, const std::vector<Rgb>& x_node) const {
     Rgb s{};
-    if (!elem_ptr.empty() && x_elem)
-      for (int64_t k = elem_ptr[j]; k < elem_ptr[j + 1]; ++k)
-        s += (*x_elem)[static_cast<size_t>(elem_col[static_cast<size_t>(k)])] *
-             static_cast<double>(elem_val[static_cast<size_t>(k)]);
+    for (int64_t l = node_ptr[k]; l < node_ptr[k + 1]; ++l)
+      s += x_node[static_cast<size_t>(node_col[static_cast<size_t>(l)])] *
+           static_cast<double>(node_val[static_cast<size_t>(l)]);
+    return s;
+  }
+  /// The element's two-level entries, sum_p F_jp x_patch_p.
+  Rgb row_entries(size_t j, const std::vector<Rgb>& x_patch) const {
+    Rgb s{};
     for (int64_t k = row_ptr[j]; k < row_ptr[j + 1]; ++k)
       s += x_patch[static_cast<size_t>(col[static_cast<size_t>(k)])] *
            static_cast<double>(val[static_cast<size_t>(k)]);
-    if (!coarse_ptr.empty()) {
-      const size_t q = static_cast<size_t>((*patch_of)[j]);
-      for (int64_t k = coarse_ptr[q]; k < coarse_ptr[q + 1]; ++k)
-        s += x_patch[static_cast<size_t>(coarse_col[static_cast<size_t>(k)])] *
-             static_cast<double>(coarse_val[static_cast<size_t>(k)]);
-    }
+    return s;
+  }
+  /// gather() from node_gathers: the element's own entries and every gathered value on its
+  /// path (the push), each link read once per node instead of once per element.
+  Rgb gather_pushed(size_t j, const std::vector<Rgb>& x_patch, const std::vector<Rgb>& node_h) const {
+    Rgb s = row_entries(j, x_patch);
+    if (tree)
+      for (int k = static_cast<int>(j); k >= 0; k = (*tree)[k].parent) s += node_h[static_cast<size_t>(k)];
+    return s;
+  }
+  /// sum_p F_jp x_patch_p over the element's own entries, plus, with a tree, sum over the
+  /// links of j and its ancestors of F x_node (x_node from node_values).
+  Rgb gather(size_t j, const std::vector<Rgb>& x_patch, const std::vector<Rgb>& x_node) const {
+    Rgb s = row_entries(j, x_patch);
+    if (tree)
+      for (int k = static_cast<int>(j); k >= 0; k = (*tree)[k].parent) s += node_links(static_cast<size_t>(k), x_node);
     return s;
   }
 };
@@ -143,51 +156,45 @@ struct GatherMatrix {
 /// hit while the rows were computed.
 GatherMatrix build_gather_matrix(const Problem& pb, const std::string& who);
 
-/// The hierarchical solver's links (hierarchical.cpp), per receiving patch q: coarse
-/// links F(q -> p) that all of q's elements gather alike, each with what it may get wrong
-/// per unit of Bbar_p (half the kernel's spread across q, plus the estimate's error), and
-/// fine ones F(j -> p) for single elements j of q.
+/// The hierarchical solver's links (hierarchical.cpp): per receiving patch q, the links
+/// whose receiver is a node of q's tree, each with what it may get wrong per unit of the
+/// shooter's B, by the side a split would reduce it on.
 struct LinkState {
-  struct Coarse {
-    int patch;
-    float f;
-    float uncertainty;
-    float shooter_variation;  // the kernel's (max - min) / mean across the shooter
-    bool clear;               // nothing can block the pair (nor any part of it)
+  struct Link {
+    int receiver, shooter;  // node ids (node_tree.h)
+    double fu;              // F(receiver -> shooter) with V = 1
+    float f;                // F(receiver -> shooter)
+    float dev[4];           // f x the receiver profile (pair_estimator.h): F at 4 points minus f
+    float sdev[5];          // f x the shooter profile at its 5 points (the centroid's first)
+    float u_shooter;        // a quarter of the kernel's spread across the shooter, times f
+    float u_visibility;     // partial visibility by rays: f_unoccluded min(V, 1 - V)
+    bool clear;             // nothing can block the pair (nor any part of it)
   };
-  struct Fine {
-    int element, patch;  // patch: the shooting patch, or -1 - i for the shooting element i
-    float f;
-  };
-  /// A pair refined on the receiving side: kept to judge it for the shooting side.
-  struct Refined {
-    int patch;
-    float f;
-    float shooter_variation;
-    bool clear;
-    bool elementwise = false;  // refined on the shooting side too: element to element
-  };
-  std::vector<std::vector<Coarse>> coarse;
-  std::vector<std::vector<Fine>> fine;
-  std::vector<std::vector<Refined>> refined;
+  NodeTree tree;
+  std::vector<std::vector<Link>> links;
   double ff_seconds = 0;  // time spent making links so far
-  std::vector<NodeShape> element_shape;  // built on the first shooting-side refinement
   /// A cancel or the time budget hit while links were made: link_patches then left the
   /// patches not reached without links, refine_links left the links it had not finished
-  /// coarse (the state stays consistent either way).
+  /// as they were (the state stays consistent either way).
   bool stopped = false;
+  /// Refinement stopped at the memory budget (SolverSettings::max_matrix_MiB).
+  bool capped = false;
 };
 
-/// Every facing patch pair as one coarse link (rad/solver/pair_estimator.h).
+/// The node trees and every facing patch pair as one link between the roots
+/// (rad/solver/pair_estimator.h).
 void link_patches(const Problem& pb, LinkState& links);
 
-/// Refines coarse links into fine links of q's elements, per receiving patch q the ones
-/// with the largest bound on what they may get wrong there, rho_q Bbar_p uncertainty,
-/// until the bounds left sum to at most `threshold` (radiosity units). Returns how many
-/// links were refined.
+/// Refines links, per receiving patch q, until at every element of q the bounds of the
+/// links it gathers (its own and its ancestors') that a split could reduce sum to at most
+/// `threshold` (radiosity units): the link on the worst element's path with the largest
+/// bound first, split on the side whose bound is larger (the receiver: its children
+/// gather alone; the shooter: the receiver gathers from each child). Bounds:
+/// rho_max(receiver) x (Bbar_s u_receiver + spread(B over s) u_shooter + Bbar_s
+/// u_visibility). Returns how many links were split.
 size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double threshold, LinkState& links);
 
-/// The gather matrix of the links: fine entries per element, coarse ones per patch.
+/// The gather matrix of the links (node part only; it points into links.tree).
 GatherMatrix links_matrix(const Problem& pb, const LinkState& links);
 
 /// res_j = E_j + rho_j (E_direct_j + sum_p F_jp Bbar_p) - B_j (the negative of the

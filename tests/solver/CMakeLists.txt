@@ -16,6 +16,7 @@ rad_test(test_solver
     test_occluded_quadrature.cpp
     test_pair_estimator.cpp
     test_hierarchical.cpp
+    test_node_tree.cpp
   LIBS rad::solver)
 # test_sampling.cpp checks the internal sample pattern (solver/src/sampling.h).
 target_include_directories(test_solver PRIVATE ${PROJECT_SOURCE_DIR}/solver/src)

@@ -1,5 +1,5 @@
-// The hierarchical solver (issue 13, first step: links between patches, refined to the
-// patches' elements where the oracle asks) against closed forms and the two-level system.
+// The hierarchical solver (issue 13: links between the nodes of the patches' trees,
+// split where the oracle asks) against closed forms and the two-level system.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -44,23 +44,19 @@ void expect_energy_balance(const rad::solver::SolveReport& r) {
 }  // namespace
 
 // A convex closed room, every face emitting E with reflectance rho: B = E / (1 - rho)
-// everywhere. An element's gather over its patch's coarse links and its own fine ones
-// sums to 1 - sum over the coarse links of (F(j -> p) - F(q -> p)): exactly the error
-// the refinement bounds per receiving patch, so B is within the tolerance.
+// everywhere. The oracle sums each receiving node's deviations across it with their signs
+// (in a closed room of one radiosity they cancel at every point) and the shooters' B is
+// uniform, so the patch-to-patch links are already exact and stay coarse: B within the
+// tolerance, up to the links' row sums (measured 1e-6 at rho 0.5, 8e-5 at 0.99).
 TEST(Hierarchical, ConvexFurnaceIsExact) {
   for (double tol : {1e-2, 1e-3})
     for (double rho : {0.5, 0.9, 0.99}) {
       const rad::test::HandScene hs = rad::test::plan_room({{0, 0}}, 1.0, 1.0, 8, 2, grey(rho), grey(1.0));
       const auto sol = rad::solver::solve(hs.scene, hs.hierarchy, settings(SolverKind::hierarchical, tol));
       ASSERT_TRUE(sol.report.converged) << rho;
-      // The one knob: B within the tolerance. The refinement budget scales with 1 - rho
-      // (what a receiver gets wrong is reflected 1 / (1 - rho) times), so only the rho = 0.5
-      // room at 1e-2 keeps coarse links in a room this small (measured: 0.6% off); the
-      // others refine every link (below 1e-5).
       EXPECT_LT(worst_relative(sol.radiosity, 1 / (1 - rho)), tol) << tol << " " << rho;
-      if (tol >= 1e-2 && rho <= 0.5) {
-        EXPECT_GT(sol.report.links_coarse, 0u);
-      }
+      EXPECT_GT(sol.report.links_coarse, 0u);
+      EXPECT_EQ(sol.report.links_element, 0u) << tol << " " << rho;
       expect_energy_balance(sol.report);
     }
 }

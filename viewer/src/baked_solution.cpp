@@ -44,6 +44,8 @@ void add_report(const solver::SolveReport& r, std::map<std::string, std::string>
   meta["report.links_fine"] = format_number(r.links_fine);
   meta["report.links_element"] = format_number(r.links_element);
   meta["report.links_refined"] = format_number(r.links_refined);
+  meta["report.nodes"] = format_number(r.nodes);
+  meta["report.links_capped"] = format_bool(r.links_capped);
   meta["report.residual_seconds"] = format_number(r.residual_seconds);
 }
 

@@ -151,13 +151,16 @@ struct SolveReport {
   double error_estimate = 0;        ///< estimated relative error of B at the end (see tolerance)
   uint64_t matrix_bytes = 0;        ///< bytes of stored rows / matrix at the end
   std::vector<HistoryRow> history;  ///< convergence, same columns for every solver
-  /// Hierarchical: links at the end, patch to patch (coarse), patch to element (fine) and
-  /// element to element, and how many links were refined (either side). 0 for the other
-  /// solvers.
+  /// Hierarchical: links at the end, patch to patch (coarse), between nodes below a patch
+  /// on at least one side (fine) and element to element, how many links were split
+  /// (either side), the nodes of the patches' trees (leaves = elements), and whether
+  /// refinement stopped at max_matrix_MiB. 0 / false for the other solvers.
   uint64_t links_coarse = 0;
   uint64_t links_fine = 0;
   uint64_t links_element = 0;
   uint64_t links_refined = 0;
+  uint64_t nodes = 0;
+  bool links_capped = false;
   /// Row sums and reciprocity of the rows the solve stored (progressive: the cached ones;
   /// matrix solvers: all), rays cast and rays per form-factor second.
   FormFactorDiagnostics form_factor_diagnostics;
