@@ -93,7 +93,7 @@ bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_cl
   out.shooter = s;
   out.f = static_cast<float>(e.f);
   double centre = 0;
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < kProfileCorners; ++k) {
     out.dev[k] = static_cast<float>(e.receiver_profile[k] * e.f);
     out.sdev[k + 1] = static_cast<float>(e.shooter_profile[k] * e.f);
     centre -= e.shooter_profile[k];
@@ -104,6 +104,9 @@ bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_cl
                          ? static_cast<float>(e.f_unoccluded * (e.f > 0 ? std::min(e.visibility, 1 - e.visibility) : kUnprovedHidden))
                          : 0.0f;
   out.clear = e.kind == PairVisibility::clear;
+  // Nodes closer than half the receiver's radius (touching along a contact, meeting at a
+  // corner): the point factor across the receiver peaks at the near edge, between the
+  // profile's points, so the profile cannot bound a uniform push there.
   return true;
 }
 
@@ -158,9 +161,9 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
     spread[k] = K.count > 0 ? hi - lo : 0.0;
   }
   // B under each node's profile points, for the shooters' signed error.
-  std::vector<std::array<double, 5>> sampled(nn);
+  std::vector<std::array<double, kProfileCorners + 1>> sampled(nn);
   for (size_t k = 0; k < nn; ++k)
-    for (size_t i = 0; i < 5; ++i) {
+    for (size_t i = 0; i <= static_cast<size_t>(kProfileCorners); ++i) {
       const int e = t.sample_element[k][i];
       sampled[k][i] = e >= 0 ? B[static_cast<size_t>(e)].sum() / 3 : mean[k];
     }
@@ -197,14 +200,17 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       //  - the unsigned parts, per link: the worst case of the shooter's kernel spread
       //    against its B spread (what its 5 points may miss) and partial visibility, added
       //    in quadrature (independent links, errors of either sign).
-      std::vector<std::array<double, 4>> D(static_cast<size_t>(m), {0, 0, 0, 0});
+      std::vector<std::array<double, kProfileCorners>> D(static_cast<size_t>(m));
+      for (auto& d : D) d.fill(0.0);
       std::vector<double> unsigned_sq(static_cast<size_t>(m), 0.0), acc(static_cast<size_t>(m), 0.0);
       std::vector<std::vector<int>> at(static_cast<size_t>(m));
       struct Judged {
         double es = 0;       // its shooter-side error, signed (0 for a leaf shooter)
         double fixed_r = 0;  // its unsigned bound a receiver split reduces (visibility)
         double fixed_s = 0;  // and a shooter split (the worst case, visibility)
+        double rdev[kProfileCorners] = {};  // Bbar_s x its receiver deviations: its share of D
         int local = 0;
+        bool leaf_shooter = false;
         bool dead = false;
       };
       std::vector<Judged> J;
@@ -225,8 +231,9 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
         // there (the covariance of the two across the shooter, signed), and the worst
         // case (kernel spread x B spread / 4) for what the 5 points miss.
         double es = 0;
-        for (size_t c = 0; c < 5; ++c) es += static_cast<double>(l.sdev[c]) * sampled[s][c];
-        const int points = t.shape[s].corners.size() > 3 ? 5 : 4;
+        for (size_t c = 0; c <= static_cast<size_t>(kProfileCorners); ++c)
+          es += static_cast<double>(l.sdev[c]) * sampled[s][c];
+        const int points = 1 + std::min(static_cast<int>(t.shape[s].corners.size()), kProfileCorners);
         es *= w / points;
         const double safety = w * spread[s] * l.u_shooter, b_v = w * mean[s] * l.u_visibility;
         // Partial visibility is resolved by splitting the larger node.
@@ -238,31 +245,42 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
           j.fixed_s = safety + (v_to_r ? 0.0 : b_v);
         }
         if (v_to_r) j.fixed_r = b_v;
+        for (int c = 0; c < kProfileCorners; ++c) j.rdev[c] = mean[s] * l.dev[c];
+        j.leaf_shooter = !can_s;
         J.push_back(j);
         const size_t k = static_cast<size_t>(j.local);
         at[k].push_back(static_cast<int>(i));
         unsigned_sq[k] += (j.fixed_r + j.fixed_s) * (j.fixed_r + j.fixed_s);
         S[k] += j.es;
-        for (int c = 0; c < 4; ++c) D[k][static_cast<size_t>(c)] += mean[s] * l.dev[c];
+        for (int c = 0; c < kProfileCorners; ++c) D[k][static_cast<size_t>(c)] += j.rdev[c];
       };
       // How much splitting link i on either side would reduce its node's error now: its
       // share of the largest receiver deviation / of the shooter error, when of the same
       // sign, plus its unsigned parts on that side.
-      auto receiver_gain = [&](size_t i) {
-        const size_t k = static_cast<size_t>(J[i].local);
-        if (static_cast<int>(k) >= first_leaf) return 0.0;
+      // The corner where node k's receiver deviation is largest.
+      auto worst_corner = [&](size_t k) {
         size_t c = 0;
-        for (size_t x = 1; x < 4; ++x)
+        for (size_t x = 1; x < static_cast<size_t>(kProfileCorners); ++x)
           if (std::abs(D[k][x]) > std::abs(D[k][c])) c = x;
-        const double contribution = mean[static_cast<size_t>(L[i].shooter)] * L[i].dev[c];
-        const double same = D[k][c] > 0 ? contribution : -contribution;
-        return 0.5 * rho[static_cast<size_t>(global[k])] * std::max(0.0, same) + J[i].fixed_r;
+        return c;
+      };
+      std::vector<double> rho_local(static_cast<size_t>(m));
+      for (int k = 0; k < m; ++k) rho_local[static_cast<size_t>(k)] = rho[static_cast<size_t>(global[static_cast<size_t>(k)])];
+      auto receiver_gain_at = [&](size_t i, size_t c) {
+        const Judged& j = J[i];
+        const size_t k = static_cast<size_t>(j.local);
+        if (static_cast<int>(k) >= first_leaf) return 0.0;
+        const double same = D[k][c] > 0 ? j.rdev[c] : -j.rdev[c];
+        return 0.5 * rho_local[k] * std::max(0.0, same) + j.fixed_r;
+      };
+      auto receiver_gain = [&](size_t i) {
+        return receiver_gain_at(i, worst_corner(static_cast<size_t>(J[i].local)));
       };
       auto shooter_gain = [&](size_t i) {
-        if (t.is_leaf(L[i].shooter)) return 0.0;
-        const size_t k = static_cast<size_t>(J[i].local);
-        const double same = S[k] > 0 ? J[i].es : -J[i].es;
-        return std::max(0.0, same) + J[i].fixed_s;
+        const Judged& j = J[i];
+        if (j.leaf_shooter) return 0.0;
+        const double same = S[static_cast<size_t>(j.local)] > 0 ? j.es : -j.es;
+        return std::max(0.0, same) + j.fixed_s;
       };
       for (size_t i = 0; i < L.size(); ++i) add(i);
       auto path_sum = [&](int leaf) {
@@ -272,6 +290,8 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       };
       size_t made = 0;
       bool done = false;
+      std::vector<char> on_path(static_cast<size_t>(m), 0);
+      std::vector<int> path_nodes;
       std::vector<std::pair<double, int>> cand;
       std::vector<std::pair<double, int>> over;
       while (!done) {
@@ -292,11 +312,20 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
             if (!(path_sum(leaf) > threshold)) break;
             // Its path's links, largest gain first, split until the path is within the limit.
             cand.clear();
-            for (int k = leaf; k >= 0; k = parent[static_cast<size_t>(k)])
+            for (int k : path_nodes) on_path[static_cast<size_t>(k)] = 0;
+            path_nodes.clear();
+            for (int k = leaf; k >= 0; k = parent[static_cast<size_t>(k)]) {
+              path_nodes.push_back(k);
+              on_path[static_cast<size_t>(k)] = 1;
+            }
+            for (int k = leaf; k >= 0; k = parent[static_cast<size_t>(k)]) {
+              const size_t c = worst_corner(static_cast<size_t>(k));
               for (int i : at[static_cast<size_t>(k)]) {
-                const double g = std::max(receiver_gain(static_cast<size_t>(i)), shooter_gain(static_cast<size_t>(i)));
+                const double g =
+                    std::max(receiver_gain_at(static_cast<size_t>(i), c), shooter_gain(static_cast<size_t>(i)));
                 if (g > 0) cand.push_back({g, i});
               }
+            }
             if (cand.empty()) break;
             // The largest 16 (a batch rarely gets further before a new link outgrows the rest).
             const auto larger = [](const auto& x, const auto& y) { return x.first > y.first; };
@@ -331,7 +360,7 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
               const size_t k0 = static_cast<size_t>(jp.local);
               unsigned_sq[k0] -= (jp.fixed_r + jp.fixed_s) * (jp.fixed_r + jp.fixed_s);
               S[k0] -= jp.es;
-              for (int c = 0; c < 4; ++c) D[k0][static_cast<size_t>(c)] -= mean[static_cast<size_t>(l.shooter)] * l.dev[c];
+              for (int c = 0; c < kProfileCorners; ++c) D[k0][static_cast<size_t>(c)] -= jp.rdev[c];
               std::vector<int>& v = at[k0];
               v.erase(std::find(v.begin(), v.end(), pick));
               linkable_children(t, split_receiver ? l.receiver : l.shooter, kids);
@@ -352,7 +381,9 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
                 if (!linked) continue;
                 L.push_back(nl);
                 add(L.size() - 1);
-                made_gain = std::max({made_gain, shooter_gain(L.size() - 1), receiver_gain(L.size() - 1)});
+                // Only a link on this element's path can outgrow its candidates.
+                if (on_path[static_cast<size_t>(J.back().local)])
+                  made_gain = std::max({made_gain, shooter_gain(L.size() - 1), receiver_gain(L.size() - 1)});
                 ++total;
               }
               --total;

@@ -259,16 +259,18 @@ NodeTree build_node_tree(const meshing::Hierarchy& h) {
   }
   // The elements under every node's profile points: the one containing the point, or
   // else the nearest by centroid (a point on a shared edge: either).
-  t.sample_element.assign(t.nodes.size(), {-1, -1, -1, -1, -1});
+  std::array<int, kProfileCorners + 1> none;
+  none.fill(-1);
+  t.sample_element.assign(t.nodes.size(), none);
   for (size_t k = 0; k < t.nodes.size(); ++k) {
     const NodeTree::Node& K = t.nodes[k];
     if (static_cast<int>(k) < n) {
-      t.sample_element[k] = {static_cast<int>(k), static_cast<int>(k), static_cast<int>(k), static_cast<int>(k), -1};
-      if (t.shape[k].corners.size() > 3) t.sample_element[k][4] = static_cast<int>(k);
+      const int m = 1 + std::min(static_cast<int>(t.shape[k].corners.size()), kProfileCorners);
+      for (int i = 0; i < m; ++i) t.sample_element[k][static_cast<size_t>(i)] = static_cast<int>(k);
       continue;
     }
     if (!K.linkable) continue;
-    Vec3 x[5];
+    Vec3 x[kProfileCorners + 1];
     const int m = profile_points(t.shape[k], x);
     for (int i = 0; i < m; ++i) {
       int best = -1;

@@ -36,7 +36,7 @@ struct NodeTree {
   std::vector<NodeShape> shape;      // per linkable node (empty corners otherwise)
   /// Per node, the element under each of its profile_points (pair_estimator.h), -1 past
   /// their count: where a shooter's B is sampled against its kernel profile.
-  std::vector<std::array<int, 5>> sample_element;
+  std::vector<std::array<int, kProfileCorners + 1>> sample_element;
   std::vector<int> inner_begin;      // per patch: its first inner node id
   std::vector<int> inner_count;      // per patch: how many inner nodes
 

@@ -29,16 +29,16 @@ bool any_in_front(const NodeShape& a, const NodeShape& b, double eps) {
 // vectorised kernel; points behind `to`'s plane count 0. `profile` (when given): the
 // factor at the 5 points (0 where there is none).
 double variation(const NodeShape& from, const NodeShape& to, double eps, double* profile = nullptr) {
-  Vec3 x[5];
+  Vec3 x[kProfileCorners + 1];
   const int n = profile_points(from, x);
-  Vec3 front[5];
-  int idx[5], nf = 0;
+  Vec3 front[kProfileCorners + 1];
+  int idx[kProfileCorners + 1], nf = 0;
   for (int i = 0; i < n; ++i)
     if (in_front(to, x[i], eps)) {
       idx[nf] = i;
       front[nf++] = x[i];
     }
-  double f[5] = {0, 0, 0, 0, 0}, g[5];
+  double f[kProfileCorners + 1] = {}, g[kProfileCorners + 1];
   if (nf > 0) detail::point_to_polygon_batch(front, nf, from.normal, to.corners.data(), static_cast<int>(to.corners.size()), g);
   for (int i = 0; i < nf; ++i) f[idx[i]] = g[i];
   double lo = 1e300, hi = -1e300, sum = 0;
@@ -49,18 +49,19 @@ double variation(const NodeShape& from, const NodeShape& to, double eps, double*
   }
   const double mean = sum / n;
   if (profile)
-    for (int i = 0; i < 5; ++i) profile[i] = i < n ? f[i] : 0.0;
+    for (int i = 0; i <= kProfileCorners; ++i) profile[i] = i < n ? f[i] : 0.0;
   return mean > 0 ? (hi - lo) / mean : 0.0;
 }
 
 }  // namespace
 
-int profile_points(const NodeShape& node, Vec3 out[5]) {
+int profile_points(const NodeShape& node, Vec3 out[kProfileCorners + 1]) {
   int n = 0;
   out[n++] = node.centroid;
   const size_t m = node.corners.size();
-  const size_t step = m > 4 ? m / 4 : 1;
-  for (size_t k = 0; k < m && n < 5; k += step) out[n++] = node.centroid + (node.corners[k] - node.centroid) * 0.875;
+  const size_t step = m > static_cast<size_t>(kProfileCorners) ? m / kProfileCorners : 1;
+  for (size_t k = 0; k < m && n <= kProfileCorners; k += step)
+    out[n++] = node.centroid + (node.corners[k] - node.centroid) * 0.875;
   return n;
 }
 
@@ -105,16 +106,17 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
                                                 s.corners.data(), static_cast<int>(s.corners.size()), s.normal, eps_s,
                                                 nullptr, settings.quadrature_tolerance);
   if (settings.variations) {
-    double rf[5], sf[5];
+    double rf[kProfileCorners + 1], sf[kProfileCorners + 1];
     out.receiver_variation = variation(r, s, eps_s, rf);
     out.shooter_variation = variation(s, r, eps_r, sf);
     // Relative to the pair's F: the receiver's points against its area mean (what a
     // uniform push gets wrong there), the shooter's against its own 5 points' mean.
     double smean = 0;
-    const int sn = s.corners.size() > 3 ? 5 : 4, rn = r.corners.size() > 3 ? 5 : 4;
+    const int sn = 1 + std::min(static_cast<int>(s.corners.size()), kProfileCorners),
+              rn = 1 + std::min(static_cast<int>(r.corners.size()), kProfileCorners);
     for (int i = 0; i < sn; ++i) smean += sf[i];
     smean /= sn;
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kProfileCorners; ++i) {
       out.receiver_profile[i] =
           out.f_unoccluded > 0 && i + 1 < rn ? rf[i + 1] / out.f_unoccluded - 1 : 0.0;
       out.shooter_profile[i] = smean > 0 && i + 1 < sn ? sf[i + 1] / smean - 1 : 0.0;

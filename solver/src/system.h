@@ -164,8 +164,8 @@ struct LinkState {
     int receiver, shooter;  // node ids (node_tree.h)
     double fu;              // F(receiver -> shooter) with V = 1
     float f;                // F(receiver -> shooter)
-    float dev[4];           // f x the receiver profile (pair_estimator.h): F at 4 points minus f
-    float sdev[5];          // f x the shooter profile at its 5 points (the centroid's first)
+    float dev[kProfileCorners];       // f x the receiver profile (pair_estimator.h): F at its points minus f
+    float sdev[kProfileCorners + 1];  // f x the shooter profile at its points (the centroid's first)
     float u_shooter;        // a quarter of the kernel's spread across the shooter, times f
     float u_visibility;     // partial visibility by rays: f_unoccluded min(V, 1 - V)
     bool clear;             // nothing can block the pair (nor any part of it)

@@ -424,3 +424,77 @@ VIEWER_RENDER_TEST(CornellBoxShowsNoBackgroundThroughAnyJunction) {
   EXPECT_GT(covered, static_cast<long>(outside.size()) / 2);  // the box fills most of the picture
   EXPECT_EQ(holes, 0);
 }
+
+namespace {
+
+// The Cornell box by the hierarchical solver with patches of 160 mm (each the root of a
+// tree over 8 x 8 elements), at a tolerance loose enough that many links stay on the
+// patches and nodes above the elements: neighbouring elements then gather at different
+// levels. `flatten`: every element given its patch's mean instead (what a solution
+// that stopped at the patches would look like), to check that the measure sees steps.
+BakedSolution cornell_160(solver::SolverKind kind, bool flatten) {
+  const meshing::Scene scene = meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
+  meshing::MeshingOptions opt;
+  opt.patch_size = 160;
+  opt.element_size = scene.settings.element_size.value_or(20);
+  const meshing::Hierarchy h = meshing::build_hierarchy(scene, opt);
+  solver::SolverSettings settings;
+  settings.solver = kind;
+  settings.tolerance = kind == solver::SolverKind::hierarchical ? 3e-2 : 1e-4;
+  solver::Solution sol = solver::solve(scene, h, settings);
+  if (kind == solver::SolverKind::hierarchical)
+    EXPECT_GT(sol.report.links_coarse + sol.report.links_fine, sol.report.links_element);
+  if (flatten)
+    for (const meshing::Patch& p : h.patches) {
+      meshing::Rgb m{};
+      for (int j = p.first_element; j < p.first_element + p.element_count; ++j)
+        m += sol.radiosity[static_cast<size_t>(j)] * (h.elements[static_cast<size_t>(j)].area / p.area);
+      for (int j = p.first_element; j < p.first_element + p.element_count; ++j) sol.radiosity[static_cast<size_t>(j)] = m;
+    }
+  return make_baked_solution(scene, h, std::move(sol), {});
+}
+
+// Over the pixels of `window` (rows, columns: top, bottom, left, right), the largest
+// change between neighbouring pixels relative to their mean: a step in the picture.
+double largest_step(const Image& im, int top, int bottom, int left, int right) {
+  double worst = 0;
+  for (int row = top; row < bottom; ++row)
+    for (int col = left; col < right; ++col)
+      for (auto [r2, c2] : {std::pair<int, int>{row, col + 1}, {row + 1, col}}) {
+        const std::size_t p = at(im, col, row), q = at(im, c2, r2);
+        if (!im.coverage[p] || !im.coverage[q]) continue;
+        const double l1 = luminance(im, row, col), l2 = luminance(im, r2, c2);
+        if (l1 + l2 > 0) worst = std::max(worst, 2 * std::abs(l2 - l1) / (l1 + l2));
+      }
+  return worst;
+}
+
+}  // namespace
+
+// Issue 13: a hierarchical solution pushes a coarse link's irradiance uniformly to every
+// element under its receiving node, so neighbouring elements under different nodes gather
+// at different levels. Rendered from the front camera at 512 x 512, the ceiling either
+// side of the lamp (the steepest smooth light in the box; links there at every level from
+// the 160 mm patches down) has no step between neighbouring pixels much steeper than the
+// two-level bake's on the same mesh (every element its own receiver): measured 2.4% and
+// 2.2% against 2.0% and 1.6%, allowed 1.5x. The same measure on the patch means (a step
+// at every patch edge: 6.2%, 5.2%) must see them: at least 2.5x.
+VIEWER_RENDER_TEST(HierarchicalBakeShowsNoStepsWhereLinksChangeLevel) {
+  const BakedSolution ref = cornell_160(solver::SolverKind::gauss_seidel, false);
+  RenderOptions o;
+  o.camera = find_camera(ref, ref.cameras.front().name);
+  o.width = o.height = 512;
+  const Image r = render(ref, o), h = render(cornell_160(solver::SolverKind::hierarchical, false), o),
+              f = render(cornell_160(solver::SolverKind::hierarchical, true), o);
+  // The ceiling strips left and right of the lamp (pixel windows of the 'front' camera:
+  // no silhouette, crease or shadow inside).
+  const int windows[2][4] = {{20, 60, 130, 200}, {20, 60, 310, 380}};
+  for (const auto& w : windows) {
+    const double sr = largest_step(r, w[0], w[1], w[2], w[3]), sh = largest_step(h, w[0], w[1], w[2], w[3]),
+                 sf = largest_step(f, w[0], w[1], w[2], w[3]);
+    std::printf("largest step in rows %d-%d, columns %d-%d: two-level %g, hierarchical %g, patch means %g\n", w[0],
+                w[1], w[2], w[3], sr, sh, sf);
+    EXPECT_LT(sh, 1.5 * sr);
+    EXPECT_GT(sf, 2.5 * sr);
+  }
+}

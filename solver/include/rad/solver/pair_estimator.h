@@ -71,22 +71,23 @@ struct PairEstimate {
   /// which of the two a refinement should split. 0 when the factor is 0 at every point.
   double receiver_variation = 0;
   double shooter_variation = 0;
-  /// The point factor at the receiver's 4 profile_points past its centroid (a triangle's
-  /// 3, the 4th 0) over F unoccluded, minus 1: where across the receiver the pair
+  /// The point factor at the receiver's profile_points past its centroid (up to 8; 0 past
+  /// its corners) over F unoccluded, minus 1: where across the receiver the pair
   /// delivers more (> 0) or less than its mean, for oracles that sum it over a
   /// receiver's links (in a closed room the sum is 0 at every point). 0 without variations.
-  double receiver_profile[4] = {0, 0, 0, 0};
+  double receiver_profile[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   /// The same across the shooter: the point factor from the shooter's 4 points to the
   /// receiver relative to its 5 points' mean, minus 1 (the centroid's is minus their sum).
-  double shooter_profile[4] = {0, 0, 0, 0};
+  double shooter_profile[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   int rays = 0;  ///< shadow rays traced
   PairVisibility kind = PairVisibility::clear;
 };
 
-/// The points the variations and profiles are taken at: the centroid, then up to 4
-/// corners (every (corners / 4)-th when there are more) pulled 1/8 towards it. Returns how
-/// many (4 for a triangle, else 5).
-int profile_points(const NodeShape& node, Vec3 out[5]);
+/// The points the variations and profiles are taken at: the centroid, then up to
+/// kProfileCorners corners (every (corners / 8)-th when there are more) pulled 1/8
+/// towards it. Returns how many: 1 + min(corners, 8).
+constexpr int kProfileCorners = 8;
+int profile_points(const NodeShape& node, Vec3 out[kProfileCorners + 1]);
 
 /// Estimates the pair (receiver, shooter) over the scene `vis` was built from. Thread-safe.
 PairEstimate estimate(const NodeShape& receiver, const NodeShape& shooter, const Visibility& vis,
