@@ -75,6 +75,8 @@ bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_cl
                double& fu) {
   EstimateSettings es = estimate_settings(pb, (static_cast<uint64_t>(r) << 32) ^ static_cast<uint64_t>(s));
   es.variations = !(t.is_leaf(r) && t.is_leaf(s));  // element links are not split further
+  es.receiver_side = !t.is_leaf(r);  // a leaf receiver is never split: no profile needed
+  es.shooter_side = !t.is_leaf(s);
   es.known_clear = known_clear;
   es.f_unoccluded = fu;
   const PairEstimate e = estimate(t.shape[static_cast<size_t>(r)], t.shape[static_cast<size_t>(s)],
@@ -110,8 +112,20 @@ bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_cl
   return true;
 }
 
-// Bytes a link costs while refining and stored (the record and its matrix entry).
-constexpr double kBytesPerLink = sizeof(LinkState::Link) + sizeof(int) + sizeof(float);
+// A link as refinement judges it (refine_links, per receiving patch).
+struct Judged {
+  double es = 0;       // its shooter-side error, signed (0 for a leaf shooter)
+  double fixed_r = 0;  // its unsigned bound a receiver split reduces (visibility)
+  double fixed_s = 0;  // and a shooter split (the worst case, visibility)
+  double rdev[kProfileCorners] = {};  // Bbar_s x its receiver deviations: its share of D
+  int local = 0;       // its receiver, numbered within the patch (NodeTree::local)
+  bool leaf_shooter = false;
+  bool dead = false;
+};
+
+// Bytes a link costs while refining (its record and how it is judged) and stored (its
+// matrix entry).
+constexpr double kBytesPerLink = sizeof(LinkState::Link) + sizeof(Judged) + sizeof(int) + sizeof(float);
 
 }  // namespace
 
@@ -204,15 +218,6 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       for (auto& d : D) d.fill(0.0);
       std::vector<double> unsigned_sq(static_cast<size_t>(m), 0.0), acc(static_cast<size_t>(m), 0.0);
       std::vector<std::vector<int>> at(static_cast<size_t>(m));
-      struct Judged {
-        double es = 0;       // its shooter-side error, signed (0 for a leaf shooter)
-        double fixed_r = 0;  // its unsigned bound a receiver split reduces (visibility)
-        double fixed_s = 0;  // and a shooter split (the worst case, visibility)
-        double rdev[kProfileCorners] = {};  // Bbar_s x its receiver deviations: its share of D
-        int local = 0;
-        bool leaf_shooter = false;
-        bool dead = false;
-      };
       std::vector<Judged> J;
       std::vector<double> S(static_cast<size_t>(m), 0.0);
       auto receiver_error = [&](size_t k) {

@@ -106,9 +106,9 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
                                                 s.corners.data(), static_cast<int>(s.corners.size()), s.normal, eps_s,
                                                 nullptr, settings.quadrature_tolerance);
   if (settings.variations) {
-    double rf[kProfileCorners + 1], sf[kProfileCorners + 1];
-    out.receiver_variation = variation(r, s, eps_s, rf);
-    out.shooter_variation = variation(s, r, eps_r, sf);
+    double rf[kProfileCorners + 1] = {}, sf[kProfileCorners + 1] = {};
+    if (settings.receiver_side) out.receiver_variation = variation(r, s, eps_s, rf);
+    if (settings.shooter_side) out.shooter_variation = variation(s, r, eps_r, sf);
     // Relative to the pair's F: the receiver's points against its area mean (what a
     // uniform push gets wrong there), the shooter's against its own 5 points' mean.
     double smean = 0;
@@ -118,8 +118,8 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
     smean /= sn;
     for (int i = 0; i < kProfileCorners; ++i) {
       out.receiver_profile[i] =
-          out.f_unoccluded > 0 && i + 1 < rn ? rf[i + 1] / out.f_unoccluded - 1 : 0.0;
-      out.shooter_profile[i] = smean > 0 && i + 1 < sn ? sf[i + 1] / smean - 1 : 0.0;
+          settings.receiver_side && out.f_unoccluded > 0 && i + 1 < rn ? rf[i + 1] / out.f_unoccluded - 1 : 0.0;
+      out.shooter_profile[i] = settings.shooter_side && smean > 0 && i + 1 < sn ? sf[i + 1] / smean - 1 : 0.0;
     }
   }
   // The quadrature accepts a cell when its two rules agree to 10x the tolerance (kernels.h

@@ -154,3 +154,27 @@ TEST(Hierarchical, StopsEarlyWithAValidSolution) {
   EXPECT_EQ(cancelled.report.stop_reason, "cancelled");
   expect_energy_balance(cancelled.report);
 }
+
+// The memory budget: refinement stops once the links would pass max_matrix_MiB, and the
+// solve goes on with the links it has -- a valid, energy-balanced solution, reported as
+// capped; with room to spare the same scene refines further.
+TEST(Hierarchical, RefinementStopsAtTheMemoryBudget) {
+  auto lit = [] {
+    rad::test::HandScene hs = rad::test::l_room(8, 2, grey(0.5), grey(0.0));
+    for (size_t k = 0; k < hs.hierarchy.elements.size(); ++k)
+      if (hs.hierarchy.elements[k].centroid.z > 1 - 1e-9)
+        hs.scene.materials[static_cast<size_t>(hs.hierarchy.elements[k].material)].emission = grey(1.0);
+    return hs;
+  };
+  const rad::test::HandScene hs = lit();
+  SolverSettings s = settings(SolverKind::hierarchical, 1e-3);
+  const auto free = rad::solver::solve(hs.scene, hs.hierarchy, s);
+  s.max_matrix_MiB = 0.5;  // ~2,400 links; the patch pairs alone are 2,318 (measured: 2,521 kept)
+  const auto tight = rad::solver::solve(hs.scene, hs.hierarchy, s);
+  EXPECT_FALSE(free.report.links_capped);
+  EXPECT_TRUE(tight.report.links_capped);
+  EXPECT_TRUE(tight.report.converged);
+  EXPECT_LT(tight.report.form_factors_stored, free.report.form_factors_stored / 10);  // 185,983 free
+  EXPECT_LT(tight.report.form_factors_stored, 3000u);
+  expect_energy_balance(tight.report);
+}

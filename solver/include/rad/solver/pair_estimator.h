@@ -36,6 +36,8 @@ struct EstimateSettings {
   /// Compute receiver_/shooter_variation (10 point kernels); off when no refinement will
   /// read them.
   bool variations = true;
+  /// With variations: which sides' (a side no refinement will split needs none).
+  bool receiver_side = true, shooter_side = true;
   /// The caller knows nothing can block the pair (a part of a pair proved clear: its
   /// segments lie in that pair's clear shaft): skip the occluder search.
   bool known_clear = false;
