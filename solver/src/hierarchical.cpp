@@ -72,13 +72,14 @@ constexpr double kUnprovedHidden = 0.5;
 
 // `fu`: the pair's F with V = 1 when known (>= 0), and on return the estimate's.
 bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_clear, LinkState::Link& out,
-               double& fu) {
+               double& fu, bool skip_hidden = false) {
   EstimateSettings es = estimate_settings(pb, (static_cast<uint64_t>(r) << 32) ^ static_cast<uint64_t>(s));
   es.variations = !(t.is_leaf(r) && t.is_leaf(s));  // element links are not split further
   es.receiver_side = !t.is_leaf(r);  // a leaf receiver is never split: no profile needed
   es.shooter_side = !t.is_leaf(s);
   es.known_clear = known_clear;
   es.f_unoccluded = fu;
+  es.skip_hidden = skip_hidden;
   const PairEstimate e = estimate(t.shape[static_cast<size_t>(r)], t.shape[static_cast<size_t>(s)],
                                   pb.engine.visibility(), es);
   fu = e.f_unoccluded;
@@ -143,7 +144,8 @@ void link_patches(const Problem& pb, LinkState& links) {
         if (p == q) continue;
         LinkState::Link l;
         double fu = -1;
-        if (make_link(pb, t, t.root(static_cast<int>(q)), t.root(static_cast<int>(p)), false, l, fu))
+        // A pair hidden to every ray is dropped here (no sibling needs its F).
+        if (make_link(pb, t, t.root(static_cast<int>(q)), t.root(static_cast<int>(p)), false, l, fu, true))
           links.links[q].push_back(l);
       }
       progress.tick();

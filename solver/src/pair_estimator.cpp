@@ -102,30 +102,40 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
     out.visibility = 0;
     return out;
   }
-  out.f_unoccluded = settings.f_unoccluded >= 0 ? settings.f_unoccluded : detail::element_to_polygon(r.corners.data(), static_cast<int>(r.corners.size()), r.normal,
-                                                s.corners.data(), static_cast<int>(s.corners.size()), s.normal, eps_s,
-                                                nullptr, settings.quadrature_tolerance);
-  if (settings.variations) {
-    double rf[kProfileCorners + 1] = {}, sf[kProfileCorners + 1] = {};
-    if (settings.receiver_side) out.receiver_variation = variation(r, s, eps_s, rf);
-    if (settings.shooter_side) out.shooter_variation = variation(s, r, eps_r, sf);
-    // Relative to the pair's F: the receiver's points against its area mean (what a
-    // uniform push gets wrong there), the shooter's against its own 5 points' mean.
-    double smean = 0;
-    const int sn = 1 + std::min(static_cast<int>(s.corners.size()), kProfileCorners),
-              rn = 1 + std::min(static_cast<int>(r.corners.size()), kProfileCorners);
-    for (int i = 0; i < sn; ++i) smean += sf[i];
-    smean /= sn;
-    for (int i = 0; i < kProfileCorners; ++i) {
-      out.receiver_profile[i] =
-          settings.receiver_side && out.f_unoccluded > 0 && i + 1 < rn ? rf[i + 1] / out.f_unoccluded - 1 : 0.0;
-      out.shooter_profile[i] = settings.shooter_side && smean > 0 && i + 1 < sn ? sf[i + 1] / smean - 1 : 0.0;
+  // The unoccluded F and the variations: first, unless the caller drops hidden pairs
+  // (skip_hidden), when the rays come first and a pair every ray finds blocked costs no
+  // quadrature (a third of the office's patch pairs).
+  double quadrature_error = 0;
+  bool integrated = false;
+  auto integrate = [&] {
+    integrated = true;
+    out.f_unoccluded = settings.f_unoccluded >= 0 ? settings.f_unoccluded : detail::element_to_polygon(r.corners.data(), static_cast<int>(r.corners.size()), r.normal,
+                                                  s.corners.data(), static_cast<int>(s.corners.size()), s.normal, eps_s,
+                                                  nullptr, settings.quadrature_tolerance);
+    if (settings.variations) {
+      double rf[kProfileCorners + 1] = {}, sf[kProfileCorners + 1] = {};
+      if (settings.receiver_side) out.receiver_variation = variation(r, s, eps_s, rf);
+      if (settings.shooter_side) out.shooter_variation = variation(s, r, eps_r, sf);
+      // Relative to the pair's F: the receiver's points against its area mean (what a
+      // uniform push gets wrong there), the shooter's against its own 5 points' mean.
+      double smean = 0;
+      const int sn = 1 + std::min(static_cast<int>(s.corners.size()), kProfileCorners),
+                rn = 1 + std::min(static_cast<int>(r.corners.size()), kProfileCorners);
+      for (int i = 0; i < sn; ++i) smean += sf[i];
+      smean /= sn;
+      for (int i = 0; i < kProfileCorners; ++i) {
+        out.receiver_profile[i] =
+            settings.receiver_side && out.f_unoccluded > 0 && i + 1 < rn ? rf[i + 1] / out.f_unoccluded - 1 : 0.0;
+        out.shooter_profile[i] = settings.shooter_side && smean > 0 && i + 1 < sn ? sf[i + 1] / smean - 1 : 0.0;
+      }
     }
-  }
-  // The quadrature accepts a cell when its two rules agree to 10x the tolerance (kernels.h
-  // Thresholds): that, not the tolerance itself, bounds its error (measured: 1.5x the
-  // tolerance at a shared edge).
-  const double quadrature_error = 10 * settings.quadrature_tolerance * out.f_unoccluded;
+    // The quadrature accepts a cell when its two rules agree to 10x the tolerance (kernels.h
+    // Thresholds): that, not the tolerance itself, bounds its error (measured: 1.5x the
+    // tolerance at a shared edge).
+    quadrature_error = 10 * settings.quadrature_tolerance * out.f_unoccluded;
+  };
+  const bool rays_first = settings.skip_hidden && !settings.exact && settings.f_unoccluded < 0;
+  if (!rays_first) integrate();
 
   // Candidate occluders: input triangles in the box of both nodes, partly in front of both.
   Vec3 lo = r.corners[0], hi = r.corners[0];
@@ -179,7 +189,8 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
       return out;
     }
   }
-  if (!blockable || !(out.f_unoccluded > 0)) {
+  if (!blockable && !integrated) integrate();
+  if (!blockable || (integrated && !(out.f_unoccluded > 0))) {
     out.kind = PairVisibility::clear;
     out.f = out.f_unoccluded;
     out.error = quadrature_error;
@@ -223,6 +234,18 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
     sw2 += wi * wi;
     swv += wi * seen[static_cast<size_t>(i)];
     through += seen[static_cast<size_t>(i)];
+  }
+  if (!integrated) {
+    if (through == 0) {  // hidden to every ray: dropped by the caller, F = 0
+      out.visibility = 0;
+      return out;
+    }
+    integrate();
+    if (!(out.f_unoccluded > 0)) {
+      out.kind = PairVisibility::clear;
+      out.error = quadrature_error;
+      return out;
+    }
   }
   if (!(sw > 0)) {
     // No ray with a positive kernel (grazing): the plain fraction.

@@ -212,3 +212,31 @@ TEST(PairEstimator, ExactModeIntegratesPastTheOccluders) {
   EXPECT_GE(e.error, std::abs(e.f - exact));
   EXPECT_NEAR(e.visibility, 0.5, 1e-5);
 }
+
+// skip_hidden (the hierarchy's patch pairs, which drop what every ray finds blocked):
+// rays first, so a wholly hidden pair returns F = 0 without its quadrature, and any other
+// pair is the default estimate exactly (the same rays, the same integration after them).
+TEST(PairEstimator, SkipHiddenChangesNothingButTheCostOfHiddenPairs) {
+  const auto lower = square_z(0, 1, 0, 1, 0, true), upper = square_z(0, 1, 0, 1, 2, false);
+  for (double half : {0.5, 2.0}) {  // a plate over half the pair; over all of it
+    const auto plate = square_z(-1, half, -1, 2, 1, true);
+    const Visibility vis(soup({lower, upper, plate}));
+    EstimateSettings plain, skip;
+    skip.skip_hidden = true;
+    const auto a = estimate(make_node_shape(lower), make_node_shape(upper), vis, plain);
+    const auto b = estimate(make_node_shape(lower), make_node_shape(upper), vis, skip);
+    EXPECT_EQ(a.f, b.f) << half;
+    EXPECT_EQ(a.kind, b.kind) << half;
+    EXPECT_EQ(a.rays, b.rays) << half;
+    if (half > 1) {
+      EXPECT_EQ(b.f, 0.0);
+      EXPECT_EQ(b.f_unoccluded, 0.0);  // not integrated
+      EXPECT_GT(a.f_unoccluded, 0.0);
+    } else {
+      EXPECT_GT(b.f, 0.0);
+      EXPECT_EQ(a.f_unoccluded, b.f_unoccluded);
+      EXPECT_EQ(a.receiver_variation, b.receiver_variation);
+      EXPECT_EQ(a.error, b.error);
+    }
+  }
+}

@@ -45,6 +45,9 @@ struct EstimateSettings {
   /// the parent's minus its siblings', which keeps the split conservative): the
   /// receiver quadrature is skipped.
   double f_unoccluded = -1;
+  /// The caller drops a pair every ray finds blocked (rays, not exact): those return F = 0,
+  /// f_unoccluded 0 and no variations, at the cost of their rays alone.
+  bool skip_hidden = false;
 };
 
 /// How the visibility of a pair was decided.
