@@ -66,16 +66,16 @@ struct LinkProgress {
   }
 };
 
-// The link of the pair (r receives, s shoots) from one estimate; false when F = 0.
 // The visibility uncertainty of an unproved hidden pair, times its unoccluded F.
 constexpr double kUnprovedHidden = 0.5;
 
-// `fu`: the pair's F with V = 1 when known (>= 0), and on return the estimate's.
+// The link of the pair (r receives, s shoots) from one estimate; false when there is
+// none (F = 0, proved or not splittable). `fu`: the pair's F with V = 1 when known
+// (>= 0), and on return the estimate's.
 bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_clear, LinkState::Link& out,
                double& fu, bool skip_hidden = false) {
   EstimateSettings es = estimate_settings(pb, (static_cast<uint64_t>(r) << 32) ^ static_cast<uint64_t>(s));
-  es.variations = !(t.is_leaf(r) && t.is_leaf(s));  // element links are not split further
-  es.receiver_side = !t.is_leaf(r);  // a leaf receiver is never split: no profile needed
+  es.receiver_side = !t.is_leaf(r);  // a leaf is never split: its side needs no profile
   es.shooter_side = !t.is_leaf(s);
   es.known_clear = known_clear;
   es.f_unoccluded = fu;
@@ -107,9 +107,6 @@ bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_cl
                          ? static_cast<float>(e.f_unoccluded * (e.f > 0 ? std::min(e.visibility, 1 - e.visibility) : kUnprovedHidden))
                          : 0.0f;
   out.clear = e.kind == PairVisibility::clear;
-  // Nodes closer than half the receiver's radius (touching along a contact, meeting at a
-  // corner): the point factor across the receiver peaks at the near edge, between the
-  // profile's points, so the profile cannot bound a uniform push there.
   return true;
 }
 
@@ -160,20 +157,19 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
   const NodeTree& t = links.tree;
   const size_t np = pb.patches(), nn = t.nodes.size();
   // Per node: the mean B (the shooter's), the spread of B over it, the largest reflectance.
+  const std::vector<Rgb> means = t.means(B);
   std::vector<double> mean(nn, 0.0), spread(nn, 0.0), rho(nn, 0.0);
   for (size_t k = 0; k < nn; ++k) {
     const NodeTree::Node& K = t.nodes[k];
-    double lo = 1e300, hi = -1e300, s = 0;
+    double lo = 1e300, hi = -1e300;
     for (int i = K.first; i < K.first + K.count; ++i) {
-      const size_t e = static_cast<size_t>(k < static_cast<size_t>(t.leaves) ? static_cast<int>(k)
-                                                                              : t.order[static_cast<size_t>(i)]);
+      const size_t e = static_cast<size_t>(t.order[static_cast<size_t>(i)]);
       const double b = B[e].sum() / 3;
       lo = std::min(lo, b);
       hi = std::max(hi, b);
-      s += b * pb.area[e];
       rho[k] = std::max({rho[k], pb.rho[e].r, pb.rho[e].g, pb.rho[e].b});
     }
-    mean[k] = K.area > 0 ? s / K.area : 0.0;
+    mean[k] = means[k].sum() / 3;
     spread[k] = K.count > 0 ? hi - lo : 0.0;
   }
   // B under each node's profile points, for the shooters' signed error.
@@ -214,19 +210,21 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       //  - the shooters' B against their kernel profile (the Bbar_s they are gathered
       //    over misses B's covariance with the kernel across them), signed: S[k];
       //  - the unsigned parts, per link: the worst case of the shooter's kernel spread
-      //    against its B spread (what its 5 points may miss) and partial visibility, added
-      //    in quadrature (independent links, errors of either sign).
+      //    against its B spread (what its profile points may miss) and partial
+      //    visibility, added in quadrature (independent links, errors of either sign).
       std::vector<std::array<double, kProfileCorners>> D(static_cast<size_t>(m));
       for (auto& d : D) d.fill(0.0);
       std::vector<double> unsigned_sq(static_cast<size_t>(m), 0.0), acc(static_cast<size_t>(m), 0.0);
       std::vector<std::vector<int>> at(static_cast<size_t>(m));
       std::vector<Judged> J;
       std::vector<double> S(static_cast<size_t>(m), 0.0);
+      std::vector<double> rho_local(static_cast<size_t>(m));
+      for (int k = 0; k < m; ++k) rho_local[static_cast<size_t>(k)] = rho[static_cast<size_t>(global[static_cast<size_t>(k)])];
       auto receiver_error = [&](size_t k) {
         if (static_cast<int>(k) >= first_leaf) return 0.0;
         double w = 0;
         for (double d : D[k]) w = std::max(w, std::abs(d));
-        return 0.5 * rho[static_cast<size_t>(global[k])] * w;
+        return 0.5 * rho_local[k] * w;
       };
       auto value = [&](size_t k) { return receiver_error(k) + std::abs(S[k]) + std::sqrt(std::max(0.0, unsigned_sq[k])); };
       auto add = [&](size_t i) {
@@ -236,7 +234,7 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
         const double w = rho[r];
         // The shooter side: f x the mean over its points of the kernel's deviation times B
         // there (the covariance of the two across the shooter, signed), and the worst
-        // case (kernel spread x B spread / 4) for what the 5 points miss.
+        // case (kernel spread x B spread / 4) for what the points miss.
         double es = 0;
         for (size_t c = 0; c <= static_cast<size_t>(kProfileCorners); ++c)
           es += static_cast<double>(l.sdev[c]) * sampled[s][c];
@@ -261,9 +259,6 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
         S[k] += j.es;
         for (int c = 0; c < kProfileCorners; ++c) D[k][static_cast<size_t>(c)] += j.rdev[c];
       };
-      // How much splitting link i on either side would reduce its node's error now: its
-      // share of the largest receiver deviation / of the shooter error, when of the same
-      // sign, plus its unsigned parts on that side.
       // The corner where node k's receiver deviation is largest.
       auto worst_corner = [&](size_t k) {
         size_t c = 0;
@@ -271,8 +266,9 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
           if (std::abs(D[k][x]) > std::abs(D[k][c])) c = x;
         return c;
       };
-      std::vector<double> rho_local(static_cast<size_t>(m));
-      for (int k = 0; k < m; ++k) rho_local[static_cast<size_t>(k)] = rho[static_cast<size_t>(global[static_cast<size_t>(k)])];
+      // How much splitting link i on either side would reduce its node's error now: its
+      // share of the largest receiver deviation (at corner c) / of the shooter error,
+      // when of the same sign, plus its unsigned parts on that side.
       auto receiver_gain_at = [&](size_t i, size_t c) {
         const Judged& j = J[i];
         const size_t k = static_cast<size_t>(j.local);
@@ -374,13 +370,14 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
               // Unoccluded, the children's factors add up to the parent's (receiver: area-
               // weighted), so the last child's is what the others leave: one quadrature fewer,
               // and the split conserves the pair's F exactly (unless that is cancellation).
-              const double parent_area = t.shape[static_cast<size_t>(split_receiver ? l.receiver : l.shooter)].area;
-              double left = l.fu * (split_receiver ? parent_area : 1.0);
+              const double whole =
+                  l.fu * (split_receiver ? t.shape[static_cast<size_t>(l.receiver)].area : 1.0);
+              double left = whole;
               for (size_t ci = 0; ci < kids.size(); ++ci) {
                 const int c = kids[ci];
                 const double ca = split_receiver ? t.shape[static_cast<size_t>(c)].area : 1.0;
                 double fu = -1;
-                if (ci + 1 == kids.size() && left > 1e-3 * l.fu * (split_receiver ? parent_area : 1.0)) fu = left / ca;
+                if (ci + 1 == kids.size() && left > 1e-3 * whole) fu = left / ca;
                 LinkState::Link nl;
                 const bool linked =
                     make_link(pb, t, split_receiver ? c : l.receiver, split_receiver ? l.shooter : c, l.clear, nl, fu);

@@ -103,9 +103,8 @@ double gauss_seidel_sweep(const Problem& pb, const GatherMatrix& G, std::vector<
   const std::vector<Rgb> pushed = G.node_gathers(nodes, true);
   double change = 0;
   for (size_t j = 0; j < pb.elements(); ++j) {
-    const Rgb b = pb.emission[j] + pb.rho[j] * (pb.direct[j] + (G.tree ? G.gather_pushed(j, mean, pushed) +
-                                                                             G.node_links(j, nodes)
-                                                                       : G.gather(j, mean, nodes)));
+    const Rgb gathered = G.gather_pushed(j, mean, pushed) + (G.tree ? G.node_links(j, nodes) : Rgb{});
+    const Rgb b = pb.emission[j] + pb.rho[j] * (pb.direct[j] + gathered);
     const Rgb d = b - B[j];
     B[j] = b;
     const size_t p = static_cast<size_t>(pb.patch_of[j]);
@@ -279,7 +278,7 @@ Solution solve_direct(Problem& pb) {
       for (int k = 0; k < channels; ++k) mean[p][grey ? k : c] = x(Eigen::Index(p), k);
   }
   std::vector<Rgb> B(n);
-  for (size_t j = 0; j < n; ++j) B[j] = b[j] + pb.rho[j] * G.gather(j, mean, {});
+  for (size_t j = 0; j < n; ++j) B[j] = b[j] + pb.rho[j] * G.row_entries(j, mean);
   SolveReport r;
   r.iterations = 1;
   r.converged = true;

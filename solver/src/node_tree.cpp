@@ -295,6 +295,22 @@ NodeTree build_node_tree(const meshing::Hierarchy& h) {
   return t;
 }
 
+std::vector<Rgb> NodeTree::means(const std::vector<Rgb>& x) const {
+  std::vector<Rgb> out(nodes.size(), Rgb{});
+  for (size_t j = 0; j < static_cast<size_t>(leaves); ++j) out[j] = x[j];
+  for (size_t k = static_cast<size_t>(leaves); k < nodes.size(); ++k) {
+    const Node& K = nodes[k];
+    if (!(K.area > 0)) continue;
+    Rgb s{};
+    for (int i = K.first; i < K.first + K.count; ++i) {
+      const size_t e = static_cast<size_t>(order[static_cast<size_t>(i)]);
+      s += x[e] * nodes[e].area;
+    }
+    out[k] = s / K.area;
+  }
+  return out;
+}
+
 void linkable_children(const NodeTree& t, int k, std::vector<int>& out) {
   out.clear();
   std::vector<int> stack;

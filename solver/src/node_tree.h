@@ -15,6 +15,8 @@
 
 namespace rad::solver::detail {
 
+using meshing::Rgb;
+
 struct NodeTree {
   struct Node {
     int parent = -1;
@@ -41,6 +43,8 @@ struct NodeTree {
   std::vector<int> inner_count;      // per patch: how many inner nodes
 
   int root(int patch) const { return leaves + patch; }
+  /// Every node's area-weighted mean of x (one value per element; leaves: x itself).
+  std::vector<Rgb> means(const std::vector<Rgb>& x) const;
   bool is_leaf(int k) const { return k < leaves; }
   const Node& operator[](int k) const { return nodes[static_cast<size_t>(k)]; }
   /// The patch's nodes as 0..size-1 (root 0, inner nodes, then leaves), for per-patch

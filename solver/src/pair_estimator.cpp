@@ -24,10 +24,9 @@ bool any_in_front(const NodeShape& a, const NodeShape& b, double eps) {
   return false;
 }
 
-// (max - min) / mean of the point factor over 5 points of `from` (its corners pulled 1/8
-// towards the centroid, at most 4 of them, and the centroid), in one batch of the
-// vectorised kernel; points behind `to`'s plane count 0. `profile` (when given): the
-// factor at the 5 points (0 where there is none).
+// (max - min) / mean of the point factor at the profile_points of `from`, in one batch
+// of the vectorised kernel; points behind `to`'s plane count 0. `profile` (when given):
+// the factor at each point (0 past their count).
 double variation(const NodeShape& from, const NodeShape& to, double eps, double* profile = nullptr) {
   Vec3 x[kProfileCorners + 1];
   const int n = profile_points(from, x);
@@ -109,15 +108,18 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
   bool integrated = false;
   auto integrate = [&] {
     integrated = true;
-    out.f_unoccluded = settings.f_unoccluded >= 0 ? settings.f_unoccluded : detail::element_to_polygon(r.corners.data(), static_cast<int>(r.corners.size()), r.normal,
-                                                  s.corners.data(), static_cast<int>(s.corners.size()), s.normal, eps_s,
-                                                  nullptr, settings.quadrature_tolerance);
+    out.f_unoccluded = settings.f_unoccluded >= 0
+                           ? settings.f_unoccluded
+                           : detail::element_to_polygon(r.corners.data(), static_cast<int>(r.corners.size()),
+                                                        r.normal, s.corners.data(),
+                                                        static_cast<int>(s.corners.size()), s.normal, eps_s, nullptr,
+                                                        settings.quadrature_tolerance);
     if (settings.variations) {
       double rf[kProfileCorners + 1] = {}, sf[kProfileCorners + 1] = {};
       if (settings.receiver_side) out.receiver_variation = variation(r, s, eps_s, rf);
       if (settings.shooter_side) out.shooter_variation = variation(s, r, eps_r, sf);
       // Relative to the pair's F: the receiver's points against its area mean (what a
-      // uniform push gets wrong there), the shooter's against its own 5 points' mean.
+      // uniform push gets wrong there), the shooter's against its own points' mean.
       double smean = 0;
       const int sn = 1 + std::min(static_cast<int>(s.corners.size()), kProfileCorners),
                 rn = 1 + std::min(static_cast<int>(r.corners.size()), kProfileCorners);

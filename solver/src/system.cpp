@@ -158,22 +158,7 @@ std::vector<Rgb> patch_means(const Problem& pb, const std::vector<Rgb>& x) {
 }
 
 std::vector<Rgb> GatherMatrix::node_values(const std::vector<Rgb>& x) const {
-  std::vector<Rgb> out;
-  if (!tree) return out;
-  const NodeTree& t = *tree;
-  out.assign(t.nodes.size(), Rgb{});
-  for (size_t j = 0; j < static_cast<size_t>(t.leaves); ++j) out[j] = x[j];
-  for (size_t k = static_cast<size_t>(t.leaves); k < t.nodes.size(); ++k) {
-    const NodeTree::Node& K = t.nodes[k];
-    if (!(K.area > 0)) continue;
-    Rgb s{};
-    for (int i = K.first; i < K.first + K.count; ++i) {
-      const size_t e = static_cast<size_t>(t.order[static_cast<size_t>(i)]);
-      s += x[e] * t.nodes[e].area;
-    }
-    out[k] = s / K.area;
-  }
-  return out;
+  return tree ? tree->means(x) : std::vector<Rgb>{};
 }
 
 std::vector<Rgb> GatherMatrix::node_gathers(const std::vector<Rgb>& x_node, bool inner_only) const {

@@ -132,20 +132,13 @@ struct GatherMatrix {
            static_cast<double>(val[static_cast<size_t>(k)]);
     return s;
   }
-  /// gather() from node_gathers: the element's own entries and every gathered value on its
-  /// path (the push), each link read once per node instead of once per element.
+  /// What element j gathers: its two-level entries and, with a tree, every value of
+  /// node_gathers on its path (the push: its own node's links and its ancestors'), each
+  /// link read once per node instead of once per element.
   Rgb gather_pushed(size_t j, const std::vector<Rgb>& x_patch, const std::vector<Rgb>& node_h) const {
     Rgb s = row_entries(j, x_patch);
     if (tree)
       for (int k = static_cast<int>(j); k >= 0; k = (*tree)[k].parent) s += node_h[static_cast<size_t>(k)];
-    return s;
-  }
-  /// sum_p F_jp x_patch_p over the element's own entries, plus, with a tree, sum over the
-  /// links of j and its ancestors of F x_node (x_node from node_values).
-  Rgb gather(size_t j, const std::vector<Rgb>& x_patch, const std::vector<Rgb>& x_node) const {
-    Rgb s = row_entries(j, x_patch);
-    if (tree)
-      for (int k = static_cast<int>(j); k >= 0; k = (*tree)[k].parent) s += node_links(static_cast<size_t>(k), x_node);
     return s;
   }
 };

@@ -128,9 +128,9 @@ TEST(NodeTree, LatticePatchesSplitIntoConvexHalves) {
 // The bundled scenes at their settings and at coarser patches: lattices cut at contact
 // lines (the Cornell box's blocks on the floor, the office's furniture), triangles, slivers.
 TEST(NodeTree, BundledScenesPartitionEveryPatch) {
-  for (const char* path : {"/data/cornell_box/cornell_box.toml", "/data/office/office.toml"})
+  for (const char* path : {"/data/cornell_box/cornell_box.toml", "/data/office/office.toml"}) {
+    const meshing::Scene scene = meshing::load_scene(std::string(RAD_SOURCE_DIR) + path);
     for (double scale : {1.0, 2.0}) {
-      const meshing::Scene scene = meshing::load_scene(std::string(RAD_SOURCE_DIR) + path);
       meshing::MeshingOptions o;
       o = meshing::resolve_options(scene, o);
       o.patch_size *= scale;
@@ -141,4 +141,5 @@ TEST(NodeTree, BundledScenesPartitionEveryPatch) {
       EXPECT_GE(st.inner_linkable, 0.95 * st.inner) << path;
       EXPECT_GT(st.inner, 0) << path;
     }
+  }
 }

@@ -427,12 +427,13 @@ VIEWER_RENDER_TEST(CornellBoxShowsNoBackgroundThroughAnyJunction) {
 
 namespace {
 
-// The Cornell box by the hierarchical solver with patches of 160 mm (each the root of a
-// tree over 8 x 8 elements), at a tolerance loose enough that many links stay on the
-// patches and nodes above the elements: neighbouring elements then gather at different
-// levels. `flatten`: every element given its patch's mean instead (what a solution
-// that stopped at the patches would look like), to check that the measure sees steps.
-BakedSolution cornell_160(solver::SolverKind kind, bool flatten) {
+// The Cornell box meshed with patches of 160 mm (each the root of a tree over 8 x 8
+// elements), solved by `kind` (the hierarchical solver at a tolerance loose enough that
+// many links stay on the patches and the nodes above the elements, so that neighbouring
+// elements gather at different levels), baked; and, with `flat`, the same solution with
+// every element given its patch's mean (what a solution that stopped at the patches
+// would look like), to check that the measure sees steps.
+BakedSolution cornell_160(solver::SolverKind kind, BakedSolution* flat = nullptr) {
   const meshing::Scene scene = meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
   meshing::MeshingOptions opt;
   opt.patch_size = 160;
@@ -444,13 +445,17 @@ BakedSolution cornell_160(solver::SolverKind kind, bool flatten) {
   solver::Solution sol = solver::solve(scene, h, settings);
   if (kind == solver::SolverKind::hierarchical)
     EXPECT_GT(sol.report.links_coarse + sol.report.links_fine, sol.report.links_element);
-  if (flatten)
+  if (flat) {
+    solver::Solution means = sol;
     for (const meshing::Patch& p : h.patches) {
       meshing::Rgb m{};
       for (int j = p.first_element; j < p.first_element + p.element_count; ++j)
-        m += sol.radiosity[static_cast<size_t>(j)] * (h.elements[static_cast<size_t>(j)].area / p.area);
-      for (int j = p.first_element; j < p.first_element + p.element_count; ++j) sol.radiosity[static_cast<size_t>(j)] = m;
+        m += means.radiosity[static_cast<size_t>(j)] * (h.elements[static_cast<size_t>(j)].area / p.area);
+      for (int j = p.first_element; j < p.first_element + p.element_count; ++j)
+        means.radiosity[static_cast<size_t>(j)] = m;
     }
+    *flat = make_baked_solution(scene, h, std::move(means), {});
+  }
   return make_baked_solution(scene, h, std::move(sol), {});
 }
 
@@ -480,12 +485,13 @@ double largest_step(const Image& im, int top, int bottom, int left, int right) {
 // 2.2% against 2.0% and 1.6%, allowed 1.5x. The same measure on the patch means (a step
 // at every patch edge: 6.2%, 5.2%) must see them: at least 2.5x.
 VIEWER_RENDER_TEST(HierarchicalBakeShowsNoStepsWhereLinksChangeLevel) {
-  const BakedSolution ref = cornell_160(solver::SolverKind::gauss_seidel, false);
+  const BakedSolution ref = cornell_160(solver::SolverKind::gauss_seidel);
   RenderOptions o;
   o.camera = find_camera(ref, ref.cameras.front().name);
   o.width = o.height = 512;
-  const Image r = render(ref, o), h = render(cornell_160(solver::SolverKind::hierarchical, false), o),
-              f = render(cornell_160(solver::SolverKind::hierarchical, true), o);
+  BakedSolution means;
+  const BakedSolution hier = cornell_160(solver::SolverKind::hierarchical, &means);
+  const Image r = render(ref, o), h = render(hier, o), f = render(means, o);
   // The ceiling strips left and right of the lamp (pixel windows of the 'front' camera:
   // no silhouette, crease or shadow inside).
   const int windows[2][4] = {{20, 60, 130, 200}, {20, 60, 310, 380}};

@@ -58,6 +58,9 @@ enum class PairVisibility {
   exact,    ///< integrated past the candidate occluders (EstimateSettings::exact)
 };
 
+/// How many corners of a node the profiles sample (profile_points).
+constexpr int kProfileCorners = 8;
+
 struct PairEstimate {
   /// F(receiver -> shooter) = (1/A_r) int_r int_s cos cos V / (pi r^2): the receiver's
   /// area-mean of the point factor to the shooter, times the visibility. By reciprocity
@@ -70,9 +73,8 @@ struct PairEstimate {
   /// 3 standard errors of the visibility (at least 3 / rays when every ray agrees: the
   /// rule of three, since agreeing rays prove nothing) times f_unoccluded.
   double error = 0;
-  /// (max - min) / mean of the point factor over 5 points of the receiver (corners pulled
-  /// 1/8 towards the centroid, and the centroid) to the shooter, and the same over the
-  /// shooter's points to the receiver: how much the kernel varies across either node --
+  /// (max - min) / mean of the point factor at the receiver's profile_points to the
+  /// shooter, and the same at the shooter's profile_points to the receiver: how much the kernel varies across either node --
   /// which of the two a refinement should split. 0 when the factor is 0 at every point.
   double receiver_variation = 0;
   double shooter_variation = 0;
@@ -80,10 +82,11 @@ struct PairEstimate {
   /// its corners) over F unoccluded, minus 1: where across the receiver the pair
   /// delivers more (> 0) or less than its mean, for oracles that sum it over a
   /// receiver's links (in a closed room the sum is 0 at every point). 0 without variations.
-  double receiver_profile[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  /// The same across the shooter: the point factor from the shooter's 4 points to the
-  /// receiver relative to its 5 points' mean, minus 1 (the centroid's is minus their sum).
-  double shooter_profile[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  double receiver_profile[kProfileCorners] = {};
+  /// The same across the shooter: the point factor from the shooter's profile_points past
+  /// its centroid to the receiver, relative to all its points' mean, minus 1 (the
+  /// centroid's is minus their sum).
+  double shooter_profile[kProfileCorners] = {};
   int rays = 0;  ///< shadow rays traced
   PairVisibility kind = PairVisibility::clear;
 };
@@ -91,7 +94,6 @@ struct PairEstimate {
 /// The points the variations and profiles are taken at: the centroid, then up to
 /// kProfileCorners corners (every (corners / 8)-th when there are more) pulled 1/8
 /// towards it. Returns how many: 1 + min(corners, 8).
-constexpr int kProfileCorners = 8;
 int profile_points(const NodeShape& node, Vec3 out[kProfileCorners + 1]);
 
 /// Estimates the pair (receiver, shooter) over the scene `vis` was built from. Thread-safe.
