@@ -78,7 +78,7 @@ struct BakeArgs {
   double tolerance = 0;
   int max_iterations = 0;
   int visibility_rays = 0;
-  double ff_tolerance = 1e-5;
+  double ff_tolerance = 0;  // 0: automatic
   std::string visibility = "auto";
   std::string form_factors = "raycast";
   int hemicube_res = 0;
@@ -230,7 +230,7 @@ int run_bake(const BakeArgs& a) {
       {"settings.max_iterations", std::to_string(sopt.max_iterations)},
       {"settings.visibility_rays", std::to_string(sopt.form_factors.visibility_rays)},
       {"settings.visibility", rad::solver::to_string(sopt.form_factors.visibility)},
-      {"settings.ff_tolerance", fmt_g17(sopt.form_factors.quadrature_tolerance)},
+      {"settings.ff_tolerance", fmt_g17(r.quadrature_tolerance)},
       {"settings.seed", std::to_string(sopt.form_factors.seed)},
       {"settings.form_factors", rad::solver::to_string(sopt.form_factors.method)},
       {"settings.hemicube_resolution", std::to_string(sopt.form_factors.hemicube_resolution)},
@@ -450,9 +450,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(8, 4096));
   bake_cmd->add_flag("--hemicube-jitter", bake.hemicube_jitter, "Hemicube: jitter each pixel's ray");
   bake_cmd->add_option("--ff-tolerance", bake.ff_tolerance,
-                       "Ray cast: relative error budget of each form factor's quadrature")
-      ->check(CLI::Range(1e-9, 0.5))
-      ->capture_default_str();
+                       "Ray cast: relative error budget of each form factor's quadrature (default 1e-5; "
+                       "hierarchical: 0.1 x tolerance x (1 - mean reflectance), in [1e-5, 1e-3])")
+      ->check(CLI::Range(1e-9, 0.5));
   bake_cmd->add_option("--visibility", bake.visibility,
                        "Ray cast: exact (occluded pairs integrated past their occluders), rays, or auto "
                        "(exact when the mean reflectance is >= 0.9)")

@@ -24,11 +24,11 @@
 namespace rad::solver::detail {
 namespace {
 
-EstimateSettings estimate_settings(const Problem& pb, uint64_t pair_id) {
+EstimateSettings estimate_settings(const Problem& pb, const LinkState& links, uint64_t pair_id) {
   const FormFactorSettings& fs = pb.settings.form_factors;
   EstimateSettings es;
   es.rays = fs.visibility_rays > 0 ? fs.visibility_rays : 16;
-  es.quadrature_tolerance = fs.quadrature_tolerance;
+  es.quadrature_tolerance = links.quadrature_tolerance;
   es.seed = fs.seed;
   es.pair_id = pair_id;
   es.exact = fs.visibility == VisibilityMethod::exact;
@@ -72,9 +72,10 @@ constexpr double kUnprovedHidden = 0.5;
 // The link of the pair (r receives, s shoots) from one estimate; false when there is
 // none (F = 0, proved or not splittable). `fu`: the pair's F with V = 1 when known
 // (>= 0), and on return the estimate's.
-bool make_link(const Problem& pb, const NodeTree& t, int r, int s, bool known_clear, LinkState::Link& out,
+bool make_link(const Problem& pb, const LinkState& links, int r, int s, bool known_clear, LinkState::Link& out,
                double& fu, bool skip_hidden = false) {
-  EstimateSettings es = estimate_settings(pb, (static_cast<uint64_t>(r) << 32) ^ static_cast<uint64_t>(s));
+  const NodeTree& t = links.tree;
+  EstimateSettings es = estimate_settings(pb, links, (static_cast<uint64_t>(r) << 32) ^ static_cast<uint64_t>(s));
   es.receiver_side = !t.is_leaf(r);  // a leaf is never split: its side needs no profile
   es.shooter_side = !t.is_leaf(s);
   es.known_clear = known_clear;
@@ -127,6 +128,19 @@ constexpr double kBytesPerLink = sizeof(LinkState::Link) + sizeof(Judged) + size
 
 }  // namespace
 
+double link_quadrature_tolerance(const Problem& pb) {
+  const double given = pb.settings.form_factors.quadrature_tolerance;
+  if (given > 0) return given;
+  double rho = 0, area = 0;
+  for (size_t j = 0; j < pb.elements(); ++j) {
+    rho += pb.rho[j].sum() / 3 * pb.area[j];
+    area += pb.area[j];
+  }
+  const double mean_rho = area > 0 ? rho / area : 0.0;
+  return std::clamp(kLinkQuadratureShare * kLinkBoundScale * pb.settings.tolerance * (1 - mean_rho), kDefaultQuadratureTolerance,
+                    kMaxLinkQuadratureTolerance);
+}
+
 void link_patches(const Problem& pb, LinkState& links) {
   const auto t0 = Clock::now();
   const size_t np = pb.patches();
@@ -142,7 +156,7 @@ void link_patches(const Problem& pb, LinkState& links) {
         LinkState::Link l;
         double fu = -1;
         // A pair hidden to every ray is dropped here (no sibling needs its F).
-        if (make_link(pb, t, t.root(static_cast<int>(q)), t.root(static_cast<int>(p)), false, l, fu, true))
+        if (make_link(pb, links, t.root(static_cast<int>(q)), t.root(static_cast<int>(p)), false, l, fu, true))
           links.links[q].push_back(l);
       }
       progress.tick();
@@ -369,7 +383,10 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
               linkable_children(t, split_receiver ? l.receiver : l.shooter, kids);
               // Unoccluded, the children's factors add up to the parent's (receiver: area-
               // weighted), so the last child's is what the others leave: one quadrature fewer,
-              // and the split conserves the pair's F exactly (unless that is cancellation).
+              // and the split conserves the pair's F exactly. Only while that is at least a
+              // quarter of the parent's: the siblings' quadrature errors all land on it, so
+              // its relative error is theirs times parent / left (with a 1e-3 floor, an
+              // awkward room's floor element got 0.0216 for 0.0142 from a wall element).
               const double whole =
                   l.fu * (split_receiver ? t.shape[static_cast<size_t>(l.receiver)].area : 1.0);
               double left = whole;
@@ -377,10 +394,10 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
                 const int c = kids[ci];
                 const double ca = split_receiver ? t.shape[static_cast<size_t>(c)].area : 1.0;
                 double fu = -1;
-                if (ci + 1 == kids.size() && left > 1e-3 * whole) fu = left / ca;
+                if (ci + 1 == kids.size() && left > 0.25 * whole) fu = left / ca;
                 LinkState::Link nl;
                 const bool linked =
-                    make_link(pb, t, split_receiver ? c : l.receiver, split_receiver ? l.shooter : c, l.clear, nl, fu);
+                    make_link(pb, links, split_receiver ? c : l.receiver, split_receiver ? l.shooter : c, l.clear, nl, fu);
                 left -= fu * ca;
                 if (!linked) continue;
                 L.push_back(nl);

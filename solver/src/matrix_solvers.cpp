@@ -137,8 +137,8 @@ Solution solve_gauss_seidel(Problem& pb) {
 // reflectance): the solver's own tolerance on B, per receiver.
 Solution solve_hierarchical(Problem& pb) {
   constexpr int kMaxRefineRounds = 4;
-  constexpr double kLinkTolerance = 1;
   LinkState links;
+  links.quadrature_tolerance = link_quadrature_tolerance(pb);
   auto count_links = [&](SolveReport& r, size_t refined) {
     r.links_coarse = r.links_fine = r.links_element = 0;
     const NodeTree& t = links.tree;
@@ -183,7 +183,7 @@ Solution solve_hierarchical(Problem& pb) {
       area += pb.area[j];
     }
     const double mean_b = area > 0 ? power / area : 0.0, mean_rho = area > 0 ? rho / area : 0.0;
-    const double threshold = kLinkTolerance * pb.settings.tolerance * mean_b * (1 - mean_rho);
+    const double threshold = kLinkBoundScale * pb.settings.tolerance * mean_b * (1 - mean_rho);
     const size_t refined = refine_links(pb, sol.radiosity, threshold, links);
     refined_total += refined;
     if (links.stopped) {

@@ -212,6 +212,8 @@ constexpr int kMaxDepth = 30;
 constexpr int kMaxCells = 6000;
 /// vertex_on_cell's splits stop here: the cell then holds 2^-24 of the element's area.
 constexpr int kMaxVertexDepth = 12;
+// Cells of a pair touching along a line are not accepted above this depth (element_to_polygon).
+constexpr int kLineContactMinDepth = 2;
 
 struct Shooter {
   const Vec3* poly;
@@ -449,6 +451,7 @@ struct Integrator {
   }
 
   double density_floor = 0;  // occluded pairs: the unoccluded kernel at the centroid
+  int min_depth = 0;         // cells above this depth are never accepted on the rules alone
   double min_piece = 0;      // fan pieces of a cut below this area are dropped
   mutable double budget_area = 0;  // the error budget's area (see `cell`)
   bool occluded_pair = false;
@@ -718,7 +721,7 @@ struct Integrator {
     const bool unseen = s.nocc > 0 && s.shadow->shadowed == 0 &&
                         std::abs(q3) > th.rel_tol * budget + kAbsTol * area && blocks_inside(v, n);
     if (depth >= kMaxDepth || cells >= kMaxCells ||
-        (!unseen && std::abs(q3 - q2) <= th.rel_tol * (std::abs(q3) + budget) + kAbsTol * area))
+        (!unseen && depth >= min_depth && std::abs(q3 - q2) <= th.rel_tol * (std::abs(q3) + budget) + kAbsTol * area))
       return q3;
     const Vec3 &a = v[0], &b = v[1], &c = v[2], &d = v[3];
     const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, cd = (c + d) * 0.5, da = (d + a) * 0.5;
@@ -888,6 +891,21 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
   }
   in.min_piece = 1e-12 * area;
   in.budget_area = area;
+  {
+    // A shooter edge in the receiver's plane (a shared edge, or the receiver's edge
+    // inside the shooter's): the integrand is log-singular along it, and the two rules can
+    // agree on the first cell while both are wrong (1.3% for a floor triangle whose edge
+    // lies inside a wall triangle's, at every tolerance from 1e-3 to 1e-5; measured,
+    // test_point_to_polygon). Such a pair's cells are accepted kLineContactMinDepth
+    // levels down at the earliest (a clip at the shooter's plane counts as one).
+    double size = 0;
+    for (int k = 0; k < nr; ++k) size = std::max(size, length(recv[k] - recv[0]));
+    const double eps = 1e-9 * size + 2 * plane_eps;
+    for (int k = 0; k < np; ++k)
+      if (std::abs(dot(recv_normal, poly[k] - recv[0])) <= eps &&
+          std::abs(dot(recv_normal, poly[(k + 1) % np] - recv[0])) <= eps)
+        in.min_depth = kLineContactMinDepth;
+  }
   if (occluder_count > 0) {
     in.occluded_pair = true;
     Vec3 rc{0, 0, 0};

@@ -165,6 +165,8 @@ struct LinkState {
   };
   NodeTree tree;
   std::vector<std::vector<Link>> links;
+  /// Every link's quadrature budget (link_quadrature_tolerance).
+  double quadrature_tolerance = kDefaultQuadratureTolerance;
   double ff_seconds = 0;  // time spent making links so far
   /// A cancel or the time budget hit while links were made: link_patches then left the
   /// patches not reached without links, refine_links left the links it had not finished
@@ -173,6 +175,22 @@ struct LinkState {
   /// Refinement stopped at the memory budget (SolverSettings::max_matrix_MiB).
   bool capped = false;
 };
+
+/// Refinement's bound per element is kLinkBoundScale x tolerance x mean B x (1 - mean
+/// rho). The bound is a worst case (its unsigned parts add up, the profiles sample 9
+/// points): measured against the path-traced reference, the bundled scenes' area-weighted
+/// error is 1/20 to 1/6 of the bound's relative size (docs/performance.md), so at this
+/// scale `tolerance` reads as it does for the two-level solvers: about the relative
+/// error of B.
+constexpr double kLinkBoundScale = 20;
+
+/// The links' quadrature budget: FormFactorSettings::quadrature_tolerance when set, else
+/// what the tolerance needs (docs/conventions.md): a link's F is off by at most 10x its
+/// budget, a receiver's row sum by as much, and a row-sum error d moves B by about
+/// d rho / (1 - rho), so kLinkQuadratureShare x kLinkBoundScale x tolerance x (1 - mean
+/// rho), within
+/// [kDefaultQuadratureTolerance, kMaxLinkQuadratureTolerance].
+double link_quadrature_tolerance(const Problem& pb);
 
 /// The node trees and every facing patch pair as one link between the roots
 /// (rad/solver/pair_estimator.h).

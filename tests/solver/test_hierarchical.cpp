@@ -11,6 +11,7 @@
 
 #include "rad/solver/solve.h"
 #include "rooms.h"
+#include "system.h"
 
 using namespace rad;
 using rad::solver::SolverKind;
@@ -112,7 +113,7 @@ TEST(Hierarchical, FewLinksTowardsTheElementToElementAnswer) {
     return hs;
   };
   const rad::test::HandScene hs = lit(2), flat_hs = lit(8);
-  SolverSettings s2 = settings(SolverKind::gauss_seidel, 1e-6), sh = settings(SolverKind::hierarchical, 3e-2);
+  SolverSettings s2 = settings(SolverKind::gauss_seidel, 1e-6), sh = settings(SolverKind::hierarchical, 3e-2 / rad::solver::detail::kLinkBoundScale);
   const auto two = rad::solver::solve(hs.scene, hs.hierarchy, s2);
   const auto flat = rad::solver::solve(flat_hs.scene, flat_hs.hierarchy, s2);
   const auto hier = rad::solver::solve(hs.scene, hs.hierarchy, sh);

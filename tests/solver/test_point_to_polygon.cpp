@@ -387,3 +387,31 @@ TEST(ElementQuadrature, ShooterCornerInsideTheReceiversEdge) {
     EXPECT_LT(t.cells, 6000) << "corner at y = " << y;
   }
 }
+
+// Two perpendicular polygons meeting along a line, the receiver's edge inside the
+// shooter's (a floor element beside a wall element that runs past both its ends): the
+// integrand's log singularity along the whole edge. Both rules agreed at the first cell
+// on a value 1.3% too high (a floor triangle of an awkward room beside a wall triangle,
+// the same value for every tolerance from 1e-3 to 1e-5), so the hierarchy's element links
+// there were that far off; a cell of such a pair is now accepted only two levels down.
+// Instances: that pair, the receiver's edge moved along the shooter's, and quads.
+TEST(ElementQuadrature, ReceiverEdgeInsideTheShootersEdge) {
+  const std::vector<Vec3> wall = {{0.163763, 0, 0}, {0.0818816, 0, 0}, {0.15415, 0, 0.0389546}};  // facing +y
+  for (double shift : {0.0, -0.01, 0.012}) {
+    const std::vector<Vec3> floor = {{0.0943381 + shift, 0.0768799, 0}, {0.0943381 + shift, 0, 0}, {0.141507 + shift, 0, 0}};
+    for (double tol : {1e-3, 1e-5}) {
+      const TwoWays t = two_ways(floor, wall, tol);
+      const TwoWays fine = two_ways(floor, wall, 1e-9);
+      EXPECT_NEAR(t.via_element, fine.via_element, 20 * tol * fine.via_element) << "shift " << shift << " tol " << tol;
+      EXPECT_NEAR(fine.via_element, fine.via_patch, 1e-6 * fine.via_patch) << "shift " << shift;
+    }
+  }
+  for (double a : {0.1, 0.3}) {
+    const std::vector<Vec3> quad_wall = {{1, 0, 0}, {0, 0, 0}, {0, 0, 0.5}, {1, 0, 0.5}};
+    const std::vector<Vec3> quad_floor = {{a, 0.2, 0}, {a, 0, 0}, {a + 0.4, 0, 0}, {a + 0.4, 0.2, 0}};
+    const TwoWays t = two_ways(quad_floor, quad_wall, 1e-5);
+    const TwoWays fine = two_ways(quad_floor, quad_wall, 1e-9);
+    EXPECT_NEAR(t.via_element, fine.via_element, 2e-4 * fine.via_element) << "quad at " << a;
+    EXPECT_NEAR(fine.via_element, fine.via_patch, 1e-6 * fine.via_patch) << "quad at " << a;
+  }
+}

@@ -45,11 +45,19 @@ struct FormFactorSettings {
   int hemicube_resolution = 256; ///< hemicube: pixels along the top face's edge
   bool hemicube_jitter = false;  ///< hemicube: jitter each pixel's ray within the pixel
   uint64_t seed = 1;             ///< sample patterns (results are reproducible)
-  /// raycast: relative error budget of the receiver quadrature per (patch, element) pair.
-  /// 1e-5 makes the kernel exact next to any mesh error (what `viewfactors` uses); a bake
-  /// needs far less, since the element size bounds its accuracy (docs/performance.md).
-  double quadrature_tolerance = 1e-5;
+  /// raycast: relative error budget of the receiver quadrature per (patch, element) pair
+  /// or link; 0: automatic. The rows' automatic budget is kDefaultQuadratureTolerance,
+  /// which makes the kernel exact next to any mesh error (what `viewfactors` uses); the
+  /// hierarchy's follows the tolerance (link_quadrature_tolerance, docs/conventions.md).
+  double quadrature_tolerance = 0;
 };
+
+/// The rows' quadrature budget when FormFactorSettings::quadrature_tolerance is 0.
+constexpr double kDefaultQuadratureTolerance = 1e-5;
+/// The hierarchy's automatic budget: this share of tolerance x (1 - mean reflectance),
+/// at most kMaxLinkQuadratureTolerance (docs/conventions.md, "Hierarchical solver").
+constexpr double kLinkQuadratureShare = 0.1;
+constexpr double kMaxLinkQuadratureTolerance = 1e-3;
 
 /// Computes patch rows. row() is thread-safe: solvers may ask for several rows at once.
 class FormFactorEngine {

@@ -150,6 +150,9 @@ struct SolveReport {
   std::string stop_reason;
   double error_estimate = 0;        ///< estimated relative error of B at the end (see tolerance)
   uint64_t matrix_bytes = 0;        ///< bytes of stored rows / matrix at the end
+  /// Raycast: the quadrature budget the form factors were computed to (the automatic one
+  /// when FormFactorSettings::quadrature_tolerance is 0); 0 for the hemicube.
+  double quadrature_tolerance = 0;
   std::vector<HistoryRow> history;  ///< convergence, same columns for every solver
   /// Hierarchical: links at the end, patch to patch (coarse), between nodes below a patch
   /// on at least one side (fine) and element to element, how many links were split
