@@ -104,6 +104,7 @@ struct Config {
   double patch_size = 0;
   MethodConfig method;
   SolverConfig solver;
+  std::uint64_t seed = 1;  // the sample patterns (bake --seed)
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -575,6 +576,7 @@ solver::SolverSettings make_settings(const Config& c, int threads, const meshing
   s.tolerance = c.solver.tolerance;
   s.threads = threads;
   s.form_factors.method = c.method.method;
+  s.form_factors.seed = c.seed;
   if (c.method.method == solver::FormFactorMethod::raycast) {
     s.form_factors.visibility_rays = c.method.parameter;
   } else {
@@ -1237,7 +1239,7 @@ int run_bench(const BenchArgs& a) {
   std::vector<Row> rows;
   for (double size : sizes)
     for (const auto& m : methods)
-      for (const auto& s : solvers) rows.push_back({Config{size, patch_size, m, s}, {}, {}, std::nan(""), std::nan(""), "", {}});
+      for (const auto& s : solvers) rows.push_back({Config{size, patch_size, m, s, a.seed}, {}, {}, std::nan(""), std::nan(""), "", {}});
   {
     // The bake's own defaults (raycast, the scene's visibility rays or 16; Gauss-Seidel 1e-3)
     // unless --methods / --solvers name others: then their first.
@@ -1251,7 +1253,7 @@ int run_bench(const BenchArgs& a) {
       for (const Row& r : rows)
         seen |= r.config.patch_size == p && r.config.element_size == e && r.config.method.label() == m.label() &&
                 r.config.solver.label() == sv.label();
-      if (!seen) rows.push_back({Config{e, p, m, sv}, {}, {}, std::nan(""), std::nan(""), "", {}});
+      if (!seen) rows.push_back({Config{e, p, m, sv, a.seed}, {}, {}, std::nan(""), std::nan(""), "", {}});
     }
   }
 
@@ -1394,7 +1396,8 @@ int run_bench(const BenchArgs& a) {
   // results.md
   std::ostringstream md;
   md << "# Speed against error: " << a.scene << "\n\n"
-     << "Machine: " << machine_line(a.threads) << ". Times: load + mesh + solve, median of " << repeats
+     << "Machine: " << machine_line(a.threads) << (a.seed != 1 ? ". Bakes with --seed " + std::to_string(a.seed) : std::string())
+     << ". Times: load + mesh + solve, median of " << repeats
      << " (wall); CPU: user + system seconds of that run, all threads; peak MiB: the run's own process (forked), above what it inherited.\n\n"
      << ref.summary << "\n\n"
      << "Errors (docs/performance.md, \"Speed against error\"): relative L2 of B - E: area-weighted over the "

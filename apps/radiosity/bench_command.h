@@ -13,6 +13,7 @@ struct BenchArgs {
   bool quick = false;     ///< a tiny sweep for CI smoke tests
   int repeats = 0;        ///< timed repeats per configuration (median); 0: 3, or 1 with quick
   int threads = 0;        ///< solver threads, 0: all cores
+  std::uint64_t seed = 1; ///< the bakes' sample patterns (bake --seed): their spread over seeds is the rays' noise
   std::string unit = "m"; ///< unit of a bare .obj
   /// Comma-separated lists overriding the sweep (empty: the defaults, see bench_command.cpp).
   double patch_size = 0;      ///< scene units; 0: the scene's (four times it with quick)

@@ -508,6 +508,8 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--repeats", bench.repeats, "Timed repeats per configuration, median (default 3, --quick 1)")
       ->check(CLI::Range(1, 100));
   bench_cmd->add_option("--threads", bench.threads, "Solver threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  bench_cmd->add_option("--seed", bench.seed, "Seed of the bakes' sample patterns (the reference keeps its own)")
+      ->capture_default_str();
   bench_cmd->add_option("--unit", bench.unit, "Length unit of a bare .obj")->capture_default_str();
   bench_cmd->add_option("--patch-size", bench.patch_size, "Patch size, scene units (default: the scene's)")
       ->check(CLI::PositiveNumber);

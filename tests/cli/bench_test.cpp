@@ -144,10 +144,20 @@ TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
   EXPECT_LT(last_surface, 0.1);
   EXPECT_LT(first_surface, 0.1);
 
-  // Same settings again: the reference comes from the cache.
-  const Result again = run(dir, "bench '" + scene + "' --quick --no-render --out '" + out.string() + "'");
+  // Same settings again, the bakes with another seed: the reference comes from the cache
+  // (its own seed is fixed), the bakes' sample patterns change, and the table says so.
+  const Result again = run(dir, "bench '" + scene + "' --quick --no-render --seed 7 --out '" + out.string() + "'");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_NE(again.err.find("reusing the reference"), std::string::npos) << again.err;
+  EXPECT_NE(slurp(out / "results.md").find("Bakes with --seed 7"), std::string::npos);
+  const auto seeded = read_csv(out / "results.csv");
+  ASSERT_EQ(seeded.size(), rows.size());
+  int moved = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(seeded[i].at("elements"), rows[i].at("elements"));
+    moved += seeded[i].at("surface_error") != rows[i].at("surface_error");
+  }
+  EXPECT_GT(moved, 0) << "another seed, other rays: the errors move";
   if (!HasFailure()) fs::remove_all(dir);
 }
 
