@@ -232,6 +232,7 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       std::vector<std::vector<int>> at(static_cast<size_t>(m));
       std::vector<Judged> J;
       std::vector<double> S(static_cast<size_t>(m), 0.0);
+      std::vector<uint32_t> version(static_cast<size_t>(m), 0);  // bumped when a node's links change
       std::vector<double> rho_local(static_cast<size_t>(m));
       for (int k = 0; k < m; ++k) rho_local[static_cast<size_t>(k)] = rho[static_cast<size_t>(global[static_cast<size_t>(k)])];
       auto receiver_error = [&](size_t k) {
@@ -268,6 +269,7 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
         j.leaf_shooter = !can_s;
         J.push_back(j);
         const size_t k = static_cast<size_t>(j.local);
+        ++version[k];
         at[k].push_back(static_cast<int>(i));
         unsigned_sq[k] += (j.fixed_r + j.fixed_s) * (j.fixed_r + j.fixed_s);
         S[k] += j.es;
@@ -310,6 +312,13 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
       std::vector<char> on_path(static_cast<size_t>(m), 0);
       std::vector<int> path_nodes;
       std::vector<std::pair<double, int>> cand;
+      constexpr size_t kBatch = 16;
+      const auto larger = [](const auto& x, const auto& y) { return x.first > y.first; };
+      struct NodeTop {
+        uint32_t version = ~0u;
+        std::vector<std::pair<double, int>> best;
+      };
+      std::vector<NodeTop> tops(static_cast<size_t>(m));
       std::vector<std::pair<double, int>> over;
       while (!done) {
         // The elements whose links (their own and their ancestors') may get too much
@@ -335,20 +344,33 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
               path_nodes.push_back(k);
               on_path[static_cast<size_t>(k)] = 1;
             }
+            // Per node, its links' largest kBatch gains, kept while the node's links are
+            // unchanged (a gain depends only on its node's D and S): the top of the path is
+            // the top of its nodes' tops, and the upper nodes, whose links every element
+            // below shares, are scanned again only when one of their links changed.
             for (int k = leaf; k >= 0; k = parent[static_cast<size_t>(k)]) {
-              const size_t c = worst_corner(static_cast<size_t>(k));
-              for (int i : at[static_cast<size_t>(k)]) {
-                const double g =
-                    std::max(receiver_gain_at(static_cast<size_t>(i), c), shooter_gain(static_cast<size_t>(i)));
-                if (g > 0) cand.push_back({g, i});
+              NodeTop& top = tops[static_cast<size_t>(k)];
+              if (top.version != version[static_cast<size_t>(k)]) {
+                top.version = version[static_cast<size_t>(k)];
+                top.best.clear();
+                const size_t c = worst_corner(static_cast<size_t>(k));
+                for (int i : at[static_cast<size_t>(k)]) {
+                  const double g =
+                      std::max(receiver_gain_at(static_cast<size_t>(i), c), shooter_gain(static_cast<size_t>(i)));
+                  if (g > 0) top.best.emplace_back(g, i);
+                }
+                if (top.best.size() > kBatch) {
+                  std::nth_element(top.best.begin(), top.best.begin() + kBatch, top.best.end(), larger);
+                  top.best.resize(kBatch);
+                }
               }
+              cand.insert(cand.end(), top.best.begin(), top.best.end());
             }
             if (cand.empty()) break;
-            // The largest 16 (a batch rarely gets further before a new link outgrows the rest).
-            const auto larger = [](const auto& x, const auto& y) { return x.first > y.first; };
-            if (cand.size() > 16) {
-              std::nth_element(cand.begin(), cand.begin() + 16, cand.end(), larger);
-              cand.resize(16);
+            // The largest kBatch (a batch rarely gets further before a new link outgrows the rest).
+            if (cand.size() > kBatch) {
+              std::nth_element(cand.begin(), cand.begin() + kBatch, cand.end(), larger);
+              cand.resize(kBatch);
             }
             std::sort(cand.begin(), cand.end(), larger);
             double made_gain = 0;  // the largest gain a split of this batch made
@@ -375,6 +397,7 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
               Judged& jp = J[static_cast<size_t>(pick)];
               jp.dead = true;
               const size_t k0 = static_cast<size_t>(jp.local);
+              ++version[k0];
               unsigned_sq[k0] -= (jp.fixed_r + jp.fixed_s) * (jp.fixed_r + jp.fixed_s);
               S[k0] -= jp.es;
               for (int c = 0; c < kProfileCorners; ++c) D[k0][static_cast<size_t>(c)] -= jp.rdev[c];
