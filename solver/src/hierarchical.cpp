@@ -19,6 +19,7 @@
 
 #include "rad/solver/pair_estimator.h"
 #include "kernels.h"
+#include "sampling.h"
 #include "system.h"
 
 namespace rad::solver::detail {
@@ -108,6 +109,7 @@ bool make_link(const Problem& pb, const LinkState& links, int r, int s, bool kno
                          ? static_cast<float>(e.f_unoccluded * (e.f > 0 ? std::min(e.visibility, 1 - e.visibility) : kUnprovedHidden))
                          : 0.0f;
   out.clear = e.kind == PairVisibility::clear;
+  out.rays = e.kind == PairVisibility::rays;
   return true;
 }
 
@@ -455,6 +457,35 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
   links.capped = links.capped || capped.load();
   links.ff_seconds += seconds_since(t0);
   return refined.load();
+}
+
+uint64_t reestimate_visibility(const Problem& pb, LinkState& links) {
+  const auto t0 = Clock::now();
+  const NodeTree& t = links.tree;
+  const size_t np = pb.patches();
+  std::atomic<uint64_t> rays{0};
+  LinkProgress progress(pb, static_cast<int>(np));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t q = range.begin(); q != range.end(); ++q) {
+      if (progress.should_stop()) return;
+      for (LinkState::Link& l : links.links[q]) {
+        if (!l.rays) continue;
+        EstimateSettings es = estimate_settings(
+            pb, links, detail::mix64((static_cast<uint64_t>(l.receiver) << 32) ^ static_cast<uint64_t>(l.shooter)) ^ 0x7e5a11u);
+        es.variations = false;
+        es.f_unoccluded = l.fu;
+        es.known_blockable = true;
+        const PairEstimate e = estimate(t.shape[static_cast<size_t>(l.receiver)], t.shape[static_cast<size_t>(l.shooter)],
+                                        pb.engine.visibility(), es);
+        l.f = static_cast<float>(e.f);
+        rays += static_cast<uint64_t>(e.rays);
+      }
+      progress.tick();
+    }
+  });
+  links.stopped = links.stopped || progress.stop.load();
+  links.ff_seconds += seconds_since(t0);
+  return rays.load();
 }
 
 GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {

@@ -163,6 +163,7 @@ Solution solve_hierarchical(Problem& pb) {
   std::vector<HistoryRow> history;
   int iterations = 0;
   size_t refined_total = 0;
+  bool reestimated = false;
   for (int round = 0;; ++round) {
     const GatherMatrix G = links_matrix(pb, links);
     sol = iterate(pb, G, false, [&](std::vector<Rgb>& b, std::vector<Rgb>&) { return gauss_seidel_sweep(pb, G, b); },
@@ -172,7 +173,7 @@ Solution solve_hierarchical(Problem& pb) {
       history.push_back(row);
     }
     iterations += sol.report.iterations;
-    if (!sol.report.converged || round == kMaxRefineRounds) break;
+    if (!sol.report.converged || reestimated) break;
     // The budget is for B's error: what a receiver gets wrong is reflected again and
     // again, 1 / (1 - rho) times in all (rho the scene's area-weighted mean reflectance),
     // so the first bounce's share is (1 - rho) of it.
@@ -184,8 +185,17 @@ Solution solve_hierarchical(Problem& pb) {
     }
     const double mean_b = area > 0 ? power / area : 0.0, mean_rho = area > 0 ? rho / area : 0.0;
     const double threshold = kLinkBoundScale * pb.settings.tolerance * mean_b * (1 - mean_rho);
-    const size_t refined = refine_links(pb, sol.radiosity, threshold, links);
-    refined_total += refined;
+    size_t refined = 0;
+    if (round < kMaxRefineRounds) {
+      refined = refine_links(pb, sol.radiosity, threshold, links);
+      refined_total += refined;
+    }
+    // Refinement done: the kept links' visibility from rays independent of the choice
+    // (reestimate_visibility), and one more solve.
+    if (refined == 0 && !links.stopped) {
+      reestimate_visibility(pb, links);
+      reestimated = true;
+    }
     if (links.stopped) {
       // The last solve stands (its links are what it solved); it is not the answer the
       // tolerance asked for.
@@ -193,7 +203,6 @@ Solution solve_hierarchical(Problem& pb) {
       sol.report.stop_reason = to_string(early_stop(pb, 0));
       break;
     }
-    if (refined == 0) break;
     B = sol.radiosity;
   }
   sol.report.iterations = iterations;

@@ -149,8 +149,8 @@ PairEstimate estimate(const NodeShape& r, const NodeShape& s, const Visibility& 
   // A blocked segment between the centroids proves the pair blockable without the
   // candidate scan (what the scan would conclude: the triangle hit meets the pair's
   // shaft); the exact mode needs every occluder, so it scans.
-  bool centre_blocked = false;
-  if (!settings.known_clear && !settings.exact) {
+  bool centre_blocked = settings.known_blockable && !settings.exact && !settings.known_clear;
+  if (!settings.known_clear && !settings.exact && !centre_blocked) {
     const SurfacePlane rp{r.centroid, r.normal}, spl{s.centroid, s.normal};
     uint8_t seen = 1;
     vis.count_visible_between(&r.centroid, &s.centroid, 1, &rp, &spl, &seen);

@@ -162,6 +162,7 @@ struct LinkState {
     float u_shooter;        // a quarter of the kernel's spread across the shooter, times f
     float u_visibility;     // partial visibility by rays: f_unoccluded min(V, 1 - V)
     bool clear;             // nothing can block the pair (nor any part of it)
+    bool rays;              // its visibility is the shadow rays' estimate
   };
   NodeTree tree;
   std::vector<std::vector<Link>> links;
@@ -204,6 +205,13 @@ void link_patches(const Problem& pb, LinkState& links);
 /// rho_max(receiver) x (Bbar_s u_receiver + spread(B over s) u_shooter + Bbar_s
 /// u_visibility). Returns how many links were split.
 size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double threshold, LinkState& links);
+
+/// Every link whose visibility the rays estimated gets it again from fresh rays (another
+/// sample pattern; its unoccluded F kept): refinement splits the links whose rays saw
+/// them partly visible and keeps those whose rays all agreed, so the kept estimates are
+/// selected by their own noise -- a link that looked clear by chance stays too bright.
+/// Fresh rays are independent of that choice. Returns the rays cast.
+uint64_t reestimate_visibility(const Problem& pb, LinkState& links);
 
 /// The gather matrix of the links (node part only; it points into links.tree).
 GatherMatrix links_matrix(const Problem& pb, const LinkState& links);

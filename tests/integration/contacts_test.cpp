@@ -203,6 +203,18 @@ TEST(Contacts, TableLegsThroughTheFloor) {
   // Measured 9e-5 of the emitted power (16 rays a pair: the rows' noise); without the
   // contact pre-pass 1.6e-3 (light shot from inside the legs).
   EXPECT_LT(std::abs(r.escaped_power), 5e-4 * r.emitted_power);
+
+  // The hierarchy at the default tolerance holds the same bound. Measured over seeds 1-4:
+  // -2e-4..+4e-5; before its links' visibility was estimated again after refinement
+  // (reestimate_visibility: the links kept were those whose own rays all agreed, so a
+  // link that looked clear by chance stayed too bright) -2.6e-3..-2.9e-3, every seed.
+  for (const uint64_t seed : {1u, 3u}) {
+    solver::SolverSettings hs = s;
+    hs.solver = solver::SolverKind::hierarchical;
+    hs.form_factors.seed = seed;
+    const solver::SolveReport hr = solver::solve(b.scene, h, hs).report;
+    EXPECT_LT(std::abs(hr.escaped_power), 5e-4 * hr.emitted_power) << "seed " << seed;
+  }
 }
 
 // The hidden test itself on the classic cases: a block (no bottom face) on a floor hides

@@ -41,6 +41,9 @@ struct EstimateSettings {
   /// The caller knows nothing can block the pair (a part of a pair proved clear: its
   /// segments lie in that pair's clear shaft): skip the occluder search.
   bool known_clear = false;
+  /// The caller knows something may block the pair (rays, not exact: an earlier estimate
+  /// of it took rays): skip the occluder search and go to the rays.
+  bool known_blockable = false;
   /// The pair's F with V = 1 when the caller knows it (>= 0; a split pair's last child:
   /// the parent's minus its siblings', which keeps the split conservative): the
   /// receiver quadrature is skipped.
