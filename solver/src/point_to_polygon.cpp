@@ -214,6 +214,12 @@ constexpr int kMaxCells = 6000;
 constexpr int kMaxVertexDepth = 12;
 // Cells of a pair touching along a line are not accepted above this depth (element_to_polygon).
 constexpr int kLineContactMinDepth = 2;
+// A shooter corner at a cell's corner, in the receiver's plane with neither of its edges
+// (two polygons touching at a vertex alone): the integrand jumps there with the direction of approach, and the rules
+// agreed on the cell around it 9% high (a wall patch whose corner is a floor triangle's,
+// the same value at every tolerance from 1e-3 to 3e-6). That cell is quartered down to
+// this depth, where it holds 4^-8 of the element (vertex_on_cell).
+constexpr int kCornerVertexDepth = 8;
 
 struct Shooter {
   const Vec3* poly;
@@ -452,6 +458,7 @@ struct Integrator {
 
   double density_floor = 0;  // occluded pairs: the unoccluded kernel at the centroid
   int min_depth = 0;         // cells above this depth are never accepted on the rules alone
+  uint32_t point_contacts = 0;  // shooter corners in the receiver's plane with neither edge in it
   double min_piece = 0;      // fan pieces of a cut below this area are dropped
   mutable double budget_area = 0;  // the error budget's area (see `cell`)
   bool occluded_pair = false;
@@ -680,7 +687,10 @@ struct Integrator {
     if (r >= 0.5 && depth < kMaxDepth && cells < kMaxCells) {
       const int axis = forced_split(v);
       if (axis >= 0) return halve(v, axis, depth);
-      if (depth < kMaxVertexDepth && vertex_on_cell(v)) return quarter(v, depth);
+      if (depth < kMaxVertexDepth) {
+        const int at = vertex_on_cell(v);
+        if (at == 1 || (at == 2 && depth < kCornerVertexDepth)) return quarter(v, depth);
+      }
     }
     double area;
     auto rule = [&](int order) { return quad_rule(v, order, area); };
@@ -753,13 +763,15 @@ struct Integrator {
   // middle of the receiver's edge. The integrand is singular there in a way the two rules
   // can agree on while both are wrong (8% for a wall element at a ceiling patch's corner,
   // measured), so such a cell is quartered until the corner is at a cell's corner or the
-  // cell is 2^-kMaxVertexDepth of the element.
-  bool vertex_on_cell(const Vec3* v) const {
+  // cell is 2^-kMaxVertexDepth of the element. 1: a corner inside the cell or on its
+  // outline; 2: none such, but one at a cell's corner (kCornerVertexDepth); 0: neither.
+  int vertex_on_cell(const Vec3* v) const {
     double h2 = 0;
     for (int k = 0; k < 4; ++k) h2 = std::max(h2, dot(v[k] - v[(k + 2) % 4], v[k] - v[(k + 2) % 4]));
     // A clip at the shooter's plane (a receiver edge lying in it) leaves the piece
     // plane_eps short of that edge: the corner counts within that too.
     const double eps = 1e-9 * std::sqrt(h2) + 2 * s.plane_eps;
+    bool at_corner = false;
     for (int i = 0; i < s.np; ++i) {
       const Vec3& p = s.poly[i];
       if (std::abs(dot(recv_normal, p - v[0])) > eps) continue;
@@ -773,9 +785,10 @@ struct Integrator {
         // Outward distance of p from edge a-b (the cell is counter-clockwise about the normal).
         if (dot(cross(e, p - a), recv_normal) / le < -eps) inside = false;
       }
-      if (inside && !corner) return true;
+      if (inside && !corner) return 1;
+      if (corner && (point_contacts >> i & 1u)) at_corner = true;
     }
-    return false;
+    return at_corner ? 2 : 0;
   }
 };
 
@@ -901,10 +914,13 @@ double element_to_polygon(const Vec3* recv, int nr, const Vec3& recv_normal, con
     double size = 0;
     for (int k = 0; k < nr; ++k) size = std::max(size, length(recv[k] - recv[0]));
     const double eps = 1e-9 * size + 2 * plane_eps;
-    for (int k = 0; k < np; ++k)
-      if (std::abs(dot(recv_normal, poly[k] - recv[0])) <= eps &&
-          std::abs(dot(recv_normal, poly[(k + 1) % np] - recv[0])) <= eps)
-        in.min_depth = kLineContactMinDepth;
+    auto in_plane = [&](int k) { return std::abs(dot(recv_normal, poly[k] - recv[0])) <= eps; };
+    for (int k = 0; k < np; ++k) {
+      if (in_plane(k) && in_plane((k + 1) % np)) in.min_depth = kLineContactMinDepth;
+      // A corner touching the receiver's plane alone (a point contact: vertex_on_cell).
+      if (in_plane(k) && !in_plane((k + 1) % np) && !in_plane((k + np - 1) % np) && k < 32)
+        in.point_contacts |= 1u << k;
+    }
   }
   if (occluder_count > 0) {
     in.occluded_pair = true;

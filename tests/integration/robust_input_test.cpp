@@ -189,7 +189,10 @@ TEST_P(AwkwardRoom, MeshesSolvesAndDisplaysExactly) {
 
   // Solve: B = E / (1 - rho) inside, B = E on the block's bottom (it faces out of the room).
   solver::SolverSettings settings;
-  settings.tolerance = 1e-9;
+  // Tight enough that the iteration's error is negligible; the hierarchy's tolerance also
+  // drives its refinement, and a furnace needs none (its signed bounds cancel), so 1e-4
+  // (1e-9 would refine every pair to elements: 140 s with the block).
+  settings.tolerance = settings.solver == solver::SolverKind::hierarchical ? 1e-4 : 1e-9;
   settings.form_factors.visibility = solver::VisibilityMethod::exact;
   const solver::Solution sol = solver::solve(in.scene, h, settings);
   ASSERT_TRUE(sol.report.converged);

@@ -415,3 +415,22 @@ TEST(ElementQuadrature, ReceiverEdgeInsideTheShootersEdge) {
     EXPECT_NEAR(fine.via_element, fine.via_patch, 1e-6 * fine.via_patch) << "quad at " << a;
   }
 }
+
+// Two perpendicular polygons touching at one vertex: a floor triangle whose corner is a
+// wall patch's corner, on the wall-floor line, neither of its edges along it. The
+// integrand jumps there with the direction of approach, and both rules agreed on a value
+// 9% high at every tolerance from 1e-3 to 3e-6 (an awkward room with a block; its furnace
+// 0.86% off through the hierarchy's links). The cell at that corner is now quartered 8
+// levels. Instances: that pair and the triangle's far corners moved.
+TEST(ElementQuadrature, ShooterCornerAtTheReceiversCorner) {
+  const std::vector<Vec3> wall = {{0, 0.703452, 0}, {0, 1.05518, 0}, {0, 1.05518, 0.395645}, {0, 0.703452, 0.395645}};
+  for (const double dx : {0.0, 0.05, -0.03}) {
+    const std::vector<Vec3> floor = {{0, 1.05518, 0}, {0.0702302 + dx, 0.857512, 0}, {0.168417 + dx, 0.857512 - dx, 0}};
+    for (double tol : {1e-3, 1e-5}) {
+      const TwoWays t = two_ways(wall, floor, tol);
+      const TwoWays fine = two_ways(wall, floor, 1e-9);
+      EXPECT_NEAR(t.via_element, fine.via_element, 20 * tol * fine.via_element) << "dx " << dx << " tol " << tol;
+      EXPECT_NEAR(fine.via_element, fine.via_patch, 1e-6 * fine.via_patch) << "dx " << dx;
+    }
+  }
+}
