@@ -142,6 +142,16 @@ int run_bake(const BakeArgs& a) {
   sopt.threads = a.threads;
   sopt.form_factors.seed = a.seed;
   if (!a.solver.empty()) sopt.solver = rad::solver::parse_solver_kind(a.solver);
+  // The hierarchy's links are estimates by ray casting (pair_estimator.h): the hemicube
+  // computes patch rows, which only the two-level solvers use.
+  if (sopt.form_factors.method == rad::solver::FormFactorMethod::hemicube &&
+      sopt.solver == rad::solver::SolverKind::hierarchical) {
+    if (!a.solver.empty())
+      throw CLI::ValidationError("--form-factors hemicube",
+                                 "the hierarchical solver casts rays for its links; the hemicube needs a two-level "
+                                 "solver (--solver gauss-seidel, progressive, jacobi or direct)");
+    sopt.solver = rad::solver::SolverKind::gauss_seidel;
+  }
   sopt.max_seconds = a.max_seconds;
   sopt.overshoot = a.overshoot;
   if (a.max_matrix_MiB > 0) sopt.max_matrix_MiB = a.max_matrix_MiB;
@@ -208,7 +218,8 @@ int run_bake(const BakeArgs& a) {
   try {
     solution = rad::solver::solve(scene, hierarchy, sopt, progress);
   } catch (const rad::solver::MatrixBudgetExceeded& e) {
-    // The default solver needs the whole matrix; a scene too big for it is still bakeable
+    // A two-level solver picked by default (the hemicube's) needs the whole matrix; a
+    // scene too big for it is still bakeable
     // by progressive refinement, which recomputes the rows it cannot keep. An explicit
     // --solver is the user's choice: respect it and report.
     if (!a.solver.empty()) throw;

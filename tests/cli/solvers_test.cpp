@@ -68,16 +68,23 @@ class SolverCli : public rad::test::TempDirTest {
 // The default solver and the direct reference on the same mesh agree within the
 // tolerance (1e-3) in the power norm of the stopping rule: sum over surfaces of area x
 // |B difference| over the sum of area x B. The surface means are what the CSV has.
+// Gauss-Seidel solves the same two-level system; the default, when it is the hierarchy,
+// a finer one (its links reach element to element), so it is held to 1e-2 (measured
+// 0.42%: the block faces move most).
 TEST_F(SolverCli, DirectAndDefaultAgreeOnTheCornellBox) {
   Output d = bake("direct", "--solver direct");
   ASSERT_EQ(d.exit_code, 0) << d.err << d.out;
+  Output gs = bake("gs", "--solver gauss-seidel");
+  ASSERT_EQ(gs.exit_code, 0) << gs.err << gs.out;
   Output g = bake("default", "");
   ASSERT_EQ(g.exit_code, 0) << g.err << g.out;
   EXPECT_NE(d.out.find("solver            direct"), std::string::npos) << d.out;
-  const auto a = surfaces("direct"), b = surfaces("default");
+  const auto a = surfaces("direct"), b = surfaces("default"), c = surfaces("gs");
   ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), c.size());
   ASSERT_FALSE(a.empty());
-  EXPECT_LT(power_difference(a, b), 1e-3);
+  EXPECT_LT(power_difference(a, c), 1e-3);
+  EXPECT_LT(power_difference(a, b), rad::solver::kDefaultSolver == rad::solver::SolverKind::hierarchical ? 1e-2 : 1e-3);
   const auto meta_d = rad::viewer::read_solution(dir_ / "direct.vtp").metadata;
   const auto meta_g = rad::viewer::read_solution(dir_ / "default.vtp").metadata;
   EXPECT_EQ(meta_d.at("settings.solver"), "direct");
@@ -126,15 +133,22 @@ TEST_F(SolverCli, IterationCapWritesAnUnconvergedSolution) {
 
 }  // namespace
 
-// A matrix over the memory budget: the default solver falls back to progressive (which
-// recomputes what it cannot keep) and still bakes; an explicit matrix solver is an error
-// and writes nothing.
+// A matrix over the memory budget: the default solver still bakes -- the two-level one
+// by falling back to progressive (which recomputes what it cannot keep), the hierarchy by
+// stopping its refinement at the budget (and saying so) -- and so does Gauss-Seidel's
+// fallback when no solver was named (the hemicube's default); an explicit matrix solver
+// is an error and writes nothing.
 TEST_F(SolverCli, MatrixOverBudgetFallsBackToProgressiveUnlessASolverWasNamed) {
   Output r = bake("fallback", "--max-matrix-MiB 0.1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("falling back to --solver progressive"), std::string::npos) << r.err;
-  EXPECT_NE(r.out.find("solver            progressive"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir_ / "fallback.vtp"));
+  if (rad::solver::kDefaultSolver == rad::solver::SolverKind::hierarchical) {
+    EXPECT_NE(r.out.find("refinement stopped at --max-matrix-MiB"), std::string::npos) << r.out;
+    EXPECT_EQ(rad::viewer::read_solution(dir_ / "fallback.vtp").metadata.at("report.links_capped"), "true");
+  } else {
+    EXPECT_NE(r.err.find("falling back to --solver progressive"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("solver            progressive"), std::string::npos) << r.out;
+  }
 
   r = bake("named", "--max-matrix-MiB 0.1 --solver gauss-seidel");
   EXPECT_EQ(r.exit_code, 3);
@@ -147,6 +161,19 @@ TEST_F(SolverCli, MatrixOverBudgetFallsBackToProgressiveUnlessASolverWasNamed) {
 // and surface means near the default's on the same mesh in the power norm (its shooting
 // side makes it more accurate, not equal: the block faces move most). An unknown solver name is refused
 // with the choices, exit 2, and nothing written.
+// The hemicube computes patch rows, which the hierarchy does not use: asked for together,
+// a clear error (exit 2, nothing written); the hemicube with no solver named bakes with
+// the two-level system.
+TEST_F(SolverCli, HemicubeNeedsATwoLevelSolver) {
+  Output r = bake("hc", "--solver hierarchical --form-factors hemicube");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("hemicube needs a two-level solver"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "hc.vtp"));
+  Output d = bake("hd", "--form-factors hemicube --hemicube-res 32");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_NE(d.out.find("solver            gauss-seidel"), std::string::npos) << d.out;
+}
+
 TEST_F(SolverCli, HierarchicalBakesAndUnknownSolversAreRefused) {
   Output h = bake("hier", "--solver hierarchical --tolerance 1e-2");
   ASSERT_EQ(h.exit_code, 0) << h.err << h.out;

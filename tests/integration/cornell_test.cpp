@@ -120,8 +120,10 @@ TEST(IntegrationCornell, EnergyBalanceOfTheOpenBox) {
   opt.patch_size = 140;
   opt.element_size = 70;
   const meshing::Hierarchy h = meshing::build_hierarchy(scene, opt);
+  // The two-level system, whose rows are recounted below (the hierarchy: its twin at the end).
   solver::SolverSettings st;
   st.tolerance = 1e-4;
+  st.solver = solver::SolverKind::gauss_seidel;
   const solver::Solution sol = solver::solve(scene, h, st);
   ASSERT_TRUE(sol.report.converged);
   EXPECT_LT(sol.report.unshot_fraction, 1e-4);
@@ -153,4 +155,16 @@ TEST(IntegrationCornell, EnergyBalanceOfTheOpenBox) {
   EXPECT_NEAR(balance / sol.report.emitted_power, 1.0, 1e-6)
       << "absorbed " << sol.report.absorbed_power << " escaped " << escaped << " emitted "
       << sol.report.emitted_power;
+
+  // The hierarchy on the same mesh: its own balance (escaped from its links' deliveries)
+  // closes, and the light through the open front is the two-level system's within 2%
+  // (measured 0.6%: the hierarchy resolves what the patches average).
+  solver::SolverSettings hs = st;
+  hs.solver = solver::SolverKind::hierarchical;
+  hs.tolerance = 1e-3;
+  const solver::SolveReport hr = solver::solve(scene, h, hs).report;
+  ASSERT_TRUE(hr.converged);
+  EXPECT_NEAR((hr.absorbed_power + hr.escaped_power + hr.unshot_fraction * hr.injected_power) / hr.emitted_power, 1.0,
+              1e-6);
+  EXPECT_NEAR(hr.escaped_power / escaped, 1.0, 2e-2);
 }

@@ -35,11 +35,13 @@ enum class SolverKind {
 SolverKind parse_solver_kind(const std::string& name);
 std::string to_string(SolverKind kind);
 
-/// The default solver: the fastest to a relative error of 1e-3 on the Cornell box at its
-/// default mesh (patch 80 mm, element 20 mm; docs/performance.md, "Solvers: time to
-/// accuracy on the Cornell box"). Jacobi is within 1-5% of it where patch = element,
-/// and needs ~100x the sweeps on nearly bipartite scenes (two facing plates).
-constexpr SolverKind kDefaultSolver = SolverKind::gauss_seidel;
+/// The default solver: the hierarchy (issue 13), against the path-traced reference the
+/// Cornell box's per-surface error 0.31% (worst 1.5-2.1% over seeds) in 0.93x the time of
+/// Gauss-Seidel, the default before it (0.52%, worst 10.4%; docs/performance.md,
+/// "Hierarchical radiosity"). Of the two-level solvers Gauss-Seidel is the fastest to
+/// 1e-3 ("Solvers: time to accuracy on the Cornell box"); Jacobi is within 1-5% of it
+/// where patch = element, and needs ~100x the sweeps on nearly bipartite scenes.
+constexpr SolverKind kDefaultSolver = SolverKind::hierarchical;
 
 /// Largest patch count the direct solver accepts (dense LU up to kDirectDenseMaxPatches,
 /// sparse LU above, and then only while the patch system has at most 3e7 entries):
