@@ -79,7 +79,9 @@ Rooms solve_rooms(const meshing::Scene& scene, double t, double patch_size) {
   opt.patch_size = patch_size;
   const meshing::Hierarchy h = meshing::build_hierarchy(scene, opt);
   solver::SolverSettings s;
-  s.tolerance = 1e-9;
+  // The iteration to 1e-9; the hierarchy's tolerance also drives its refinement, which
+  // at 1e-9 would link every element pair (79 s), so 1e-4 there.
+  s.tolerance = s.solver == solver::SolverKind::hierarchical ? 1e-4 : 1e-9;
   s.form_factors.visibility = solver::VisibilityMethod::exact;
   const solver::Solution sol = solver::solve(scene, h, s);
   EXPECT_TRUE(sol.report.converged);
