@@ -219,9 +219,9 @@ int run_bake(const BakeArgs& a) {
     solution = rad::solver::solve(scene, hierarchy, sopt, progress);
   } catch (const rad::solver::MatrixBudgetExceeded& e) {
     // A two-level solver picked by default (the hemicube's) needs the whole matrix; a
-    // scene too big for it is still bakeable
-    // by progressive refinement, which recomputes the rows it cannot keep. An explicit
-    // --solver is the user's choice: respect it and report.
+    // scene too big for it is still bakeable by progressive refinement, which recomputes
+    // the rows it cannot keep. An explicit --solver is the user's choice: respect it and
+    // report.
     if (!a.solver.empty()) throw;
     if (tty && !a.quiet) std::cerr << "\n";
     std::cerr << "warning: " << e.what() << "\nwarning: falling back to --solver progressive\n";
@@ -462,7 +462,7 @@ int main(int argc, char** argv) {
   bake_cmd->add_flag("--hemicube-jitter", bake.hemicube_jitter, "Hemicube: jitter each pixel's ray");
   bake_cmd->add_option("--ff-tolerance", bake.ff_tolerance,
                        "Ray cast: relative error budget of each form factor's quadrature (default 1e-5; "
-                       "hierarchical: 0.1 x tolerance x (1 - mean reflectance), in [1e-5, 1e-3])")
+                       "hierarchical: 2 x tolerance x (1 - mean reflectance), in [1e-5, 1e-3])")
       ->check(CLI::Range(1e-9, 0.5));
   bake_cmd->add_option("--visibility", bake.visibility,
                        "Ray cast: exact (occluded pairs integrated past their occluders), rays, or auto "

@@ -55,9 +55,8 @@ class RaycastEngine final : public FormFactorEngine {
   RaycastEngine(const meshing::Hierarchy& h, const FormFactorSettings& s) : h_(h), s_(s), vis_(h) {}
   std::vector<FormFactorEntry> row(int patch) const override {
     RowVisibilityStats st;
-    auto row = patch_row(h_, vis_, patch, s_.visibility_rays, s_.seed,
-                          s_.quadrature_tolerance > 0 ? s_.quadrature_tolerance : kDefaultQuadratureTolerance,
-                         s_.visibility, &st);
+    auto row = patch_row(h_, vis_, patch, s_.visibility_rays, s_.seed, row_quadrature_tolerance(s_), s_.visibility,
+                         &st);
     const double bound = st.exact_bound + 3 * std::sqrt(st.ray_variance);
     std::lock_guard<std::mutex> lock(mutex_);
     total_.add(st);

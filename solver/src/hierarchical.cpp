@@ -459,11 +459,10 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
   return refined.load();
 }
 
-uint64_t reestimate_visibility(const Problem& pb, LinkState& links) {
+void reestimate_visibility(const Problem& pb, LinkState& links) {
   const auto t0 = Clock::now();
   const NodeTree& t = links.tree;
   const size_t np = pb.patches();
-  std::atomic<uint64_t> rays{0};
   LinkProgress progress(pb, static_cast<int>(np));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t q = range.begin(); q != range.end(); ++q) {
@@ -478,14 +477,12 @@ uint64_t reestimate_visibility(const Problem& pb, LinkState& links) {
         const PairEstimate e = estimate(t.shape[static_cast<size_t>(l.receiver)], t.shape[static_cast<size_t>(l.shooter)],
                                         pb.engine.visibility(), es);
         l.f = static_cast<float>(e.f);
-        rays += static_cast<uint64_t>(e.rays);
       }
       progress.tick();
     }
   });
   links.stopped = links.stopped || progress.stop.load();
   links.ff_seconds += seconds_since(t0);
-  return rays.load();
 }
 
 GatherMatrix links_matrix(const Problem& pb, const LinkState& links) {

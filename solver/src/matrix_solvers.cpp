@@ -151,6 +151,7 @@ Solution solve_hierarchical(Problem& pb) {
     r.links_refined = refined;
     r.nodes = t.nodes.size();
     r.links_capped = links.capped;
+    r.quadrature_tolerance = links.quadrature_tolerance;  // every link's, whatever the method
   };
   link_patches(pb, links);
   if (links.stopped) {

@@ -215,8 +215,8 @@ constexpr int kMaxVertexDepth = 12;
 // Cells of a pair touching along a line are not accepted above this depth (element_to_polygon).
 constexpr int kLineContactMinDepth = 2;
 // A shooter corner at a cell's corner, in the receiver's plane with neither of its edges
-// (two polygons touching at a vertex alone): the integrand jumps there with the direction of approach, and the rules
-// agreed on the cell around it 9% high (a wall patch whose corner is a floor triangle's,
+// (two polygons touching at a vertex alone): the integrand jumps there with the direction
+// of approach, and the rules agreed on the cell around it 9% high (a wall patch whose corner is a floor triangle's,
 // the same value at every tolerance from 1e-3 to 3e-6). That cell is quartered down to
 // this depth, where it holds 4^-8 of the element (vertex_on_cell).
 constexpr int kCornerVertexDepth = 8;

@@ -450,13 +450,9 @@ Solution solve(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
       case SolverKind::direct: sol = detail::solve_direct(pb); break;
       case SolverKind::hierarchical: sol = detail::solve_hierarchical(pb); break;
     }
-    // The hierarchy's links are all estimates (pair_estimator.h), whatever the method.
-    if (settings.solver == SolverKind::hierarchical)
-      sol.report.quadrature_tolerance = detail::link_quadrature_tolerance(pb);
-    else if (settings.form_factors.method == FormFactorMethod::raycast)
-      sol.report.quadrature_tolerance = settings.form_factors.quadrature_tolerance > 0
-                                            ? settings.form_factors.quadrature_tolerance
-                                            : kDefaultQuadratureTolerance;
+    // The hierarchy reports its links' budget itself (solve_hierarchical).
+    if (settings.solver != SolverKind::hierarchical && settings.form_factors.method == FormFactorMethod::raycast)
+      sol.report.quadrature_tolerance = row_quadrature_tolerance(settings.form_factors);
   });
   return sol;
 }

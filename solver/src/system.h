@@ -210,8 +210,8 @@ size_t refine_links(const Problem& pb, const std::vector<Rgb>& B, double thresho
 /// sample pattern; its unoccluded F kept): refinement splits the links whose rays saw
 /// them partly visible and keeps those whose rays all agreed, so the kept estimates are
 /// selected by their own noise -- a link that looked clear by chance stays too bright.
-/// Fresh rays are independent of that choice. Returns the rays cast.
-uint64_t reestimate_visibility(const Problem& pb, LinkState& links);
+/// Fresh rays are independent of that choice.
+void reestimate_visibility(const Problem& pb, LinkState& links);
 
 /// The gather matrix of the links (node part only; it points into links.tree).
 GatherMatrix links_matrix(const Problem& pb, const LinkState& links);

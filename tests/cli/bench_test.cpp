@@ -190,3 +190,17 @@ TEST(CliBench, SelfConvergenceReferenceStaysAnOption) {
 }
 
 }  // namespace
+
+// A malformed --seed: a clear error naming the flag, exit 2, no output folder.
+TEST(CliBench, MalformedSeedIsRefusedBeforeAnyWork) {
+  const fs::path dir = fs::temp_directory_path() / "rad_cli_bench_seed";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "bench";
+  const std::string scene = std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml";
+  const Result r = run(dir, "bench '" + scene + "' --quick --seed abc --out '" + out.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--seed"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  if (!HasFailure()) fs::remove_all(dir);
+}

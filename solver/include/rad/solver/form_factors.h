@@ -54,6 +54,10 @@ struct FormFactorSettings {
 
 /// The rows' quadrature budget when FormFactorSettings::quadrature_tolerance is 0.
 constexpr double kDefaultQuadratureTolerance = 1e-5;
+/// The rows' budget: the one asked for, else kDefaultQuadratureTolerance.
+inline double row_quadrature_tolerance(const FormFactorSettings& s) {
+  return s.quadrature_tolerance > 0 ? s.quadrature_tolerance : kDefaultQuadratureTolerance;
+}
 /// The hierarchy's automatic budget: this share of tolerance x (1 - mean reflectance),
 /// at most kMaxLinkQuadratureTolerance (docs/conventions.md, "Hierarchical solver").
 constexpr double kLinkQuadratureShare = 0.1;
