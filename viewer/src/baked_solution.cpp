@@ -89,6 +89,17 @@ BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hi
     out.cell_reflectance.push_back(m.rho);
     out.cell_emission.push_back(m.emission);
     out.cell_surface.push_back(el.surface);
+    out.cell_input_polygon.push_back(el.polygon);
+  }
+  out.input_polygons.reserve(scene.polygons.size());
+  for (const meshing::Polygon& poly : scene.polygons) {
+    std::vector<int>& outline = out.input_polygons.emplace_back();
+    for (const Vec3& v : poly.vertices) {
+      outline.push_back(static_cast<int>(out.input_points.size()));
+      out.input_points.push_back(v);
+    }
+    out.input_polygon_surface.push_back(poly.surface);
+    out.input_polygon_material.push_back(poly.material);
   }
 
   // The display mesh: welded, T-junctions resolved, one value per vertex and shading class

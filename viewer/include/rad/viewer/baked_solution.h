@@ -26,6 +26,16 @@ struct BakedSolution {
   std::vector<Rgb> point_radiosity;         ///< B per vertex and shading class (make_baked_solution)
   std::vector<std::string> surface_names;
   std::vector<meshing::Camera> cameras;
+  /// The user's own mesh (the scene's input polygons, before meshing), for exports onto
+  /// it (`--onto input`, lightmaps): input_points[input_polygons[k]] is polygon k's outline,
+  /// CCW about its normal as in the scene, points shared only within one polygon.
+  /// cell_input_polygon[c] is the input polygon element c was cut from. Empty when the
+  /// solution did not record it (a .vtp written before it did).
+  std::vector<Vec3> input_points;
+  std::vector<std::vector<int>> input_polygons;
+  std::vector<int> input_polygon_surface;   ///< index into surface_names
+  std::vector<int> input_polygon_material;  ///< index into the scene's materials
+  std::vector<int> cell_input_polygon;
   std::string unit = "m";
   double meters_per_unit = 1;
   /// Everything else worth keeping: settings, the solve report, the source scene.
