@@ -18,6 +18,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RadDependencies)
 include(RadWarnings)
 
+add_subdirectory(core)
 add_subdirectory(meshing)
 add_subdirectory(solver)
 add_subdirectory(viewer)

@@ -1,5 +1,4 @@
 rad_module(meshing
-  src/atomic_file.cpp
   src/scene.cpp
   src/loader_common.cpp
   src/polygon_geometry.cpp
@@ -9,4 +8,4 @@ rad_module(meshing
   src/contacts.cpp
   src/hierarchy.cpp
   src/probe_points.cpp)
-target_link_libraries(rad_meshing PRIVATE CGAL::CGAL OpenMesh::OpenMeshCore tomlplusplus::tomlplusplus)
+target_link_libraries(rad_meshing PUBLIC rad::core PRIVATE CGAL::CGAL OpenMesh::OpenMeshCore tomlplusplus::tomlplusplus)

@@ -9,7 +9,7 @@
 //    renders (VTK, X) and writes the reports.
 #include "bench_command.h"
 #include "cli_common.h"
-#include "format.h"
+#include "rad/core/format.h"
 
 #include <sys/resource.h>
 #include <sys/wait.h>

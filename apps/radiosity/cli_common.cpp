@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "format.h"
+#include "rad/core/format.h"
 
 namespace rad::app {
 namespace {
@@ -53,13 +53,6 @@ std::string hidden_line(const meshing::Scene& scene, const meshing::Hierarchy& h
   return "  hidden area       " + format_g(hidden * m2, 4) + " m^2 in " + std::to_string(hierarchy.hidden_pieces) +
          " pieces (" + format_g(100 * hidden / (hidden + visible), 3) +
          "% of the surface area; no elements, radiosity 0)\n";
-}
-
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string q = "\"";
-  for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
 }
 
 std::atomic<bool>& cancel_flag() { return g_cancel; }

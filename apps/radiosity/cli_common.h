@@ -4,6 +4,8 @@
 #include <atomic>
 #include <string>
 
+#include "rad/core/csv.h"
+#include "rad/core/format.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
 #include "rad/meshing/vec3.h"
@@ -14,9 +16,9 @@ namespace rad::app {
 /// "X,Y,Z" -> Vec3 (--eye, --look-at, --up); throws CLI::ValidationError naming `flag`.
 meshing::Vec3 parse_vec3(const std::string& flag, const std::string& text);
 
-/// A CSV field as RFC 4180 wants it: quoted (quotes doubled) when it holds a comma, a quote
-/// or a newline, else as it is.
-std::string csv_field(const std::string& text);
+using core::csv_field;
+using core::format_g;
+using core::parse_finite;
 
 /// How the pairs of a ray-cast matrix got their visibility, for the bake and viewfactors
 /// summaries: "N pairs clear (V = 1), N hidden (V = 0), N exact past occluders, N by rays

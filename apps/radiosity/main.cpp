@@ -17,7 +17,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "format.h"
+#include "rad/core/format.h"
 #include "rad/meshing/atomic_file.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/input_error.h"

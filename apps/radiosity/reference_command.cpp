@@ -20,7 +20,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_common.h"
-#include "format.h"
+#include "rad/core/format.h"
 #include "rad/meshing/atomic_file.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/input_error.h"

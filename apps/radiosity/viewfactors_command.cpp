@@ -17,7 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_common.h"
-#include "format.h"
+#include "rad/core/format.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
 #include "rad/solver/view_factors.h"

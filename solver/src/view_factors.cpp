@@ -1,4 +1,5 @@
 #include "rad/solver/view_factors.h"
+#include "rad/core/csv.h"
 
 #include <tbb/parallel_for.h>
 
@@ -60,19 +61,7 @@ ViewFactorMatrix compute_view_factors(const meshing::Scene& scene,
   return m;
 }
 
-namespace {
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
-
-}  // namespace
+using core::csv_field;
 
 ViewFactorChecks view_factor_checks(const ViewFactorMatrix& m) {
   ViewFactorChecks c;

@@ -1,11 +1,11 @@
 #pragma once
-// Number formatting and parsing shared by the CLI's flags, reports and files.
+// Number formatting and parsing: one of each, for every flag, report and file.
 #include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
 
-namespace rad::app {
+namespace rad::core {
 
 /// printf's %.<digits>g: 17 digits round-trip a double, fewer keep a report readable.
 inline std::string format_g(double v, int digits) {
@@ -13,6 +13,9 @@ inline std::string format_g(double v, int digits) {
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
 }
+
+/// %.17g: round-trips every double exactly (metadata, CSV values read back by programs).
+inline std::string format_exact(double v) { return format_g(v, 17); }
 
 /// The whole of `text` as a finite number; nullopt for anything else ("", "1e", "nan", "2x").
 inline std::optional<double> parse_finite(const std::string& text) {
@@ -27,4 +30,4 @@ inline std::optional<double> parse_finite(const std::string& text) {
   return v;
 }
 
-}  // namespace rad::app
+}  // namespace rad::core

@@ -1,4 +1,4 @@
-#include "rad/meshing/atomic_file.h"
+#include "rad/core/atomic_file.h"
 
 #include <atomic>
 #include <stdexcept>
@@ -7,7 +7,7 @@
 
 #include <unistd.h>
 
-namespace rad::meshing {
+namespace rad::core {
 
 void write_atomically(const std::filesystem::path& path,
                       const std::function<void(const std::filesystem::path& tmp)>& write) {
@@ -35,4 +35,4 @@ void write_atomically(const std::filesystem::path& path,
   }
 }
 
-}  // namespace rad::meshing
+}  // namespace rad::core
