@@ -21,6 +21,7 @@ include(RadWarnings)
 add_subdirectory(core)
 add_subdirectory(meshing)
 add_subdirectory(solver)
+add_subdirectory(io)
 add_subdirectory(viewer)
 add_subdirectory(apps/radiosity)
 

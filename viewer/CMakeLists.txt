@@ -1,16 +1,11 @@
 rad_module(viewer
-  src/baked_solution.cpp
-  src/display_mesh.cpp
-  src/solution_io.cpp
-  src/tone_map.cpp
   src/render.cpp
-  src/image_io.cpp
-  src/export_ply.cpp
   src/view.cpp
-  src/vtk_support.cpp
   src/x_display.cpp
   src/plot.cpp)
 # This VTK build renders through GLX only; x_display.cpp shares one X connection.
 find_package(X11 REQUIRED)
-target_link_libraries(rad_viewer PUBLIC rad::solver PRIVATE ${VTK_LIBRARIES} OpenImageIO::OpenImageIO X11::X11)
+target_link_libraries(rad_viewer PUBLIC rad::io PRIVATE ${VTK_LIBRARIES} X11::X11)
+# vtk_support.h (BakedSolution <-> VTK) is io's private header, shared with the viewer.
+target_include_directories(rad_viewer PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 vtk_module_autoinit(TARGETS rad_viewer MODULES ${VTK_LIBRARIES})

@@ -17,7 +17,7 @@ rad_test(test_viewer
     test_render.cpp
   LIBS rad::viewer OpenImageIO::OpenImageIO)
 # White-box access to the VTK-free helpers of the window (view_controls.h).
-target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer/src)
+target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer/src ${PROJECT_SOURCE_DIR}/io/src)
 
 find_program(RAD_XVFB_RUN xvfb-run)
 if(RAD_XVFB_RUN)

@@ -15,9 +15,9 @@
 #include "rad/viewer/baked_solution.h"
 
 using namespace rad;
-using rad::viewer::detail::conforming_display_mesh;
-using rad::viewer::detail::DisplayCell;
-using rad::viewer::detail::DisplayMesh;
+using rad::io::detail::conforming_display_mesh;
+using rad::io::detail::DisplayCell;
+using rad::io::detail::DisplayMesh;
 using meshing::Rgb;
 using meshing::Vec3;
 

@@ -22,7 +22,6 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
-#include "image_write.h"
 #include "rad/viewer/plot.h"
 #include "render_support.h"
 #include "vtk_support.h"
@@ -51,9 +50,9 @@ void write_line_plot(const std::vector<PlotSeries>& series, const PlotOptions& o
   window->SetOffScreenRendering(1);
   window->SetSize(options.width, options.height);
   view->GetRenderer()->SetBackground(1, 1, 1);
-  vtkNew<detail::VtkMessages> messages;
+  vtkNew<io::detail::VtkMessages> messages;
   messages->watch(window);
-  detail::ScopedVtkOutputCapture capture(*messages);
+  io::detail::ScopedVtkOutputCapture capture(*messages);
 
   vtkNew<vtkChartXY> chart;
   view->GetScene()->AddItem(chart);
@@ -124,7 +123,7 @@ void write_line_plot(const std::vector<PlotSeries>& series, const PlotOptions& o
       for (int c = 0; c < 3; ++c)
         rgb[(static_cast<std::size_t>(y) * w + x) * 3 + c] = row[static_cast<std::size_t>(x) * nc + c];
   }
-  detail::write_srgb8_png(rgb, w, h, path);
+  io::write_png8(rgb, w, h, path);
 }
 
 }  // namespace rad::viewer

@@ -26,7 +26,7 @@
 #include <vtkValuePass.h>
 
 #include "rad/viewer/render.h"
-#include "rad/viewer/tone_map.h"
+#include "rad/io/tone_map.h"
 #include "render_support.h"
 #include "vtk_support.h"
 
@@ -39,16 +39,6 @@ constexpr int kMaxImageSide = 16384;  // beyond what GL drivers give a framebuff
 }  // namespace
 
 namespace detail {
-
-void check_camera(const meshing::Camera& c) {
-  const Vec3 dir = c.look_at - c.eye;
-  if (!is_finite(c.eye) || !is_finite(c.look_at) || !is_finite(c.up) || !(length(dir) > 0))
-    throw std::runtime_error("camera '" + c.name + "': eye and look_at must be distinct points");
-  if (!(length(cross(dir, c.up)) > 1e-12 * length(dir) * length(c.up)))
-    throw std::runtime_error("camera '" + c.name + "': up must not be parallel to the view");
-  if (!(c.fov_deg > 0 && c.fov_deg < 180))
-    throw std::runtime_error("camera '" + c.name + "': fov_deg must be in (0, 180)");
-}
 
 void apply_camera(vtkRenderer& renderer, const meshing::Camera& c) {
   check_camera(c);
@@ -76,59 +66,6 @@ double scene_diagonal(const BakedSolution& s) {
 
 }  // namespace detail
 
-double solution_exposure_scale(const BakedSolution& solution) {
-  std::vector<double> lum;
-  lum.reserve(solution.cell_radiosity.size());
-  for (const Rgb& b : solution.cell_radiosity) lum.push_back(luminance(b / kPi));
-  return auto_exposure_scale(std::move(lum));
-}
-
-meshing::Camera find_camera(const BakedSolution& solution, const std::string& name) {
-  for (const meshing::Camera& c : solution.cameras)
-    if (c.name == name) return c;
-  std::ostringstream msg;
-  msg << "no camera named '" << name << "'";
-  if (solution.cameras.empty()) {
-    msg << " (the solution has no cameras)";
-  } else {
-    msg << " (cameras:";
-    for (std::size_t i = 0; i < solution.cameras.size(); ++i)
-      msg << (i ? ", '" : " '") << solution.cameras[i].name << "'";
-    msg << ")";
-  }
-  throw std::runtime_error(msg.str());
-}
-
-meshing::Camera default_camera(const BakedSolution& solution, double aspect) {
-  meshing::Camera c;
-  c.name = "default";
-  c.fov_deg = 45;
-  c.up = {0, 1, 0};
-  if (solution.points.empty()) {
-    c.eye = {0, 0, -1};
-    c.look_at = {0, 0, 0};
-    return c;
-  }
-  Vec3 lo = solution.points.front(), hi = lo;
-  for (const Vec3& p : solution.points) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  }
-  const Vec3 centre = (lo + hi) * 0.5;
-  double radius = 0.5 * length(hi - lo);
-  if (!(radius > 0)) radius = 1;
-  // Looking along +z with y up: the classic Cornell-box view (its open side faces -z).
-  // Back off until the bounding sphere fits the narrower of the two view angles.
-  const double half_v = 0.5 * c.fov_deg * kPi / 180;
-  const double a = aspect > 0 && std::isfinite(aspect) ? aspect : 1.0;
-  const double half_h = std::atan(std::tan(half_v) * a);
-  const double half = std::min(half_v, half_h);
-  const double distance = radius / std::sin(half);
-  c.look_at = centre;
-  c.eye = centre - Vec3{0, 0, distance};
-  return c;
-}
-
 Image render(const BakedSolution& solution, const RenderOptions& options) {
   const int w = options.width, h = options.height;
   if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide) {
@@ -145,12 +82,12 @@ Image render(const BakedSolution& solution, const RenderOptions& options) {
   image.coverage.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
   if (solution.cells.empty()) return image;  // nothing to see: no display needed
 
-  detail::check_camera(options.camera);  // before the (slow) window
+  io::check_camera(options.camera);  // before the (slow) window
   void* display = detail::x_display();
 
-  vtkSmartPointer<vtkPolyData> poly = detail::make_geometry(solution, detail::CellShape::triangles);
+  vtkSmartPointer<vtkPolyData> poly = io::detail::make_geometry(solution, io::detail::CellShape::triangles);
   // Radiance, not radiosity, goes to the GPU so the read-back needs no rescaling.
-  detail::add_point_rgb(*poly, "radiance", solution.point_radiosity, 1.0 / kPi);
+  io::detail::add_point_rgb(*poly, "radiance", solution.point_radiosity, 1.0 / kPi);
 
   vtkNew<vtkPolyDataMapper> mapper;
   mapper->SetInputData(poly);
@@ -169,11 +106,11 @@ Image render(const BakedSolution& solution, const RenderOptions& options) {
   window->SetMultiSamples(0);  // multisampling would blend values across edges
   window->SetSize(w, h);
   window->AddRenderer(renderer);
-  vtkNew<detail::VtkMessages> messages;
+  vtkNew<io::detail::VtkMessages> messages;
   messages->watch(window);
   messages->watch(renderer);
   // Shader and framebuffer objects are created inside VTK; catch their messages too.
-  detail::ScopedVtkOutputCapture capture(*messages);
+  io::detail::ScopedVtkOutputCapture capture(*messages);
 
   detail::apply_camera(*renderer, options.camera);
 

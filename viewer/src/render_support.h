@@ -1,6 +1,6 @@
 #pragma once
 // Private helpers shared by render.cpp and view.cpp.
-#include "rad/viewer/baked_solution.h"
+#include "rad/viewer/render.h"
 
 class vtkRenderer;
 
@@ -10,10 +10,6 @@ namespace rad::viewer::detail {
 /// first use and kept open. Throws std::runtime_error when DISPLAY is unset or the
 /// server cannot be reached. VTK rendering is single-threaded: so is this connection.
 void* x_display();
-
-/// Throws std::runtime_error for a camera no view can be made from: eye == look_at, up
-/// parallel to the view direction, non-finite values, fov_deg outside (0, 180).
-void check_camera(const meshing::Camera& camera);
 
 /// Puts `camera` on the renderer's active camera and fits the clipping range to the
 /// visible geometry. Throws std::runtime_error for a degenerate camera.

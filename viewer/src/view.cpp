@@ -25,9 +25,8 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
-#include "image_write.h"
 #include "rad/viewer/render.h"
-#include "rad/viewer/tone_map.h"
+#include "rad/io/tone_map.h"
 #include "render_support.h"
 #include "view_controls.h"
 #include "vtk_support.h"
@@ -167,7 +166,7 @@ class ViewPipeline {
     check_camera(start_);
     void* display = x_display();
 
-    poly_ = make_geometry(solution, detail::CellShape::triangles);
+    poly_ = make_geometry(solution, io::detail::CellShape::triangles);
     colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
     colors_->SetName("display_srgb");
     colors_->SetNumberOfComponents(3);
@@ -200,7 +199,7 @@ class ViewPipeline {
     window_->SetSize(options.width, options.height);
     window_->AddRenderer(renderer_);
     window_->SetWindowName((options.title.empty() ? default_title(solution) : options.title).c_str());
-    messages_ = vtkSmartPointer<VtkMessages>::New();
+    messages_ = vtkSmartPointer<io::detail::VtkMessages>::New();
     messages_->echo = !offscreen;
     messages_->watch(window_);
     apply_camera(*renderer_, start_);
@@ -240,7 +239,7 @@ class ViewPipeline {
     const std::filesystem::path path = next_screenshot_path(std::filesystem::current_path());
     window_->Render();
     const Srgb8Image frame = grab(*window_);
-    write_srgb8_png(frame.rgb, frame.width, frame.height, path);
+    io::write_png8(frame.rgb, frame.width, frame.height, path);
     std::cout << "saved " << path.string() << "\n" << std::flush;
   }
 
@@ -259,7 +258,7 @@ class ViewPipeline {
   vtkSmartPointer<vtkActor> actor_;
   vtkSmartPointer<vtkRenderer> renderer_;
   vtkSmartPointer<vtkRenderWindow> window_;
-  vtkSmartPointer<VtkMessages> messages_;
+  vtkSmartPointer<io::detail::VtkMessages> messages_;
 };
 
 /// Trackball mouse handling from VTK plus walk-through keys. OnChar is replaced as a

@@ -1,11 +1,11 @@
-#include "rad/viewer/tone_map.h"
+#include "rad/io/tone_map.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace rad::viewer {
+namespace rad::io {
 
-double luminance(const meshing::Rgb& c) {
+double luminance(const core::Rgb& c) {
   // Rec. 709 / sRGB primaries: the linear RGB of the whole pipeline.
   return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b;
 }
@@ -35,7 +35,7 @@ double srgb_encode(double linear) {
   return 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
 }
 
-std::array<std::uint8_t, 3> to_srgb8(const meshing::Rgb& linear, double scale, double ev) {
+std::array<std::uint8_t, 3> to_srgb8(const core::Rgb& linear, double scale, double ev) {
   const double k = scale * std::exp2(ev);
   std::array<std::uint8_t, 3> out{};
   for (int c = 0; c < 3; ++c) {
@@ -46,4 +46,4 @@ std::array<std::uint8_t, 3> to_srgb8(const meshing::Rgb& linear, double scale, d
   return out;
 }
 
-}  // namespace rad::viewer
+}  // namespace rad::io

@@ -1,4 +1,4 @@
-#include "rad/viewer/baked_solution.h"
+#include "rad/io/baked_solution.h"
 
 #include "display_mesh.h"
 
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace rad::viewer {
+namespace rad::io {
 namespace {
 
 // %.17g round-trips every double exactly, so a report read back from a .vtp compares
@@ -159,4 +159,4 @@ Rgb displayed_radiosity(const BakedSolution& solution, std::size_t cell, const V
   return best;
 }
 
-}  // namespace rad::viewer
+}  // namespace rad::io

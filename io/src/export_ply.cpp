@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "rad/meshing/atomic_file.h"
-#include "rad/viewer/render.h"
-#include "rad/viewer/tone_map.h"
+#include "rad/core/atomic_file.h"
+#include "rad/io/image.h"
+#include "rad/io/tone_map.h"
 
-namespace rad::viewer {
+namespace rad::io {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -96,7 +96,7 @@ void export_ply(const BakedSolution& solution, const std::filesystem::path& path
     for (int v : cell) put_i32(body, v);
   }
 
-  meshing::write_atomically(path, [&](const std::filesystem::path& tmp) {
+  core::write_atomically(path, [&](const std::filesystem::path& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
     out.write(header.data(), static_cast<std::streamsize>(header.size()));
@@ -106,4 +106,4 @@ void export_ply(const BakedSolution& solution, const std::filesystem::path& path
   });
 }
 
-}  // namespace rad::viewer
+}  // namespace rad::io

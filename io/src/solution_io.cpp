@@ -37,12 +37,12 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
-#include "rad/meshing/atomic_file.h"
-#include "rad/meshing/input_error.h"
-#include "rad/viewer/baked_solution.h"
+#include "rad/core/atomic_file.h"
+#include "rad/core/input_error.h"
+#include "rad/io/baked_solution.h"
 #include "vtk_support.h"
 
-namespace rad::viewer {
+namespace rad::io {
 namespace {
 
 constexpr const char* kMetaPrefix = "meta:";
@@ -167,7 +167,7 @@ vtkSmartPointer<vtkPolyData> to_polydata(const BakedSolution& s) {
 // --- reading --------------------------------------------------------------------------
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& message) {
-  throw meshing::InputError(path.string(), 0, message);
+  throw core::InputError(path.string(), 0, message);
 }
 
 std::vector<Rgb> read_rgb(const std::filesystem::path& path, vtkDataArray* a, const char* where,
@@ -333,7 +333,7 @@ void check_vtk_xml(const std::filesystem::path& path) {
 
 void write_solution(const BakedSolution& solution, const std::filesystem::path& path) {
   vtkSmartPointer<vtkPolyData> poly = to_polydata(solution);
-  meshing::write_atomically(path, [&](const std::filesystem::path& tmp) {
+  core::write_atomically(path, [&](const std::filesystem::path& tmp) {
     vtkNew<vtkXMLPolyDataWriter> writer;
     vtkNew<detail::VtkMessages> messages;
     messages->watch(writer);
@@ -468,4 +468,4 @@ BakedSolution read_solution(const std::filesystem::path& path) {
   return s;
 }
 
-}  // namespace rad::viewer
+}  // namespace rad::io

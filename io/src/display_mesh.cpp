@@ -7,7 +7,7 @@
 #include <numeric>
 #include <unordered_map>
 
-namespace rad::viewer::detail {
+namespace rad::io::detail {
 namespace {
 
 /// Points closer than this (times the scene's diagonal) are one point; a point this close
@@ -476,4 +476,4 @@ std::vector<std::array<int, 3>> display_triangles(const std::vector<Vec3>& point
   return tris;
 }
 
-}  // namespace rad::viewer::detail
+}  // namespace rad::io::detail

@@ -18,7 +18,7 @@
 
 #include "display_mesh.h"
 
-namespace rad::viewer::detail {
+namespace rad::io::detail {
 
 vtkSmartPointer<vtkPolyData> make_geometry(const BakedSolution& solution, CellShape shape) {
   auto points = vtkSmartPointer<vtkPoints>::New();
@@ -147,4 +147,4 @@ ScopedVtkOutputCapture::~ScopedVtkOutputCapture() {
   output_window_mutex().unlock();
 }
 
-}  // namespace rad::viewer::detail
+}  // namespace rad::io::detail

@@ -6,12 +6,12 @@
 #include <vtkCommand.h>
 #include <vtkSmartPointer.h>
 
-#include "rad/viewer/baked_solution.h"
+#include "rad/io/baked_solution.h"
 
 class vtkObject;
 class vtkPolyData;
 
-namespace rad::viewer::detail {
+namespace rad::io::detail {
 
 /// How make_geometry gives the cells to VTK.
 enum class CellShape {
@@ -66,4 +66,4 @@ class ScopedVtkOutputCapture {
   int previous_verbosity_ = 0;
 };
 
-}  // namespace rad::viewer::detail
+}  // namespace rad::io::detail

@@ -20,10 +20,10 @@
 
 #include "rad/meshing/vec3.h"
 
-namespace rad::viewer::detail {
+namespace rad::io::detail {
 
-using meshing::Rgb;
-using meshing::Vec3;
+using core::Rgb;
+using core::Vec3;
 
 struct DisplayCell {
   std::vector<int> vertices;  ///< indices into the points, CCW about `normal`
@@ -61,4 +61,4 @@ DisplayMesh conforming_display_mesh(const std::vector<Vec3>& points, const std::
 /// again.
 std::vector<std::array<int, 3>> display_triangles(const std::vector<Vec3>& points, const std::vector<int>& cell);
 
-}  // namespace rad::viewer::detail
+}  // namespace rad::io::detail

@@ -1,0 +1,22 @@
+# Headless input/output of baked solutions: the .vtp solution file (VTK's XML I/O only, no
+# rendering), the display mesh, exports, tone mapping, cameras and image files. No X11.
+rad_module(io
+  src/baked_solution.cpp
+  src/display_mesh.cpp
+  src/solution_io.cpp
+  src/tone_map.cpp
+  src/camera.cpp
+  src/image_io.cpp
+  src/export_ply.cpp
+  src/vtk_support.cpp)
+target_link_libraries(rad_io PUBLIC rad::solver rad::meshing rad::core
+  PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonCore ${CMAKE_DL_LIBS})
+
+# OpenImageIO behind a module opened on first use (image_io.cpp): linked into the binary,
+# Debian's build would load ~260 shared libraries into every run.
+add_library(rad_oiio MODULE src/oiio_module.cpp)
+target_link_libraries(rad_oiio PRIVATE OpenImageIO::OpenImageIO rad_warnings rad_sanitize)
+set_target_properties(rad_oiio PROPERTIES PREFIX "lib" OUTPUT_NAME "rad_oiio"
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps/radiosity)
+target_compile_definitions(rad_io PRIVATE RAD_OIIO_MODULE_PATH="$<TARGET_FILE:rad_oiio>")
+add_dependencies(rad_io rad_oiio)
