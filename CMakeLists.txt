@@ -21,6 +21,7 @@ include(RadWarnings)
 add_subdirectory(meshing)
 add_subdirectory(solver)
 add_subdirectory(viewer)
+add_subdirectory(render)
 add_subdirectory(apps/radiosity)
 
 if(RAD_BUILD_TESTS)

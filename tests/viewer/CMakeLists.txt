@@ -15,7 +15,9 @@ rad_test(test_viewer
     test_image_io.cpp
     test_camera.cpp
     test_render.cpp
-  LIBS rad::viewer OpenImageIO::OpenImageIO)
+    test_trace.cpp
+    test_trace_vs_vtk.cpp
+  LIBS rad::viewer rad::render OpenImageIO::OpenImageIO)
 # White-box access to the VTK-free helpers of the window (view_controls.h).
 target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer/src)
 

@@ -74,6 +74,14 @@ std::size_t at(const Image& im, int i, int j) {
 
 }  // namespace
 
+// For ViewerRender tests in other files (test_trace_vs_vtk.cpp): gtest wants one fixture
+// class per suite, and RenderCase is this file's.
+namespace rad::viewer::test {
+bool register_viewer_render_test(const char* name, void (*body)(), const char* file, int line) {
+  return register_render_test(name, body, file, line);
+}
+}  // namespace rad::viewer::test
+
 VIEWER_RENDER_TEST(UniformSquareIsExactAndCornersAreEmpty) {
   const Rgb B = Rgb{2, 1, 0.5} * kPi;  // L = B / pi = (2, 1, 0.5)
   const BakedSolution s = test::square_solution(1.0, [&](double, double) { return B; }, B);

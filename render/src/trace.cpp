@@ -1,0 +1,288 @@
+// Headless rendering by ray casting (rad/render/trace.h).
+//
+// One Embree BVH over every cell's display triangles (viewer::cell_triangles), primID ->
+// triangle -> cell. A primary ray per sub-sample through a pinhole camera built exactly as
+// VTK builds viewer::render's (vtkCamera with OrthogonalizeViewUp, a vertical view angle,
+// aspect = width / height, GL pixel centres); the nearest hit of either face (VTK draws
+// both, unlit) takes the linear interpolation of the triangle's three vertex radiances
+// at Embree's barycentrics -- displayed_radiosity of the hit's own cell, without finding
+// the triangle again -- so no value crosses an edge.
+#include "rad/render/trace.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace rad::render {
+namespace {
+
+using meshing::Rgb;
+using meshing::Vec3;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kMaxImageSide = 16384;  // as viewer::render
+constexpr int kMaxSamplesPerAxis = 16;
+
+// The checks of viewer::detail::check_camera (viewer/src/render.cpp), word for word, so
+// that both renderers refuse a camera alike (test: TraceRender.DegenerateCameraIsRefused).
+void check_camera(const meshing::Camera& c) {
+  const Vec3 dir = c.look_at - c.eye;
+  if (!is_finite(c.eye) || !is_finite(c.look_at) || !is_finite(c.up) || !(length(dir) > 0))
+    throw std::runtime_error("camera '" + c.name + "': eye and look_at must be distinct points");
+  if (!(length(cross(dir, c.up)) > 1e-12 * length(dir) * length(c.up)))
+    throw std::runtime_error("camera '" + c.name + "': up must not be parallel to the view");
+  if (!(c.fov_deg > 0 && c.fov_deg < 180))
+    throw std::runtime_error("camera '" + c.name + "': fov_deg must be in (0, 180)");
+}
+
+void check_inputs(const viewer::BakedSolution& s, const viewer::RenderOptions& o, int samples,
+                  int threads) {
+  const int w = o.width, h = o.height;
+  if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide)
+    throw std::runtime_error("trace_render: image size " + std::to_string(w) + "x" +
+                             std::to_string(h) + " is outside 1.." + std::to_string(kMaxImageSide));
+  if (samples < 1 || samples > kMaxSamplesPerAxis)
+    throw std::runtime_error("trace_render: samples_per_axis " + std::to_string(samples) +
+                             " is outside 1.." + std::to_string(kMaxSamplesPerAxis));
+  if (threads < 0)
+    throw std::runtime_error("trace_render: threads " + std::to_string(threads) +
+                             " must be 0 (all cores) or more");
+  check_camera(o.camera);
+  if (s.point_radiosity.size() != s.points.size())
+    throw std::runtime_error("trace_render: point_radiosity does not match points");
+  for (std::size_t c = 0; c < s.cells.size(); ++c)
+    for (int v : s.cells[c])
+      if (v < 0 || static_cast<std::size_t>(v) >= s.points.size())
+        throw std::runtime_error("trace_render: cell " + std::to_string(c) + " refers to point " +
+                                 std::to_string(v) + " of " + std::to_string(s.points.size()));
+}
+
+// vtkCamera's frame: view direction d, sideways = normalize(d x up) (VTK's
+// cross(viewUp, viewPlaneNormal) with the plane normal -d), up orthogonalised = sideways x d
+// (OrthogonalizeViewUp), and the projection's half extents tan(fov/2) (vertical) and
+// aspect x that (horizontal).
+struct PinholeCamera {
+  Vec3 eye, forward, right, up;
+  double half_h = 0, half_w = 0;
+  int width = 0, height = 0;
+
+  PinholeCamera(const meshing::Camera& c, int w, int h, const Vec3& origin)
+      : eye(c.eye - origin), width(w), height(h) {
+    forward = normalized(c.look_at - c.eye);
+    right = normalized(cross(forward, c.up));
+    up = cross(right, forward);
+    half_h = std::tan(0.5 * c.fov_deg * kPi / 180);
+    half_w = half_h * static_cast<double>(w) / static_cast<double>(h);
+  }
+  // Direction through image position (px, py) in pixels, (0, 0) the top-left corner of the
+  // picture, (w, h) the bottom-right: GL's window x = px, window y = h - py.
+  Vec3 direction(double px, double py) const {
+    const double ndc_x = 2 * px / width - 1;
+    const double ndc_y = 1 - 2 * py / height;
+    return forward + right * (ndc_x * half_w) + up * (ndc_y * half_h);
+  }
+};
+
+struct Triangle {
+  int cell;
+  std::array<Rgb, 3> radiance;  // L = B / pi at its corners
+};
+
+class Tracer {
+ public:
+  explicit Tracer(const viewer::BakedSolution& s) {
+    // Coordinates relative to the box centre: Embree traces in float, and a room far from
+    // the origin would otherwise lose its low bits.
+    if (!s.points.empty()) {
+      Vec3 lo = s.points.front(), hi = lo;
+      for (const Vec3& p : s.points) {
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+      }
+      origin_ = (lo + hi) * 0.5;
+    }
+    std::vector<std::array<int, 3>> corners;
+    for (std::size_t c = 0; c < s.cells.size(); ++c)
+      for (const auto& t : viewer::cell_triangles(s, c)) {
+        corners.push_back(t);
+        Triangle tri{static_cast<int>(c), {}};
+        for (int k = 0; k < 3; ++k)
+          tri.radiance[static_cast<std::size_t>(k)] =
+              s.point_radiosity[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])] / kPi;
+        triangles_.push_back(tri);
+      }
+
+    device_ = rtcNewDevice(nullptr);
+    if (!device_) throw std::runtime_error("trace_render: rtcNewDevice failed");
+    rtcSetDeviceErrorFunction(device_, &Tracer::on_error, &error_);
+    scene_ = rtcNewScene(device_);
+    // Robust: watertight edges, so a ray through a shared edge or a T-junction's corner
+    // hits one of the triangles there (as the rasteriser's fill rule covers every pixel).
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    if (!triangles_.empty()) {
+      RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), s.points.size()));
+      auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), corners.size()));
+      if (!vertices || !indices) {
+        rtcReleaseGeometry(geom);
+        fail("cannot allocate the geometry");
+      }
+      for (std::size_t i = 0; i < s.points.size(); ++i) {
+        const Vec3 p = s.points[i] - origin_;
+        vertices[3 * i] = static_cast<float>(p.x);
+        vertices[3 * i + 1] = static_cast<float>(p.y);
+        vertices[3 * i + 2] = static_cast<float>(p.z);
+      }
+      for (std::size_t i = 0; i < corners.size(); ++i)
+        for (std::size_t k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(corners[i][k]);
+      rtcCommitGeometry(geom);
+      rtcAttachGeometry(scene_, geom);
+      rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(scene_);
+    if (error_ != RTC_ERROR_NONE) fail("Embree could not build the scene");
+  }
+  ~Tracer() {
+    if (scene_) rtcReleaseScene(scene_);
+    if (device_) rtcReleaseDevice(device_);
+  }
+  Tracer(const Tracer&) = delete;
+  Tracer& operator=(const Tracer&) = delete;
+
+  const Vec3& origin() const { return origin_; }
+
+  // The nearest hit along eye + t dir (t > 0): the triangle index, or -1, and Embree's
+  // barycentrics of it.
+  int intersect(const Vec3& eye, const Vec3& dir, float* u, float* v) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh{};
+    rh.ray.org_x = static_cast<float>(eye.x);
+    rh.ray.org_y = static_cast<float>(eye.y);
+    rh.ray.org_z = static_cast<float>(eye.z);
+    rh.ray.dir_x = static_cast<float>(dir.x);
+    rh.ray.dir_y = static_cast<float>(dir.y);
+    rh.ray.dir_z = static_cast<float>(dir.z);
+    rh.ray.tnear = 0;
+    rh.ray.tfar = std::numeric_limits<float>::infinity();
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return -1;
+    *u = rh.hit.u;
+    *v = rh.hit.v;
+    return static_cast<int>(rh.hit.primID);
+  }
+
+  const Triangle& triangle(int i) const { return triangles_[static_cast<std::size_t>(i)]; }
+
+ private:
+  static void on_error(void* user, RTCError code, const char*) {
+    if (code != RTC_ERROR_NONE) *static_cast<RTCError*>(user) = code;
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error("trace_render: " + what + " (Embree error " +
+                             std::to_string(static_cast<int>(error_)) + ")");
+  }
+
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  RTCError error_ = RTC_ERROR_NONE;
+  Vec3 origin_{};
+  std::vector<Triangle> triangles_;
+};
+
+// Runs body(first_row, end_row) over the rows, in `threads` workers (0: TBB's default).
+// Every pixel is written by exactly one call from values of its own rays: the result does
+// not depend on the partition.
+template <class Body>
+void for_rows(int height, int threads, const Body& body) {
+  auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, height, 4),
+                      [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });
+  };
+  if (threads > 0) {
+    tbb::task_arena arena(threads);
+    arena.execute(run);
+  } else {
+    run();
+  }
+}
+
+}  // namespace
+
+viewer::Image trace_render(const viewer::BakedSolution& solution,
+                           const viewer::RenderOptions& options, const TraceOptions& trace) {
+  const int n = trace.samples_per_axis;
+  check_inputs(solution, options, n, trace.threads);
+  const int w = options.width, h = options.height;
+  viewer::Image image;
+  image.width = w;
+  image.height = h;
+  const std::size_t n_pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  image.rgb.assign(n_pixels * 3, 0.0f);
+  image.coverage.assign(n_pixels, 0);
+  if (solution.cells.empty()) return image;
+
+  const Tracer tracer(solution);
+  const PinholeCamera camera(options.camera, w, h, tracer.origin());
+  const double inv_samples = 1.0 / (static_cast<double>(n) * n);
+  for_rows(h, trace.threads, [&](int row_begin, int row_end) {
+    for (int y = row_begin; y < row_end; ++y)
+      for (int x = 0; x < w; ++x) {
+        Rgb sum{};
+        bool hit_any = false;
+        for (int sy = 0; sy < n; ++sy)
+          for (int sx = 0; sx < n; ++sx) {
+            const Vec3 dir = camera.direction(x + (sx + 0.5) / n, y + (sy + 0.5) / n);
+            float u = 0, v = 0;
+            const int t = tracer.intersect(camera.eye, dir, &u, &v);
+            if (t < 0) continue;
+            hit_any = true;
+            const auto& L = tracer.triangle(t).radiance;
+            const double bu = u, bv = v;
+            sum += L[0] * (1 - bu - bv) + L[1] * bu + L[2] * bv;
+          }
+        const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                              static_cast<std::size_t>(x);
+        image.coverage[p] = hit_any ? 1 : 0;
+        for (int c = 0; c < 3; ++c)
+          image.rgb[p * 3 + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] * inv_samples);
+      }
+  });
+  return image;
+}
+
+std::vector<int> trace_cell_ids(const viewer::BakedSolution& solution,
+                                const viewer::RenderOptions& options, int threads) {
+  check_inputs(solution, options, 1, threads);
+  const int w = options.width, h = options.height;
+  std::vector<int> ids(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), -1);
+  if (solution.cells.empty()) return ids;
+  const Tracer tracer(solution);
+  const PinholeCamera camera(options.camera, w, h, tracer.origin());
+  for_rows(h, threads, [&](int row_begin, int row_end) {
+    for (int y = row_begin; y < row_end; ++y)
+      for (int x = 0; x < w; ++x) {
+        float u = 0, v = 0;
+        const int t = tracer.intersect(camera.eye, camera.direction(x + 0.5, y + 0.5), &u, &v);
+        if (t >= 0)
+          ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
+              tracer.triangle(t).cell;
+      }
+  });
+  return ids;
+}
+
+}  // namespace rad::render
