@@ -21,3 +21,7 @@ add_executable(bench_reference bench_reference.cpp)
 target_link_libraries(bench_reference PRIVATE rad::solver rad::meshing benchmark::benchmark rad_warnings)
 target_include_directories(bench_reference PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(bench_reference PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# bench_render: the headless ray-traced picture of the Cornell box, and (under X) VTK's.
+add_executable(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE rad::render rad::viewer rad::solver rad::meshing benchmark::benchmark rad_warnings)
+target_compile_definitions(bench_render PRIVATE RAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

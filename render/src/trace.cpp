@@ -14,6 +14,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -161,28 +162,39 @@ class Tracer {
 
   const Vec3& origin() const { return origin_; }
 
-  // The nearest hit along eye + t dir (t > 0): the triangle index, or -1, and Embree's
-  // barycentrics of it.
-  int intersect(const Vec3& eye, const Vec3& dir, float* u, float* v) const {
+  // Eight rays at once (an Embree packet): lanes [0, count) from eye along dirs[i];
+  // tri[i] the triangle hit or -1, u[i], v[i] its barycentrics.
+  void intersect8(const Vec3& eye, const Vec3* dirs, int count, int* tri, float* u, float* v) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    RTCRayHit rh{};
-    rh.ray.org_x = static_cast<float>(eye.x);
-    rh.ray.org_y = static_cast<float>(eye.y);
-    rh.ray.org_z = static_cast<float>(eye.z);
-    rh.ray.dir_x = static_cast<float>(dir.x);
-    rh.ray.dir_y = static_cast<float>(dir.y);
-    rh.ray.dir_z = static_cast<float>(dir.z);
-    rh.ray.tnear = 0;
-    rh.ray.tfar = std::numeric_limits<float>::infinity();
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene_, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return -1;
-    *u = rh.hit.u;
-    *v = rh.hit.v;
-    return static_cast<int>(rh.hit.primID);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring primary rays
+    alignas(32) int valid[8];
+    alignas(32) RTCRayHit8 rh;
+    for (int i = 0; i < 8; ++i) {
+      valid[i] = i < count ? -1 : 0;
+      const Vec3& d = dirs[i < count ? i : 0];
+      rh.ray.org_x[i] = static_cast<float>(eye.x);
+      rh.ray.org_y[i] = static_cast<float>(eye.y);
+      rh.ray.org_z[i] = static_cast<float>(eye.z);
+      rh.ray.dir_x[i] = static_cast<float>(d.x);
+      rh.ray.dir_y[i] = static_cast<float>(d.y);
+      rh.ray.dir_z[i] = static_cast<float>(d.z);
+      rh.ray.tnear[i] = 0;
+      rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+      rh.ray.time[i] = 0;
+      rh.ray.mask[i] = 0xFFFFFFFFu;
+      rh.ray.id[i] = static_cast<unsigned>(i);
+      rh.ray.flags[i] = 0;
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect8(valid, scene_, &context, &rh);
+    for (int i = 0; i < count; ++i) {
+      const bool hit = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+      tri[i] = hit ? static_cast<int>(rh.hit.primID[i]) : -1;
+      u[i] = hit ? rh.hit.u[i] : 0;
+      v[i] = hit ? rh.hit.v[i] : 0;
+    }
   }
 
   const Triangle& triangle(int i) const { return triangles_[static_cast<std::size_t>(i)]; }
@@ -220,6 +232,30 @@ void for_rows(int height, int threads, const Body& body) {
   }
 }
 
+// The hits of row y's rays, n x n per pixel, pixel by pixel (each pixel's sub-samples
+// row by row): traced as packets of 8 neighbouring rays.
+struct RowHits {
+  std::vector<int> tri;
+  std::vector<float> u, v;
+  std::vector<Vec3> dirs;
+};
+void trace_row(const Tracer& tracer, const PinholeCamera& camera, int y, int n, RowHits& out) {
+  const std::size_t count = static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(n * n);
+  out.tri.resize(count);
+  out.u.resize(count);
+  out.v.resize(count);
+  out.dirs.resize(count);
+  std::size_t k = 0;
+  for (int x = 0; x < camera.width; ++x)
+    for (int sy = 0; sy < n; ++sy)
+      for (int sx = 0; sx < n; ++sx)
+        out.dirs[k++] = camera.direction(x + (sx + 0.5) / n, y + (sy + 0.5) / n);
+  for (std::size_t i = 0; i < count; i += 8) {
+    const int lanes = static_cast<int>(std::min<std::size_t>(8, count - i));
+    tracer.intersect8(camera.eye, &out.dirs[i], lanes, &out.tri[i], &out.u[i], &out.v[i]);
+  }
+}
+
 }  // namespace
 
 viewer::Image trace_render(const viewer::BakedSolution& solution,
@@ -238,28 +274,28 @@ viewer::Image trace_render(const viewer::BakedSolution& solution,
   const Tracer tracer(solution);
   const PinholeCamera camera(options.camera, w, h, tracer.origin());
   const double inv_samples = 1.0 / (static_cast<double>(n) * n);
+  const std::size_t per_pixel = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
   for_rows(h, trace.threads, [&](int row_begin, int row_end) {
-    for (int y = row_begin; y < row_end; ++y)
+    RowHits hits;
+    for (int y = row_begin; y < row_end; ++y) {
+      trace_row(tracer, camera, y, n, hits);
       for (int x = 0; x < w; ++x) {
         Rgb sum{};
         bool hit_any = false;
-        for (int sy = 0; sy < n; ++sy)
-          for (int sx = 0; sx < n; ++sx) {
-            const Vec3 dir = camera.direction(x + (sx + 0.5) / n, y + (sy + 0.5) / n);
-            float u = 0, v = 0;
-            const int t = tracer.intersect(camera.eye, dir, &u, &v);
-            if (t < 0) continue;
-            hit_any = true;
-            const auto& L = tracer.triangle(t).radiance;
-            const double bu = u, bv = v;
-            sum += L[0] * (1 - bu - bv) + L[1] * bu + L[2] * bv;
-          }
+        for (std::size_t k = static_cast<std::size_t>(x) * per_pixel; k < (static_cast<std::size_t>(x) + 1) * per_pixel; ++k) {
+          if (hits.tri[k] < 0) continue;  // a miss adds 0, like the background
+          hit_any = true;
+          const auto& L = tracer.triangle(hits.tri[k]).radiance;
+          const double bu = hits.u[k], bv = hits.v[k];
+          sum += L[0] * (1 - bu - bv) + L[1] * bu + L[2] * bv;
+        }
         const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
                               static_cast<std::size_t>(x);
         image.coverage[p] = hit_any ? 1 : 0;
         for (int c = 0; c < 3; ++c)
           image.rgb[p * 3 + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] * inv_samples);
       }
+    }
   });
   return image;
 }
@@ -273,14 +309,16 @@ std::vector<int> trace_cell_ids(const viewer::BakedSolution& solution,
   const Tracer tracer(solution);
   const PinholeCamera camera(options.camera, w, h, tracer.origin());
   for_rows(h, threads, [&](int row_begin, int row_end) {
-    for (int y = row_begin; y < row_end; ++y)
+    RowHits hits;
+    for (int y = row_begin; y < row_end; ++y) {
+      trace_row(tracer, camera, y, 1, hits);
       for (int x = 0; x < w; ++x) {
-        float u = 0, v = 0;
-        const int t = tracer.intersect(camera.eye, camera.direction(x + 0.5, y + 0.5), &u, &v);
+        const int t = hits.tri[static_cast<std::size_t>(x)];
         if (t >= 0)
           ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
               tracer.triangle(t).cell;
       }
+    }
   });
   return ids;
 }

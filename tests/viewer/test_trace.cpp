@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <deque>
 
 #include "render_support.h"  // viewer::detail::check_camera, whose messages trace_render shares
 #include "trace_test_util.h"
@@ -332,4 +333,38 @@ TEST(TraceRender, RefusesBadInputWithClearErrors) {
   const Image im = trace_render(empty, good);
   EXPECT_EQ(im.rgb, std::vector<float>(8 * 8 * 3, 0.0f));
   EXPECT_EQ(im.coverage, std::vector<unsigned char>(8 * 8, 0));
+}
+
+// Issue 12's check of the VTK render, headless: where surfaces meet in T-junctions no
+// pixel inside the picture of the box sees the background -- every pixel that sees
+// nothing is connected to the picture's border through other such pixels.
+TEST(TraceRender, CornellBoxShowsNoBackgroundThroughAnyJunction) {
+  const BakedSolution& s = test::coarse_cornell();
+  TraceOptions t;
+  t.samples_per_axis = 1;
+  const int w = 1024, h = 1024;
+  const Image im = trace_render(s, options(s.cameras.front(), w, h), t);
+  std::vector<unsigned char> outside(std::size_t(w) * h, 0);
+  std::deque<std::pair<int, int>> todo;
+  auto visit = [&](int col, int row) {
+    if (col < 0 || row < 0 || col >= w || row >= h) return;
+    const std::size_t p = pixel(w, col, row);
+    if (im.coverage[p] || outside[p]) return;
+    outside[p] = 1;
+    todo.emplace_back(col, row);
+  };
+  for (int k = 0; k < w; ++k) visit(k, 0), visit(k, h - 1);
+  for (int k = 0; k < h; ++k) visit(0, k), visit(w - 1, k);
+  while (!todo.empty()) {
+    const auto [col, row] = todo.front();
+    todo.pop_front();
+    visit(col - 1, row), visit(col + 1, row), visit(col, row - 1), visit(col, row + 1);
+  }
+  long covered = 0, holes = 0;
+  for (std::size_t p = 0; p < outside.size(); ++p) {
+    covered += im.coverage[p];
+    holes += !im.coverage[p] && !outside[p];
+  }
+  EXPECT_GT(covered, static_cast<long>(outside.size()) / 2);  // the box fills most of the picture
+  EXPECT_EQ(holes, 0);
 }
