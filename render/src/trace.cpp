@@ -232,21 +232,24 @@ void for_rows(int height, int threads, const Body& body) {
   }
 }
 
-// The hits of row y's rays, n x n per pixel, pixel by pixel (each pixel's sub-samples
-// row by row): traced as packets of 8 neighbouring rays.
+// The hits of the rays of pixels [x0, x1) of row y, n x n per pixel, pixel by pixel (each
+// pixel's sub-samples row by row): traced as packets of 8 neighbouring rays. Rows go in
+// spans of kSpan pixels, so the buffers stay small at any width and sample count.
+constexpr int kSpan = 64;
 struct RowHits {
   std::vector<int> tri;
   std::vector<float> u, v;
   std::vector<Vec3> dirs;
 };
-void trace_row(const Tracer& tracer, const PinholeCamera& camera, int y, int n, RowHits& out) {
-  const std::size_t count = static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(n * n);
+void trace_span(const Tracer& tracer, const PinholeCamera& camera, int y, int x0, int x1, int n,
+                RowHits& out) {
+  const std::size_t count = static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(n * n);
   out.tri.resize(count);
   out.u.resize(count);
   out.v.resize(count);
   out.dirs.resize(count);
   std::size_t k = 0;
-  for (int x = 0; x < camera.width; ++x)
+  for (int x = x0; x < x1; ++x)
     for (int sy = 0; sy < n; ++sy)
       for (int sx = 0; sx < n; ++sx)
         out.dirs[k++] = camera.direction(x + (sx + 0.5) / n, y + (sy + 0.5) / n);
@@ -277,25 +280,28 @@ viewer::Image trace_render(const viewer::BakedSolution& solution,
   const std::size_t per_pixel = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
   for_rows(h, trace.threads, [&](int row_begin, int row_end) {
     RowHits hits;
-    for (int y = row_begin; y < row_end; ++y) {
-      trace_row(tracer, camera, y, n, hits);
-      for (int x = 0; x < w; ++x) {
-        Rgb sum{};
-        bool hit_any = false;
-        for (std::size_t k = static_cast<std::size_t>(x) * per_pixel; k < (static_cast<std::size_t>(x) + 1) * per_pixel; ++k) {
-          if (hits.tri[k] < 0) continue;  // a miss adds 0, like the background
-          hit_any = true;
-          const auto& L = tracer.triangle(hits.tri[k]).radiance;
-          const double bu = hits.u[k], bv = hits.v[k];
-          sum += L[0] * (1 - bu - bv) + L[1] * bu + L[2] * bv;
+    for (int y = row_begin; y < row_end; ++y)
+      for (int x0 = 0; x0 < w; x0 += kSpan) {
+        const int x1 = std::min(w, x0 + kSpan);
+        trace_span(tracer, camera, y, x0, x1, n, hits);
+        for (int x = x0; x < x1; ++x) {
+          Rgb sum{};
+          bool hit_any = false;
+          const std::size_t first = static_cast<std::size_t>(x - x0) * per_pixel;
+          for (std::size_t k = first; k < first + per_pixel; ++k) {
+            if (hits.tri[k] < 0) continue;  // a miss adds 0, like the background
+            hit_any = true;
+            const auto& L = tracer.triangle(hits.tri[k]).radiance;
+            const double bu = hits.u[k], bv = hits.v[k];
+            sum += L[0] * (1 - bu - bv) + L[1] * bu + L[2] * bv;
+          }
+          const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                static_cast<std::size_t>(x);
+          image.coverage[p] = hit_any ? 1 : 0;
+          for (int c = 0; c < 3; ++c)
+            image.rgb[p * 3 + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] * inv_samples);
         }
-        const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                              static_cast<std::size_t>(x);
-        image.coverage[p] = hit_any ? 1 : 0;
-        for (int c = 0; c < 3; ++c)
-          image.rgb[p * 3 + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] * inv_samples);
       }
-    }
   });
   return image;
 }
@@ -311,12 +317,15 @@ std::vector<int> trace_cell_ids(const viewer::BakedSolution& solution,
   for_rows(h, threads, [&](int row_begin, int row_end) {
     RowHits hits;
     for (int y = row_begin; y < row_end; ++y) {
-      trace_row(tracer, camera, y, 1, hits);
-      for (int x = 0; x < w; ++x) {
-        const int t = hits.tri[static_cast<std::size_t>(x)];
-        if (t >= 0)
-          ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
-              tracer.triangle(t).cell;
+      for (int x0 = 0; x0 < w; x0 += kSpan) {
+        const int x1 = std::min(w, x0 + kSpan);
+        trace_span(tracer, camera, y, x0, x1, 1, hits);
+        for (int x = x0; x < x1; ++x) {
+          const int t = hits.tri[static_cast<std::size_t>(x - x0)];
+          if (t >= 0)
+            ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
+                tracer.triangle(t).cell;
+        }
       }
     }
   });
