@@ -2,7 +2,8 @@
 // elements): the headless ray-traced render against the VTK one. Run:
 //   build/release/bench/bench_render                       (trace only)
 //   xvfb-run -a -s "-screen 0 1280x1024x24" build/release/bench/bench_render   (+ VTK)
-// Arguments: width, height, samples per axis (VTK: 1 sample, the rasteriser's); the
+// Arguments: width, height, samples per axis (VTK: 1 sample, the rasteriser's), threads
+// (0: all cores); the
 // 1 x 1 trace is the fixed cost (the BVH over the display triangles).
 #include <benchmark/benchmark.h>
 
@@ -44,12 +45,14 @@ void BM_TraceRender(benchmark::State& state) {
   const viewer::RenderOptions o = options(state);
   render::TraceOptions t;
   t.samples_per_axis = static_cast<int>(state.range(2));
+  t.threads = static_cast<int>(state.range(3));
   for (auto _ : state) benchmark::DoNotOptimize(render::trace_render(cornell(), o, t));
   state.counters["cells"] = double(cornell().cells.size());
   state.counters["rays/s"] = benchmark::Counter(
       double(o.width) * o.height * t.samples_per_axis * t.samples_per_axis, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_TraceRender)->Args({1, 1, 1})->Args({512, 512, 1})->Args({512, 512, 3})->Args({1024, 768, 1})->Args({1024, 768, 3})
+BENCHMARK(BM_TraceRender)->Args({1, 1, 1, 0})->Args({512, 512, 1, 0})->Args({512, 512, 3, 0})
+    ->Args({1024, 768, 1, 0})->Args({1024, 768, 3, 0})->Args({1024, 768, 3, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_VtkRender(benchmark::State& state) {

@@ -215,21 +215,25 @@ class Tracer {
   std::vector<Triangle> triangles_;
 };
 
-// Runs body(first_row, end_row) over the rows, in `threads` workers (0: TBB's default).
-// Every pixel is written by exactly one call from values of its own rays: the result does
-// not depend on the partition.
-template <class Body>
-void for_rows(int height, int threads, const Body& body) {
-  auto run = [&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 4),
-                      [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });
-  };
+// Runs fn() in `threads` workers (0: TBB's default): the BVH build (Embree builds with TBB)
+// and the rows alike.
+template <class Fn>
+void with_threads(int threads, const Fn& fn) {
   if (threads > 0) {
     tbb::task_arena arena(threads);
-    arena.execute(run);
+    arena.execute(fn);
   } else {
-    run();
+    fn();
   }
+}
+
+// Runs body(first_row, end_row) over the rows in parallel. Every pixel is written by
+// exactly one call from values of its own rays: the result does not depend on the
+// partition or the thread count.
+template <class Body>
+void for_rows(int height, const Body& body) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, height, 4),
+                    [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });
 }
 
 // The hits of the rays of pixels [x0, x1) of row y, n x n per pixel, pixel by pixel (each
@@ -274,34 +278,36 @@ viewer::Image trace_render(const viewer::BakedSolution& solution,
   image.coverage.assign(n_pixels, 0);
   if (solution.cells.empty()) return image;
 
-  const Tracer tracer(solution);
-  const PinholeCamera camera(options.camera, w, h, tracer.origin());
-  const double inv_samples = 1.0 / (static_cast<double>(n) * n);
-  const std::size_t per_pixel = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
-  for_rows(h, trace.threads, [&](int row_begin, int row_end) {
-    RowHits hits;
-    for (int y = row_begin; y < row_end; ++y)
-      for (int x0 = 0; x0 < w; x0 += kSpan) {
-        const int x1 = std::min(w, x0 + kSpan);
-        trace_span(tracer, camera, y, x0, x1, n, hits);
-        for (int x = x0; x < x1; ++x) {
-          Rgb sum{};
-          bool hit_any = false;
-          const std::size_t first = static_cast<std::size_t>(x - x0) * per_pixel;
-          for (std::size_t k = first; k < first + per_pixel; ++k) {
-            if (hits.tri[k] < 0) continue;  // a miss adds 0, like the background
-            hit_any = true;
-            const auto& L = tracer.triangle(hits.tri[k]).radiance;
-            const double bu = hits.u[k], bv = hits.v[k];
-            sum += L[0] * (1 - bu - bv) + L[1] * bu + L[2] * bv;
+  with_threads(trace.threads, [&] {
+    const Tracer tracer(solution);
+    const PinholeCamera camera(options.camera, w, h, tracer.origin());
+    const double inv_samples = 1.0 / (static_cast<double>(n) * n);
+    const std::size_t per_pixel = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+    for_rows(h, [&](int row_begin, int row_end) {
+      RowHits hits;
+      for (int y = row_begin; y < row_end; ++y)
+        for (int x0 = 0; x0 < w; x0 += kSpan) {
+          const int x1 = std::min(w, x0 + kSpan);
+          trace_span(tracer, camera, y, x0, x1, n, hits);
+          for (int x = x0; x < x1; ++x) {
+            Rgb sum{};
+            bool hit_any = false;
+            const std::size_t first = static_cast<std::size_t>(x - x0) * per_pixel;
+            for (std::size_t k = first; k < first + per_pixel; ++k) {
+              if (hits.tri[k] < 0) continue;  // a miss adds 0, like the background
+              hit_any = true;
+              const auto& L = tracer.triangle(hits.tri[k]).radiance;
+              const double bu = hits.u[k], bv = hits.v[k];
+              sum += L[0] * (1 - bu - bv) + L[1] * bu + L[2] * bv;
+            }
+            const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                  static_cast<std::size_t>(x);
+            image.coverage[p] = hit_any ? 1 : 0;
+            for (int c = 0; c < 3; ++c)
+              image.rgb[p * 3 + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] * inv_samples);
           }
-          const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                                static_cast<std::size_t>(x);
-          image.coverage[p] = hit_any ? 1 : 0;
-          for (int c = 0; c < 3; ++c)
-            image.rgb[p * 3 + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] * inv_samples);
         }
-      }
+    });
   });
   return image;
 }
@@ -312,22 +318,24 @@ std::vector<int> trace_cell_ids(const viewer::BakedSolution& solution,
   const int w = options.width, h = options.height;
   std::vector<int> ids(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), -1);
   if (solution.cells.empty()) return ids;
-  const Tracer tracer(solution);
-  const PinholeCamera camera(options.camera, w, h, tracer.origin());
-  for_rows(h, threads, [&](int row_begin, int row_end) {
-    RowHits hits;
-    for (int y = row_begin; y < row_end; ++y) {
-      for (int x0 = 0; x0 < w; x0 += kSpan) {
-        const int x1 = std::min(w, x0 + kSpan);
-        trace_span(tracer, camera, y, x0, x1, 1, hits);
-        for (int x = x0; x < x1; ++x) {
-          const int t = hits.tri[static_cast<std::size_t>(x - x0)];
-          if (t >= 0)
-            ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
-                tracer.triangle(t).cell;
+  with_threads(threads, [&] {
+    const Tracer tracer(solution);
+    const PinholeCamera camera(options.camera, w, h, tracer.origin());
+    for_rows(h, [&](int row_begin, int row_end) {
+      RowHits hits;
+      for (int y = row_begin; y < row_end; ++y) {
+        for (int x0 = 0; x0 < w; x0 += kSpan) {
+          const int x1 = std::min(w, x0 + kSpan);
+          trace_span(tracer, camera, y, x0, x1, 1, hits);
+          for (int x = x0; x < x1; ++x) {
+            const int t = hits.tri[static_cast<std::size_t>(x - x0)];
+            if (t >= 0)
+              ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
+                  tracer.triangle(t).cell;
+          }
         }
       }
-    }
+    });
   });
   return ids;
 }
