@@ -368,3 +368,54 @@ TEST(TraceRender, CornellBoxShowsNoBackgroundThroughAnyJunction) {
   EXPECT_GT(covered, static_cast<long>(outside.size()) / 2);  // the box fills most of the picture
   EXPECT_EQ(holes, 0);
 }
+
+// Every interior pixel of the Cornell box (n = 1) is displayed_radiosity / pi of the cell
+// it sees, at the point where the pixel centre's ray -- built here in double from the
+// camera as VTK builds it -- meets that cell's plane: the camera, the BVH's cell mapping
+// and the interpolation checked together, against the library's own definition.
+TEST(TraceRender, CornellPixelsShowTheDisplayedRadiosityWhereTheirRaysLand) {
+  const BakedSolution& s = test::coarse_cornell();
+  const meshing::Camera cam = s.cameras.front();
+  const int w = 200, h = 150;
+  const RenderOptions o = options(cam, w, h);
+  TraceOptions t;
+  t.samples_per_axis = 1;
+  const Image im = trace_render(s, o, t);
+  const std::vector<int> cells = trace_cell_ids(s, o);
+  const std::vector<unsigned char> mask = test::interior_pixels(im, nullptr, cells);
+  const Vec3 d = normalized(cam.look_at - cam.eye);
+  const Vec3 right = normalized(cross(d, cam.up));
+  const Vec3 up = cross(right, d);
+  const double half_h = std::tan(0.5 * cam.fov_deg * kPi / 180), half_w = half_h * w / h;
+  int checked = 0;
+  double worst = 0;
+  for (int row = 0; row < h; ++row)
+    for (int col = 0; col < w; ++col) {
+      const std::size_t p = pixel(w, col, row);
+      if (!mask[p]) continue;
+      const auto cell = static_cast<std::size_t>(cells[p]);
+      const Vec3 dir = d + right * ((2.0 * (col + 0.5) / w - 1) * half_w) +
+                       up * ((1 - 2.0 * (row + 0.5) / h) * half_h);
+      // The cell's plane from its Newell normal.
+      Vec3 nrm{};
+      const std::vector<int>& c = s.cells[cell];
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        const Vec3 a = s.points[std::size_t(c[k])], b = s.points[std::size_t(c[(k + 1) % c.size()])];
+        nrm += Vec3{(a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y)};
+      }
+      const double denom = dot(nrm, dir);
+      ASSERT_NE(denom, 0);
+      const Vec3 hit = cam.eye + dir * (dot(nrm, s.points[std::size_t(c[0])] - cam.eye) / denom);
+      const Rgb expected = displayed_radiosity(s, cell, hit) / kPi;
+      for (int ch = 0; ch < 3; ++ch) {
+        const double scale = std::max(1e-3, expected[ch]);
+        worst = std::max(worst, std::abs(im.rgb[p * 3 + std::size_t(ch)] - expected[ch]) / scale);
+      }
+      ++checked;
+    }
+  EXPECT_GT(checked, w * h / 10);  // measured 4,061 (13.5%)
+  // Float rays and barycentrics (Embree) against double: measured worst 2.2e-6 relative
+  // (values below 1e-3 W/m^2/sr compared absolutely); allowed 1e-4.
+  EXPECT_LT(worst, 1e-4) << checked << " pixels";
+  std::printf("%d interior pixels, worst relative difference %.3g\n", checked, worst);
+}
