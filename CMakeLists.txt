@@ -23,6 +23,7 @@ add_subdirectory(meshing)
 add_subdirectory(solver)
 add_subdirectory(io)
 add_subdirectory(viewer)
+add_subdirectory(render)
 add_subdirectory(apps/radiosity)
 
 if(RAD_BUILD_TESTS)
