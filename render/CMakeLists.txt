@@ -2,4 +2,4 @@
 # display mesh (no X server, no GL). The VTK render and window stay in viewer/.
 rad_module(render
   src/trace.cpp)
-target_link_libraries(rad_render PUBLIC rad::viewer PRIVATE embree TBB::tbb)
+target_link_libraries(rad_render PUBLIC rad::io PRIVATE embree TBB::tbb)

@@ -1,8 +1,8 @@
 // Headless rendering by ray casting (rad/render/trace.h).
 //
-// One Embree BVH over every cell's display triangles (viewer::cell_triangles), primID ->
+// One Embree BVH over every cell's display triangles (io::cell_triangles), primID ->
 // triangle -> cell. A primary ray per sub-sample through a pinhole camera built exactly as
-// VTK builds viewer::render's (vtkCamera with OrthogonalizeViewUp, a vertical view angle,
+// VTK builds io::render's (vtkCamera with OrthogonalizeViewUp, a vertical view angle,
 // aspect = width / height, GL pixel centres); the nearest hit of either face (VTK draws
 // both, unlit) takes the linear interpolation of the triangle's three vertex radiances
 // at Embree's barycentrics -- displayed_radiosity of the hit's own cell, without finding
@@ -28,10 +28,10 @@ using meshing::Rgb;
 using meshing::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kMaxImageSide = 16384;  // as viewer::render
+constexpr int kMaxImageSide = 16384;  // as io::render
 constexpr int kMaxSamplesPerAxis = 16;
 
-// The checks of viewer::detail::check_camera (viewer/src/render.cpp), word for word, so
+// The checks of io::detail::check_camera (viewer/src/render.cpp), word for word, so
 // that both renderers refuse a camera alike (test: TraceRender.DegenerateCameraIsRefused).
 void check_camera(const meshing::Camera& c) {
   const Vec3 dir = c.look_at - c.eye;
@@ -43,7 +43,7 @@ void check_camera(const meshing::Camera& c) {
     throw std::runtime_error("camera '" + c.name + "': fov_deg must be in (0, 180)");
 }
 
-void check_inputs(const viewer::BakedSolution& s, const viewer::RenderOptions& o, int samples,
+void check_inputs(const io::BakedSolution& s, const io::RenderOptions& o, int samples,
                   int threads) {
   const int w = o.width, h = o.height;
   if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide)
@@ -98,7 +98,7 @@ struct Triangle {
 
 class Tracer {
  public:
-  explicit Tracer(const viewer::BakedSolution& s) {
+  explicit Tracer(const io::BakedSolution& s) {
     // Coordinates relative to the box centre: Embree traces in float, and a room far from
     // the origin would otherwise lose its low bits.
     if (!s.points.empty()) {
@@ -111,7 +111,7 @@ class Tracer {
     }
     std::vector<std::array<int, 3>> corners;
     for (std::size_t c = 0; c < s.cells.size(); ++c)
-      for (const auto& t : viewer::cell_triangles(s, c)) {
+      for (const auto& t : io::cell_triangles(s, c)) {
         corners.push_back(t);
         Triangle tri{static_cast<int>(c), {}};
         for (int k = 0; k < 3; ++k)
@@ -265,12 +265,12 @@ void trace_span(const Tracer& tracer, const PinholeCamera& camera, int y, int x0
 
 }  // namespace
 
-viewer::Image trace_render(const viewer::BakedSolution& solution,
-                           const viewer::RenderOptions& options, const TraceOptions& trace) {
+io::Image trace_render(const io::BakedSolution& solution,
+                           const io::RenderOptions& options, const TraceOptions& trace) {
   const int n = trace.samples_per_axis;
   check_inputs(solution, options, n, trace.threads);
   const int w = options.width, h = options.height;
-  viewer::Image image;
+  io::Image image;
   image.width = w;
   image.height = h;
   const std::size_t n_pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
@@ -312,8 +312,8 @@ viewer::Image trace_render(const viewer::BakedSolution& solution,
   return image;
 }
 
-std::vector<int> trace_cell_ids(const viewer::BakedSolution& solution,
-                                const viewer::RenderOptions& options, int threads) {
+std::vector<int> trace_cell_ids(const io::BakedSolution& solution,
+                                const io::RenderOptions& options, int threads) {
   check_inputs(solution, options, 1, threads);
   const int w = options.width, h = options.height;
   std::vector<int> ids(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), -1);

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <deque>
 
-#include "render_support.h"  // viewer::detail::check_camera, whose messages trace_render shares
+#include "rad/io/image.h"  // io::check_camera, whose messages trace_render shares
 #include "trace_test_util.h"
 
 using namespace rad;
@@ -293,7 +293,7 @@ TEST(TraceRender, RefusesBadInputWithClearErrors) {
   for (const meshing::Camera& c : bad) {
     std::string expected;
     try {
-      detail::check_camera(c);
+      io::check_camera(c);
     } catch (const std::runtime_error& e) {
       expected = e.what();
     }

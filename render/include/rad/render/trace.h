@@ -1,14 +1,14 @@
 #pragma once
 // Headless rendering: primary rays traced with Embree through the baked solution's display
-// mesh (the triangles viewer::cell_triangles draws), so that pictures need no X server.
+// mesh (the triangles io::cell_triangles draws), so that pictures need no X server.
 // The picture is the one viewer::render draws with VTK (same camera, both faces, unlit,
 // the per-vertex radiosity interpolated linearly over each triangle as radiance L = B/pi),
 // point-sampled on a regular sub-pixel grid instead of rasterised (docs/conventions.md,
 // "Rendered pixels").
 #include <vector>
 
-#include "rad/viewer/baked_solution.h"
-#include "rad/viewer/render.h"
+#include "rad/io/baked_solution.h"
+#include "rad/io/image.h"
 
 namespace rad::render {
 
@@ -27,13 +27,13 @@ struct TraceOptions {
 /// Throws std::runtime_error for a size outside 1..16384, a degenerate camera (the
 /// messages of the VTK render's check), samples_per_axis outside 1..16, threads < 0,
 /// point_radiosity not matching points, or a cell referring to a point that does not exist.
-viewer::Image trace_render(const viewer::BakedSolution& solution,
-                           const viewer::RenderOptions& options, const TraceOptions& trace = {});
+io::Image trace_render(const io::BakedSolution& solution,
+                           const io::RenderOptions& options, const TraceOptions& trace = {});
 
 /// The cell seen through each pixel centre (row 0 at the top, width*height entries), -1
 /// where the ray misses: which element a pixel shows (picking, and telling edge pixels from
 /// interior ones). Same camera, checks and determinism as trace_render.
-std::vector<int> trace_cell_ids(const viewer::BakedSolution& solution,
-                                const viewer::RenderOptions& options, int threads = 0);
+std::vector<int> trace_cell_ids(const io::BakedSolution& solution,
+                                const io::RenderOptions& options, int threads = 0);
 
 }  // namespace rad::render
