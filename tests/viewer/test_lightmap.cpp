@@ -1,0 +1,414 @@
+// Lightmaps (viewer/include/rad/viewer/lightmap.h): values, gutters, UVs, packing, errors,
+// and the bundled Cornell box.
+#include <gtest/gtest.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <set>
+
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/solve.h"
+#include "rad/viewer/lightmap.h"
+#include "rad/viewer/render.h"
+#include "viewer_test_util.h"
+
+namespace rad::viewer {
+namespace {
+
+using test::kPi;
+
+// A plane through `o` spanned by the orthonormal a, b (normal a x b): 2-D -> 3-D.
+struct Plane {
+  Vec3 o, a, b;
+  Vec3 at(double u, double v) const { return o + a * u + b * v; }
+};
+
+Plane tilted_plane() {
+  const Vec3 a = normalized(Vec3{1, 2, 0.5});
+  const Vec3 b = normalized(cross(normalized(Vec3{0.3, -0.2, 1}), a));
+  return {{3, -1, 2}, a, b};
+}
+
+// Adds an input polygon (outline in plane coordinates, CCW) and its cells, each a square
+// [u0,u0+1]x[v0,v0+1] in plane coordinates with its own four points and the point values
+// b(u, v).
+template <class B>
+void add_polygon(BakedSolution& s, const Plane& pl, const std::vector<std::array<double, 2>>& outline,
+                 const std::vector<std::array<double, 2>>& cell_corners, B b, int surface) {
+  const int k = static_cast<int>(s.input_polygons.size());
+  std::vector<int>& poly = s.input_polygons.emplace_back();
+  for (const auto& q : outline) {
+    poly.push_back(static_cast<int>(s.input_points.size()));
+    s.input_points.push_back(pl.at(q[0], q[1]));
+  }
+  s.input_polygon_surface.push_back(surface);
+  s.input_polygon_material.push_back(0);
+  for (const auto& c : cell_corners) {
+    std::vector<int>& cell = s.cells.emplace_back();
+    const double uv[4][2] = {{c[0], c[1]}, {c[0] + 1, c[1]}, {c[0] + 1, c[1] + 1}, {c[0], c[1] + 1}};
+    Rgb sum{};
+    for (const auto& q : uv) {
+      cell.push_back(static_cast<int>(s.points.size()));
+      s.points.push_back(pl.at(q[0], q[1]));
+      s.point_radiosity.push_back(b(q[0], q[1]));
+      sum = sum + b(q[0], q[1]);
+    }
+    s.cell_radiosity.push_back(sum / 4);
+    s.cell_reflectance.push_back({0.5, 0.5, 0.5});
+    s.cell_emission.push_back({0, 0, 0});
+    s.cell_surface.push_back(surface);
+    s.cell_input_polygon.push_back(k);
+  }
+  while (s.surface_names.size() <= static_cast<std::size_t>(surface))
+    s.surface_names.push_back("s" + std::to_string(s.surface_names.size()));
+}
+
+// Polygon 0: an L of three unit cells on a tilted plane, values varying per corner;
+// polygon 1: a unit square elsewhere on the same plane; polygon 2: wholly hidden (no cells).
+BakedSolution l_shape_solution() {
+  BakedSolution s;
+  const Plane pl = tilted_plane();
+  auto vary = [](double u, double v) { return Rgb{1 + u + 3 * v, 2 + u * v, 0.5 + 0.25 * u}; };
+  add_polygon(s, pl, {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, {{0, 0}, {1, 0}, {0, 1}}, vary, 0);
+  add_polygon(s, pl, {{5, 0}, {6, 0}, {6, 1}, {5, 1}}, {{5, 0}}, [](double u, double v) { return Rgb{u, v, 7}; }, 1);
+  add_polygon(s, pl, {{8, 0}, {9, 0}, {9, 1}}, {}, vary, 1);
+  return s;
+}
+
+// The 3-D point of texel-space position (X, Y) on chart `c`'s plane (inverse of uv).
+Vec3 chart_point(const Lightmap& lm, const LightmapChart& c, double X, double Y) {
+  const double u = X / lm.image.width, v = Y / lm.image.height;
+  return c.origin + c.u_axis * (u / dot(c.u_axis, c.u_axis)) + c.v_axis * (v / dot(c.v_axis, c.v_axis));
+}
+
+bool in_rect(const LightmapChart& c, int col, int row) {
+  return col >= c.x && col < c.x + c.width && row >= c.y && row < c.y + c.height;
+}
+
+Rgb texel_value(const Image& im, int col, int row) {
+  const std::size_t p = static_cast<std::size_t>(row) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(col);
+  return {im.rgb[p * 3], im.rgb[p * 3 + 1], im.rgb[p * 3 + 2]};
+}
+
+// (a) Every texel whose centre lies on a cell holds displayed_radiosity / pi there, and
+// has coverage 1; every other texel coverage 0.
+TEST(Lightmap, InsideTexelsHoldWhatThePictureShows) {
+  const BakedSolution s = l_shape_solution();
+  const Plane pl = tilted_plane();
+  LightmapOptions o;
+  o.texel_size = 0.05;  // 20 texels per unit cell
+  const Lightmap lm = build_lightmap(s, o);
+  int checked = 0;
+  for (std::size_t k = 0; k < 2; ++k) {
+    const LightmapChart& c = lm.charts[k];
+    for (int row = c.y; row < c.y + c.height; ++row)
+      for (int col = c.x; col < c.x + c.width; ++col) {
+        const Vec3 p = chart_point(lm, c, col + 0.5, row + 0.5);
+        const double u = dot(p - pl.o, pl.a), v = dot(p - pl.o, pl.b);
+        ASSERT_NEAR(dot(p - pl.o, cross(pl.a, pl.b)), 0, 1e-9);  // on the plane
+        // The cell whose square holds the centre (away from its edges by 1e-6: there the
+        // texel may belong to either cell, with the same value on the shared edge).
+        int cell = -1;
+        bool edge = false;
+        for (std::size_t ci = 0; ci < s.cells.size(); ++ci) {
+          if (s.cell_input_polygon[ci] != static_cast<int>(k)) continue;
+          const Vec3 q0 = s.points[static_cast<std::size_t>(s.cells[ci][0])];
+          const double u0 = dot(q0 - pl.o, pl.a), v0 = dot(q0 - pl.o, pl.b);
+          const double du = u - u0, dv = v - v0;
+          if (du > 1e-6 && du < 1 - 1e-6 && dv > 1e-6 && dv < 1 - 1e-6) cell = static_cast<int>(ci);
+          else if (du > -1e-6 && du < 1 + 1e-6 && dv > -1e-6 && dv < 1 + 1e-6) edge = true;
+        }
+        const std::size_t t = static_cast<std::size_t>(row) * static_cast<std::size_t>(lm.image.width) + static_cast<std::size_t>(col);
+        if (edge && cell < 0) continue;
+        ASSERT_EQ(lm.image.coverage[t], cell >= 0 ? 1 : 0) << k << " " << col << "," << row;
+        if (cell < 0) continue;
+        const Rgb want = displayed_radiosity(s, static_cast<std::size_t>(cell), p) / kPi;
+        const Rgb got = texel_value(lm.image, col, row);
+        // Float storage: half an ulp of float, 6e-8 relative; 2e-7 leaves room for the
+        // different rounding of the two barycentric computations.
+        EXPECT_NEAR(got.r, want.r, 2e-7 * std::abs(want.r) + 1e-12);
+        EXPECT_NEAR(got.g, want.g, 2e-7 * std::abs(want.g) + 1e-12);
+        EXPECT_NEAR(got.b, want.b, 2e-7 * std::abs(want.b) + 1e-12);
+        ++checked;
+      }
+  }
+  // 4 cells of 20 x 20 texels; the centres 1e-6 from an edge are few.
+  EXPECT_GT(checked, 4 * 20 * 20 * 9 / 10);
+  // Outside every chart's rectangle nothing is written.
+  for (int row = 0; row < lm.image.height; ++row)
+    for (int col = 0; col < lm.image.width; ++col) {
+      bool any = false;
+      for (const LightmapChart& c : lm.charts) any = any || (c.width > 0 && in_rect(c, col, row));
+      if (!any) {
+        const Rgb v = texel_value(lm.image, col, row);
+        ASSERT_EQ(v.r + v.g + v.b, 0.0) << col << "," << row;
+      }
+    }
+}
+
+// Two adjacent squares of one plane at 1 and 1000: neither chart's rectangle (with its
+// gutter) holds anything of the other, and a 2x2 box downsample (mip level 1) of every
+// block that holds a texel of a chart is that chart's value alone: the block reaches at
+// most one texel beyond it, into its own gutter.
+TEST(Lightmap, NoBleedingAcrossChartsAlsoAfterADownsample) {
+  for (int padding : {1, 2, 3}) {
+    BakedSolution s;
+    const Plane pl{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    for (int i = 0; i < 6; ++i) {
+      const double val = i % 2 == 0 ? 1 : 1000;
+      const double u0 = i;
+      add_polygon(s, pl, {{u0, 0}, {u0 + 1, 0}, {u0 + 1, 1}, {u0, 1}}, {{u0, 0}},
+                  [val](double, double) { return Rgb{val, val, val}; }, i % 2);
+    }
+    LightmapOptions o;
+    o.padding = padding;
+    o.resolution = 64;
+    const Lightmap lm = build_lightmap(s, o);
+    const Image& im = lm.image;
+    for (std::size_t k = 0; k < 6; ++k) {
+      const float want = static_cast<float>((k % 2 == 0 ? 1 : 1000) / kPi);
+      const LightmapChart& c = lm.charts[k];
+      for (int row = c.y; row < c.y + c.height; ++row)
+        for (int col = c.x; col < c.x + c.width; ++col)
+          ASSERT_EQ(static_cast<float>(texel_value(im, col, row).r), want) << padding << " " << k;
+    }
+    // Mip level 1.
+    for (int row = 0; row + 1 < im.height; row += 2)
+      for (int col = 0; col + 1 < im.width; col += 2) {
+        int owner = -1;
+        double sum = 0;
+        for (int dy = 0; dy < 2; ++dy)
+          for (int dx = 0; dx < 2; ++dx) {
+            const std::size_t t = static_cast<std::size_t>(row + dy) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(col + dx);
+            sum += im.rgb[t * 3];
+            if (!im.coverage[t]) continue;
+            for (std::size_t k = 0; k < 6; ++k)
+              if (in_rect(lm.charts[k], col + dx, row + dy)) owner = static_cast<int>(k);
+          }
+        if (owner < 0) continue;
+        const double want = (owner % 2 == 0 ? 1 : 1000) / kPi;
+        EXPECT_NEAR(sum / 4, want, 1e-6 * want) << padding << " " << col << "," << row;
+      }
+  }
+}
+
+// (c) Each corner's UV lands inside its chart's inner rectangle and the atlas, maps back to
+// the corner, and the chart is the polygon undistorted and unmirrored: its UV outline (v
+// down, seen with v up) has the polygon's area over texel_size^2, counter-clockwise.
+TEST(Lightmap, CornerUvsLandOnTheirChartAndMapBack) {
+  const BakedSolution s = l_shape_solution();
+  for (double texel : {0.0, 0.037}) {
+    LightmapOptions o;
+    o.texel_size = texel;
+    o.padding = 2;
+    const Lightmap lm = build_lightmap(s, o);
+    const double t = lm.texel_size;
+    ASSERT_GT(t, 0);
+    if (texel > 0) {
+      EXPECT_EQ(t, texel);
+    }
+    for (std::size_t k = 0; k < 2; ++k) {
+      const LightmapChart& c = lm.charts[k];
+      const auto& uvs = lm.polygon_uv[k];
+      ASSERT_EQ(uvs.size(), s.input_polygons[k].size());
+      double area2 = 0;
+      for (std::size_t i = 0; i < uvs.size(); ++i) {
+        const double X = uvs[i][0] * lm.image.width, Y = uvs[i][1] * lm.image.height;
+        EXPECT_GE(uvs[i][0], 0);
+        EXPECT_LE(uvs[i][0], 1);
+        EXPECT_GE(uvs[i][1], 0);
+        EXPECT_LE(uvs[i][1], 1);
+        // Inside the inner rectangle (1e-9 texels for rounding).
+        EXPECT_GE(X, c.x + o.padding - 1e-9);
+        EXPECT_LE(X, c.x + c.width - o.padding + 1e-9);
+        EXPECT_GE(Y, c.y + o.padding - 1e-9);
+        EXPECT_LE(Y, c.y + c.height - o.padding + 1e-9);
+        const Vec3 corner = s.input_points[static_cast<std::size_t>(s.input_polygons[k][i])];
+        EXPECT_LT(length(chart_point(lm, c, X, Y) - corner), 0.5 * t);
+        const auto uv = lightmap_uv(s, lm, static_cast<int>(k), corner);
+        EXPECT_DOUBLE_EQ(uv[0], uvs[i][0]);
+        EXPECT_DOUBLE_EQ(uv[1], uvs[i][1]);
+        const auto& n = uvs[(i + 1) % uvs.size()];
+        area2 += X * (-n[1] * lm.image.height) - n[0] * lm.image.width * (-Y);
+      }
+      const double want = k == 0 ? 3.0 : 1.0;  // the L's three cells, the square
+      EXPECT_NEAR(area2 / 2 * t * t, want, 1e-9 * want) << k;
+    }
+    // The hidden polygon: no chart.
+    EXPECT_TRUE(lm.polygon_uv[2].empty());
+    EXPECT_EQ(lm.charts[2].width, 0);
+    EXPECT_THROW(lightmap_uv(s, lm, 2, s.input_points.back()), std::runtime_error);
+    EXPECT_THROW(lightmap_uv(s, lm, 3, s.input_points.back()), std::out_of_range);
+  }
+}
+
+// (d) No two charts' rectangles (gutters included) overlap, and all lie in the atlas; the
+// atlas is `resolution` wide and at most that tall when texel_size is chosen.
+TEST(Lightmap, ChartRectanglesDoNotOverlap) {
+  BakedSolution s;
+  const Plane pl{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  // Squares of many sizes (1 cell each, scaled by placing them far apart on one plane).
+  for (int i = 0; i < 40; ++i) {
+    const double u0 = 3.0 * i;
+    add_polygon(s, pl, {{u0, 0}, {u0 + 1, 0}, {u0 + 1, 1}, {u0, 1}}, {{u0, 0}},
+                [](double, double) { return Rgb{1, 1, 1}; }, 0);
+    // Stretch every other one: long thin charts.
+    if (i % 2) s.input_points[s.input_points.size() - 2].x += 4, s.input_points[s.input_points.size() - 3].x += 4;
+  }
+  for (int res : {64, 256}) {
+    LightmapOptions o;
+    o.resolution = res;
+    o.padding = 2;
+    const Lightmap lm = build_lightmap(s, o);
+    EXPECT_EQ(lm.image.width, res);
+    EXPECT_LE(lm.image.height, res);
+    for (std::size_t a = 0; a < lm.charts.size(); ++a) {
+      const LightmapChart& A = lm.charts[a];
+      ASSERT_GT(A.width, 2 * o.padding);
+      EXPECT_GE(A.x, 0);
+      EXPECT_GE(A.y, 0);
+      EXPECT_LE(A.x + A.width, lm.image.width);
+      EXPECT_LE(A.y + A.height, lm.image.height);
+      for (std::size_t b = a + 1; b < lm.charts.size(); ++b) {
+        const LightmapChart& B = lm.charts[b];
+        const bool apart = A.x + A.width <= B.x || B.x + B.width <= A.x || A.y + A.height <= B.y ||
+                           B.y + B.height <= A.y;
+        EXPECT_TRUE(apart) << a << " " << b;
+      }
+    }
+  }
+}
+
+// (e) Errors.
+TEST(Lightmap, RefusesBadInputAndOptions) {
+  const BakedSolution good = l_shape_solution();
+  BakedSolution none = good;
+  none.input_polygons.clear();
+  none.input_points.clear();
+  none.cell_input_polygon.clear();
+  EXPECT_THROW(build_lightmap(none, {}), std::runtime_error);
+  LightmapOptions o;
+  o.padding = 0;
+  EXPECT_THROW(build_lightmap(good, o), std::runtime_error);
+  o = {};
+  for (double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+    o.texel_size = bad;
+    EXPECT_THROW(build_lightmap(good, o), std::runtime_error) << bad;
+  }
+  o = {};
+  o.texel_size = 1e-6;  // 10^12 texels
+  EXPECT_THROW(build_lightmap(good, o), std::runtime_error);
+  o = {};
+  o.resolution = 0;
+  EXPECT_THROW(build_lightmap(good, o), std::runtime_error);
+  BakedSolution bad_index = good;
+  bad_index.cell_input_polygon[0] = 7;
+  EXPECT_THROW(build_lightmap(bad_index, {}), std::runtime_error);
+  try {
+    build_lightmap(none, {});
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no input mesh"), std::string::npos) << e.what();
+  }
+}
+
+double polygon_area(const std::vector<Vec3>& p) {
+  Vec3 n{};
+  for (std::size_t i = 0; i < p.size(); ++i) n = n + cross(p[i], p[(i + 1) % p.size()]);
+  return length(n) / 2;
+}
+
+// The bundled Cornell box, baked coarsely (140 mm patches, 35 mm elements). Per surface,
+// the mean of the texels on cells equals the area-weighted mean cell radiosity / pi.
+TEST(Lightmap, CornellBoxSurfaceMeansMatchTheCells) {
+  const meshing::Scene scene =
+      meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
+  meshing::MeshingOptions mo;
+  mo.patch_size = 140;
+  mo.element_size = 35;
+  const meshing::Hierarchy h = meshing::build_hierarchy(scene, mo);
+  const BakedSolution s = make_baked_solution(scene, h, solver::solve(scene, h, solver::SolverSettings{}), {});
+  for (int res : {1024, 2048}) {
+    LightmapOptions o;
+    o.resolution = res;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Lightmap lm = build_lightmap(s, o);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double chart_area = 0, rect_texels = 0;
+    for (std::size_t k = 0; k < s.input_polygons.size(); ++k) {
+      if (lm.charts[k].width == 0) continue;
+      std::vector<Vec3> pts;
+      for (int i : s.input_polygons[k]) pts.push_back(s.input_points[static_cast<std::size_t>(i)]);
+      chart_area += polygon_area(pts);
+      rect_texels += double(lm.charts[k].width) * lm.charts[k].height;
+    }
+    const double atlas = double(lm.image.width) * lm.image.height;
+    std::printf("cornell_box at %d: %dx%d, texel %.4g mm, %.3f s, fill %.3f (charts), %.3f (rectangles)\n",
+                res, lm.image.width, lm.image.height, lm.texel_size, seconds,
+                chart_area / (lm.texel_size * lm.texel_size) / atlas, rect_texels / atlas);
+    EXPECT_EQ(lm.image.width, res);
+    EXPECT_LE(lm.image.height, res);
+    // The packer should not waste half the atlas (measured 0.75..0.76 of it on charts).
+    EXPECT_GT(chart_area / (lm.texel_size * lm.texel_size) / atlas, 0.6);
+
+    // Texel means per surface (texels on cells only) against the cells' area-weighted mean.
+    std::map<int, std::array<double, 4>> texel_sum, cell_sum;  // r, g, b, weight
+    for (std::size_t k = 0; k < s.input_polygons.size(); ++k) {
+      const LightmapChart& c = lm.charts[k];
+      const int surface = s.input_polygon_surface[k];
+      for (int row = c.y; row < c.y + c.height; ++row)
+        for (int col = c.x; col < c.x + c.width; ++col) {
+          const std::size_t t = static_cast<std::size_t>(row) * static_cast<std::size_t>(lm.image.width) + static_cast<std::size_t>(col);
+          if (!lm.image.coverage[t]) continue;
+          auto& a = texel_sum[surface];
+          for (int ch = 0; ch < 3; ++ch) a[static_cast<std::size_t>(ch)] += lm.image.rgb[t * 3 + static_cast<std::size_t>(ch)];
+          a[3] += 1;
+        }
+    }
+    for (std::size_t ci = 0; ci < s.cells.size(); ++ci) {
+      std::vector<Vec3> pts;
+      for (int i : s.cells[ci]) pts.push_back(s.points[static_cast<std::size_t>(i)]);
+      const double a = polygon_area(pts);
+      auto& acc = cell_sum[s.cell_surface[ci]];
+      const Rgb& b = s.cell_radiosity[ci];
+      acc[0] += a * b.r / kPi, acc[1] += a * b.g / kPi, acc[2] += a * b.b / kPi, acc[3] += a;
+    }
+    ASSERT_EQ(texel_sum.size(), cell_sum.size());
+    for (const auto& [surface, c] : cell_sum) {
+      const auto& tx = texel_sum.at(surface);
+      // Texel count against the seen area: the outline's texels, half in and half out,
+      // are about perimeter / texel of them, so the counts agree within a few per cent.
+      EXPECT_NEAR(tx[3] * lm.texel_size * lm.texel_size, c[3], 0.03 * c[3]) << s.surface_names[static_cast<std::size_t>(surface)];
+      for (std::size_t ch = 0; ch < 3; ++ch) {
+        const double want = c[ch] / c[3], got = tx[ch] / tx[3];
+        EXPECT_NEAR(got, want, 0.01 * want) << s.surface_names[static_cast<std::size_t>(surface)] << " channel " << ch
+                                            << " at " << res;
+      }
+    }
+
+    if (res == 1024) {
+      // Written and read back: the EXR holds the texels exactly.
+      test::TempDir dir;
+      const double scale = solution_exposure_scale(s);
+      write_lightmap(lm, dir / "lm.exr", scale);
+      write_lightmap(lm, dir / "lm.png", scale);
+      EXPECT_EQ(dir.entries(), (std::vector<std::string>{"lm.exr", "lm.png"}));
+      auto in = OIIO::ImageInput::open((dir / "lm.exr").string());
+      ASSERT_TRUE(in);
+      ASSERT_EQ(in->spec().width, lm.image.width);
+      ASSERT_EQ(in->spec().height, lm.image.height);
+      std::vector<float> px(lm.image.rgb.size());
+      ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data()));
+      EXPECT_EQ(px, lm.image.rgb);
+      if (const char* out = std::getenv("RAD_LIGHTMAP_PNG")) write_lightmap(lm, out, scale);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace rad::viewer
