@@ -357,7 +357,16 @@ TEST(Lightmap, CornellBoxSurfaceMeansMatchTheCells) {
     EXPECT_GT(chart_area / (lm.texel_size * lm.texel_size) / atlas, 0.6);
 
     // Texel means per surface (texels on cells only) against the cells' area-weighted mean.
-    std::map<int, std::array<double, 4>> texel_sum, cell_sum;  // r, g, b, weight
+    std::map<int, std::array<double, 4>> texel_sum, cell_sum, shown_sum;  // r, g, b, weight
+    std::map<int, std::array<double, 2>> outline;  // perimeter, area of a surface's polygons
+    for (std::size_t k = 0; k < s.input_polygons.size(); ++k) {
+      if (lm.charts[k].width == 0) continue;
+      std::vector<Vec3> pts;
+      for (int i : s.input_polygons[k]) pts.push_back(s.input_points[static_cast<std::size_t>(i)]);
+      auto& ol = outline[s.input_polygon_surface[k]];
+      for (std::size_t i = 0; i < pts.size(); ++i) ol[0] += length(pts[(i + 1) % pts.size()] - pts[i]);
+      ol[1] += polygon_area(pts);
+    }
     for (std::size_t k = 0; k < s.input_polygons.size(); ++k) {
       const LightmapChart& c = lm.charts[k];
       const int surface = s.input_polygon_surface[k];
@@ -377,6 +386,18 @@ TEST(Lightmap, CornellBoxSurfaceMeansMatchTheCells) {
       auto& acc = cell_sum[s.cell_surface[ci]];
       const Rgb& b = s.cell_radiosity[ci];
       acc[0] += a * b.r / kPi, acc[1] += a * b.g / kPi, acc[2] += a * b.b / kPi, acc[3] += a;
+      // The displayed field's exact integral: linear on each triangle, so its mean there
+      // is the mean of the corners' values.
+      auto& shown = shown_sum[s.cell_surface[ci]];
+      for (const auto& tr : cell_triangles(s, ci)) {
+        const Vec3 &p0 = s.points[static_cast<std::size_t>(tr[0])], &p1 = s.points[static_cast<std::size_t>(tr[1])],
+                   &p2 = s.points[static_cast<std::size_t>(tr[2])];
+        const double ta = length(cross(p1 - p0, p2 - p0)) / 2;
+        const Rgb m = (s.point_radiosity[static_cast<std::size_t>(tr[0])] + s.point_radiosity[static_cast<std::size_t>(tr[1])] +
+                       s.point_radiosity[static_cast<std::size_t>(tr[2])]) /
+                      (3 * kPi);
+        shown[0] += ta * m.r, shown[1] += ta * m.g, shown[2] += ta * m.b, shown[3] += ta;
+      }
     }
     ASSERT_EQ(texel_sum.size(), cell_sum.size());
     for (const auto& [surface, c] : cell_sum) {
@@ -384,10 +405,24 @@ TEST(Lightmap, CornellBoxSurfaceMeansMatchTheCells) {
       // Texel count against the seen area: the outline's texels, half in and half out,
       // are about perimeter / texel of them, so the counts agree within a few per cent.
       EXPECT_NEAR(tx[3] * lm.texel_size * lm.texel_size, c[3], 0.03 * c[3]) << s.surface_names[static_cast<std::size_t>(surface)];
+      const auto& sh = shown_sum.at(surface);
       for (std::size_t ch = 0; ch < 3; ++ch) {
-        const double want = c[ch] / c[3], got = tx[ch] / tx[3];
+        const double want = c[ch] / c[3], got = tx[ch] / tx[3], shown = sh[ch] / sh[3];
+        // Against the cells' values: the displayed field interpolates the display mesh's
+        // vertex values, whose mean differs from the cells' by the reconstruction, not by
+        // the texels (measured up to 0.69% on ceiling_3 beside the light at 1024 and
+        // 0.68% at 2048): the 1% asked of a lightmap.
         EXPECT_NEAR(got, want, 0.01 * want) << s.surface_names[static_cast<std::size_t>(surface)] << " channel " << ch
                                             << " at " << res;
+        // Against the displayed field's exact mean: only the sampling at texel centres is
+        // left. Interior texels average it to second order; the band of texels along the
+        // outline, half a texel wide in or out, carries the first-order error: at most
+        // (texel / 2) x perimeter / area times the field's relative departure from its
+        // mean there, taken as 1 (measured 0.15% on the walls at 1024 against a bound of
+        // 0.56%, 0.086% at 2048).
+        const double band = 0.5 * lm.texel_size * outline[surface][0] / outline[surface][1];
+        EXPECT_NEAR(got, shown, band * shown) << s.surface_names[static_cast<std::size_t>(surface)] << " channel " << ch
+                                              << " at " << res;
       }
     }
 
@@ -407,6 +442,54 @@ TEST(Lightmap, CornellBoxSurfaceMeansMatchTheCells) {
       EXPECT_EQ(px, lm.image.rgb);
       if (const char* out = std::getenv("RAD_LIGHTMAP_PNG")) write_lightmap(lm, out, scale);
     }
+  }
+}
+
+// The bundled room (38 input polygons, some wholly hidden: table legs' feet), meshed
+// coarsely with no solve (the atlas depends only on the geometry and on which polygons
+// have cells): the charts fill most of the atlas, no two overlap, the hidden ones have none.
+TEST(Lightmap, RoomAtlasIsFilledAndHiddenPolygonsHaveNoChart) {
+  const meshing::Scene scene = meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/room/room.toml");
+  meshing::MeshingOptions mo;
+  mo.patch_size = 1.0;
+  mo.element_size = 0.25;
+  const meshing::Hierarchy h = meshing::build_hierarchy(scene, mo);
+  solver::Solution sol;
+  sol.radiosity.assign(h.elements.size(), Rgb{1, 1, 1});
+  const BakedSolution s = make_baked_solution(scene, h, sol, {});
+  std::vector<int> cells_per_polygon(s.input_polygons.size(), 0);
+  for (int k : s.cell_input_polygon) ++cells_per_polygon[static_cast<std::size_t>(k)];
+  for (int res : {1024, 2048}) {
+    LightmapOptions o;
+    o.resolution = res;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Lightmap lm = build_lightmap(s, o);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double chart_area = 0, rect_texels = 0;
+    int charts = 0;
+    for (std::size_t k = 0; k < s.input_polygons.size(); ++k) {
+      EXPECT_EQ(lm.charts[k].width > 0, cells_per_polygon[k] > 0) << k;
+      EXPECT_EQ(lm.polygon_uv[k].empty(), cells_per_polygon[k] == 0) << k;
+      if (lm.charts[k].width == 0) continue;
+      ++charts;
+      std::vector<Vec3> pts;
+      for (int i : s.input_polygons[k]) pts.push_back(s.input_points[static_cast<std::size_t>(i)]);
+      chart_area += polygon_area(pts);
+      rect_texels += double(lm.charts[k].width) * lm.charts[k].height;
+      for (std::size_t b = 0; b < k; ++b) {
+        const LightmapChart &A = lm.charts[k], &B = lm.charts[b];
+        if (B.width == 0) continue;
+        EXPECT_TRUE(A.x + A.width <= B.x || B.x + B.width <= A.x || A.y + A.height <= B.y || B.y + B.height <= A.y);
+      }
+    }
+    const double atlas = double(lm.image.width) * lm.image.height;
+    const double fill = chart_area / (lm.texel_size * lm.texel_size) / atlas;
+    std::printf("room at %d: %d charts of %zu, %dx%d, texel %.4g m, %.3f s, fill %.3f (charts), %.3f (rectangles)\n",
+                res, charts, s.input_polygons.size(), lm.image.width, lm.image.height, lm.texel_size, seconds, fill,
+                rect_texels / atlas);
+    EXPECT_EQ(lm.image.width, res);
+    EXPECT_LE(lm.image.height, res);
+    EXPECT_GT(fill, 0.6);  // measured 0.8
   }
 }
 
