@@ -323,16 +323,110 @@ double polygon_area(const std::vector<Vec3>& p) {
   return length(n) / 2;
 }
 
-// The bundled Cornell box, baked coarsely (140 mm patches, 35 mm elements). Per surface,
-// the mean of the texels on cells equals the area-weighted mean cell radiosity / pi.
+// The bundled Cornell box, baked coarsely (140 mm patches, 35 mm elements).
+const BakedSolution& cornell_bake() {
+  static const BakedSolution s = [] {
+    const meshing::Scene scene =
+        meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
+    meshing::MeshingOptions mo;
+    mo.patch_size = 140;
+    mo.element_size = 35;
+    const meshing::Hierarchy h = meshing::build_hierarchy(scene, mo);
+    return make_baked_solution(scene, h, solver::solve(scene, h, solver::SolverSettings{}), {});
+  }();
+  return s;
+}
+
+// Bilinear lookup at uv, texel centres at (i + 0.5) / width, clamped at the image's edge:
+// what a GPU's linear filter returns.
+Rgb bilinear(const Image& im, const std::array<double, 2>& uv) {
+  const double X = uv[0] * im.width - 0.5, Y = uv[1] * im.height - 0.5;
+  const int x0 = static_cast<int>(std::floor(X)), y0 = static_cast<int>(std::floor(Y));
+  const double fx = X - x0, fy = Y - y0;
+  Rgb out{};
+  for (int dy = 0; dy < 2; ++dy)
+    for (int dx = 0; dx < 2; ++dx) {
+      const int cx = std::clamp(x0 + dx, 0, im.width - 1), cy = std::clamp(y0 + dy, 0, im.height - 1);
+      out = out + texel_value(im, cx, cy) * ((dx ? fx : 1 - fx) * (dy ? fy : 1 - fy));
+    }
+  return out;
+}
+
+// The steepest change of the displayed field (largest channel, per scene unit) over cell c's
+// triangles and those of the cells of its polygon that share a point with it.
+double local_gradient(const BakedSolution& s, std::size_t c) {
+  double g = 0;
+  auto tri_gradient = [&](const std::array<int, 3>& t) {
+    const Vec3 a = s.points[static_cast<std::size_t>(t[0])], b = s.points[static_cast<std::size_t>(t[1])],
+               d = s.points[static_cast<std::size_t>(t[2])];
+    const Vec3 e1 = normalized(b - a), n = normalized(cross(b - a, d - a)), e2 = cross(n, e1);
+    const double x1 = dot(b - a, e1), x2 = dot(d - a, e1), y2 = dot(d - a, e2);  // y1 = 0
+    const Rgb va = s.point_radiosity[static_cast<std::size_t>(t[0])], vb = s.point_radiosity[static_cast<std::size_t>(t[1])],
+              vd = s.point_radiosity[static_cast<std::size_t>(t[2])];
+    double worst = 0;
+    const double dv[3][2] = {{vb.r - va.r, vd.r - va.r}, {vb.g - va.g, vd.g - va.g}, {vb.b - va.b, vd.b - va.b}};
+    for (const auto& v : dv) {
+      const double gx = v[0] / x1, gy = (v[1] - gx * x2) / y2;
+      worst = std::max(worst, std::hypot(gx, gy) / kPi);
+    }
+    return worst;
+  };
+  std::set<int> mine(s.cells[c].begin(), s.cells[c].end());
+  for (std::size_t o = 0; o < s.cells.size(); ++o) {
+    if (s.cell_input_polygon[o] != s.cell_input_polygon[c]) continue;
+    bool touches = o == c;
+    for (int v : s.cells[o]) touches = touches || mine.count(v) > 0;
+    if (!touches) continue;
+    for (const auto& t : cell_triangles(s, o)) g = std::max(g, tri_gradient(t));
+  }
+  return g;
+}
+
+// What a textured render shows: the lightmap sampled bilinearly at points of every cell,
+// its corners and edges included (the outline and the contacts with the blocks, where
+// texels are partly covered), against displayed_radiosity / pi there. Bilinear filtering
+// of a linear field from its samples is exact; it errs where the four texels straddle a
+// cell boundary (the gradient changes) or reach into the gutter or a hidden part, whose
+// texels repeat their neighbours about a texel further in. Either way about the field's
+// change over a texel or two: the bound is 3 texels x the steepest gradient of the cell
+// and its neighbours (measured worst: 0.0095 where the floor's field falls 0.01 a mm at a
+// block's foot, 0.77 mm texels, bound 0.023). With the gutter left black the outline's
+// lookups would be off by a quarter to a half of the value.
+TEST(Lightmap, BilinearLookupsShowThePictureUpToTheEdges) {
+  const BakedSolution& s = cornell_bake();
+  LightmapOptions o;
+  o.resolution = 2048;
+  const Lightmap lm = build_lightmap(s, o);
+  int checked = 0;
+  for (std::size_t c = 0; c < s.cells.size(); ++c) {
+    const int k = s.cell_input_polygon[c];
+    const auto& cell = s.cells[c];
+    const double bound = 3 * lm.texel_size * local_gradient(s, c);
+    for (std::size_t i = 0; i < cell.size(); ++i) {
+      const Vec3 a = s.points[static_cast<std::size_t>(cell[i])];
+      const Vec3 b = s.points[static_cast<std::size_t>(cell[(i + 1) % cell.size()])];
+      const Vec3 m = s.points[static_cast<std::size_t>(cell[(i + 2) % cell.size()])];
+      for (double f : {0.0, 0.25, 0.5, 0.75}) {
+        for (double g : {0.0, 0.3}) {  // on the edge, and towards the next corner
+          const Vec3 p = (a * (1 - f) + b * f) * (1 - g) + m * g;
+          const Rgb want = displayed_radiosity(s, c, p) / kPi;
+          const Rgb got = bilinear(lm.image, lightmap_uv(s, lm, k, p));
+          const double tol = bound + 1e-6 * std::max({want.r, want.g, want.b});  // + float storage
+          ASSERT_NEAR(got.r, want.r, tol) << s.surface_names[static_cast<std::size_t>(s.cell_surface[c])] << " cell " << c;
+          ASSERT_NEAR(got.g, want.g, tol) << s.surface_names[static_cast<std::size_t>(s.cell_surface[c])] << " cell " << c;
+          ASSERT_NEAR(got.b, want.b, tol) << s.surface_names[static_cast<std::size_t>(s.cell_surface[c])] << " cell " << c;
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 1000);
+}
+
+// Per surface, the mean of the texels on cells equals the area-weighted mean cell
+// radiosity / pi.
 TEST(Lightmap, CornellBoxSurfaceMeansMatchTheCells) {
-  const meshing::Scene scene =
-      meshing::load_scene(std::string(RAD_SOURCE_DIR) + "/data/cornell_box/cornell_box.toml");
-  meshing::MeshingOptions mo;
-  mo.patch_size = 140;
-  mo.element_size = 35;
-  const meshing::Hierarchy h = meshing::build_hierarchy(scene, mo);
-  const BakedSolution s = make_baked_solution(scene, h, solver::solve(scene, h, solver::SolverSettings{}), {});
+  const BakedSolution& s = cornell_bake();
   for (int res : {1024, 2048}) {
     LightmapOptions o;
     o.resolution = res;
