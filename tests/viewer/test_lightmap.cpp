@@ -152,12 +152,11 @@ TEST(Lightmap, InsideTexelsHoldWhatThePictureShows) {
     }
 }
 
-// Two adjacent squares of one plane at 1 and 1000: neither chart's rectangle (with its
-// gutter) holds anything of the other, and a 2x2 box downsample (mip level 1) of every
-// block that holds a texel of a chart is that chart's value alone: the block reaches at
-// most one texel beyond it, into its own gutter.
+// Six adjacent squares of one plane, alternately at 1 and 1000: no chart's rectangle (with
+// its gutter) holds anything of another, and a box downsample (a mip level) of every block
+// that holds a texel of a chart is that chart's value alone, as far as the gutter reaches.
 TEST(Lightmap, NoBleedingAcrossChartsAlsoAfterADownsample) {
-  for (int padding : {1, 2, 3}) {
+  for (int padding : {1, 2, 3, 7}) {
     BakedSolution s;
     const Plane pl{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
     for (int i = 0; i < 6; ++i) {
@@ -178,23 +177,31 @@ TEST(Lightmap, NoBleedingAcrossChartsAlsoAfterADownsample) {
         for (int col = c.x; col < c.x + c.width; ++col)
           ASSERT_EQ(static_cast<float>(texel_value(im, col, row).r), want) << padding << " " << k;
     }
-    // Mip level 1.
-    for (int row = 0; row + 1 < im.height; row += 2)
-      for (int col = 0; col + 1 < im.width; col += 2) {
-        int owner = -1;
-        double sum = 0;
-        for (int dy = 0; dy < 2; ++dy)
-          for (int dx = 0; dx < 2; ++dx) {
-            const std::size_t t = static_cast<std::size_t>(row + dy) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(col + dx);
-            sum += im.rgb[t * 3];
-            if (!im.coverage[t]) continue;
-            for (std::size_t k = 0; k < 6; ++k)
-              if (in_rect(lm.charts[k], col + dx, row + dy)) owner = static_cast<int>(k);
-          }
-        if (owner < 0) continue;
-        const double want = (owner % 2 == 0 ? 1 : 1000) / kPi;
-        EXPECT_NEAR(sum / 4, want, 1e-6 * want) << padding << " " << col << "," << row;
-      }
+    // Mip level L, a box of 2^L x 2^L texels (what repeated 2x2 averaging gives): a box
+    // holding a coverage-1 texel reaches at most 2^L - 1 texels beyond it, so it stays
+    // inside the chart's gutter for every L with 2^L - 1 <= padding.
+    for (int level = 1; (1 << level) - 1 <= padding; ++level) {
+      const int n = 1 << level;
+      int boxes = 0;
+      for (int row = 0; row + n <= im.height; row += n)
+        for (int col = 0; col + n <= im.width; col += n) {
+          int owner = -1;
+          double sum = 0;
+          for (int dy = 0; dy < n; ++dy)
+            for (int dx = 0; dx < n; ++dx) {
+              const std::size_t t = static_cast<std::size_t>(row + dy) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(col + dx);
+              sum += im.rgb[t * 3];
+              if (!im.coverage[t]) continue;
+              for (std::size_t k = 0; k < 6; ++k)
+                if (in_rect(lm.charts[k], col + dx, row + dy)) owner = static_cast<int>(k);
+            }
+          if (owner < 0) continue;
+          ++boxes;
+          const double want = (owner % 2 == 0 ? 1 : 1000) / kPi;
+          EXPECT_NEAR(sum / (n * n), want, 1e-6 * want) << padding << " level " << level << " " << col << "," << row;
+        }
+      EXPECT_GT(boxes, 0);
+    }
   }
 }
 
