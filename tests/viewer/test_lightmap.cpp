@@ -541,6 +541,7 @@ TEST(Lightmap, CornellBoxSurfaceMeansMatchTheCells) {
       std::vector<float> px(lm.image.rgb.size());
       ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data()));
       EXPECT_EQ(px, lm.image.rgb);
+      // RAD_LIGHTMAP_PNG=/tmp/x.png keeps a copy to look at (charts, gutters, orientation).
       if (const char* out = std::getenv("RAD_LIGHTMAP_PNG")) write_lightmap(lm, out, scale);
     }
   }

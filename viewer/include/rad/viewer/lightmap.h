@@ -35,10 +35,10 @@ struct LightmapChart {
 
 struct Lightmap {
   /// Linear radiance L = B/pi (W/m^2/sr) per texel, row 0 at the top (as Image);
-  /// coverage is 1 for texels whose centre lies inside a chart, 0 for gutter and unused.
-  /// (Refined: coverage 1 = the centre lies inside a chart *and* in one of its cells, the
-  /// value there is exactly what the picture shows; texels of a chart whose centre falls on
-  /// a hidden part, with no cell, are filled like the gutter and have coverage 0.)
+  /// coverage is 1 for texels whose centre lies inside a chart on one of its cells (the
+  /// value is exactly what the picture shows there), 0 for the gutter, for texels of a
+  /// chart on a hidden part (no cell there; filled from the chart's texels like the
+  /// gutter) and for unused texels.
   Image image;
   /// Per input polygon (BakedSolution::input_polygons order), the UV of each of its corners,
   /// glTF convention: u to the right, v down, (0,0) the top-left corner of the image.
