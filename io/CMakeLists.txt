@@ -8,9 +8,14 @@ rad_module(io
   src/camera.cpp
   src/image_io.cpp
   src/export_ply.cpp
+  src/lightmap.cpp
   src/vtk_support.cpp)
 target_link_libraries(rad_io PUBLIC rad::solver rad::meshing rad::core
   PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonCore ${CMAKE_DL_LIBS})
+# The lightmap atlas packer: stb_rect_pack from Debian's libstb-dev (pkg-config stb).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+target_link_libraries(rad_io PRIVATE PkgConfig::STB)
 
 # OpenImageIO behind a module opened on first use (image_io.cpp): linked into the binary,
 # Debian's build would load ~260 shared libraries into every run.

@@ -17,6 +17,7 @@ rad_test(test_viewer
     test_render.cpp
     test_trace.cpp
     test_trace_vs_vtk.cpp
+    test_lightmap.cpp
   LIBS rad::viewer rad::render OpenImageIO::OpenImageIO)
 # White-box access to the VTK-free helpers of the window (view_controls.h).
 target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer/src ${PROJECT_SOURCE_DIR}/io/src)
