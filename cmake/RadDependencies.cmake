@@ -8,7 +8,7 @@ find_package(CGAL 5.5 REQUIRED CONFIG)
 find_package(OpenMesh REQUIRED CONFIG)
 find_package(embree 3.13 REQUIRED CONFIG)
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonExecutionModel IOXML
+  CommonCore CommonDataModel CommonExecutionModel CommonMisc IOXML
   RenderingCore RenderingOpenGL2 RenderingUI InteractionStyle
   ChartsCore ViewsContext2D RenderingContextOpenGL2)
 find_package(OpenImageIO REQUIRED CONFIG)

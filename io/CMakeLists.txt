@@ -9,9 +9,10 @@ rad_module(io
   src/image_io.cpp
   src/export_ply.cpp
   src/lightmap.cpp
+  src/plot_svg.cpp
   src/vtk_support.cpp)
 target_link_libraries(rad_io PUBLIC rad::solver rad::meshing rad::core
-  PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonCore ${CMAKE_DL_LIBS})
+  PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonMisc VTK::CommonCore ${CMAKE_DL_LIBS})
 # The lightmap atlas packer: stb_rect_pack from Debian's libstb-dev (pkg-config stb).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)

@@ -16,7 +16,8 @@ rad_module(solver
   src/system.cpp
   src/matrix_solvers.cpp
   src/summary.cpp
-  src/reference.cpp)
+  src/reference.cpp
+  src/bake_settings.cpp)
 target_link_libraries(rad_solver PUBLIC rad::meshing PRIVATE embree TBB::tbb Eigen3::Eigen)
 # The vectorised kernel's square roots become vector instructions only without errno.
 set_source_files_properties(src/kernel_batch.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

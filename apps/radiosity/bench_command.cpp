@@ -8,8 +8,11 @@
 //    only loads the scene, forks, collects results through a pipe and, at the very end,
 //    renders (VTK, X) and writes the reports.
 #include "bench_command.h"
+#include "commands.h"
 #include "cli_common.h"
 #include "rad/core/format.h"
+
+#include <CLI/CLI.hpp>
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -41,9 +44,10 @@
 #include "rad/solver/form_factors.h"
 #include "rad/solver/reference.h"
 #include "rad/solver/solve.h"
-#include "rad/viewer/baked_solution.h"
-#include "rad/viewer/plot.h"
-#include "rad/viewer/render.h"
+#include "rad/io/baked_solution.h"
+#include "rad/io/image.h"
+#include "rad/io/plot.h"
+#include "rad/render/trace.h"
 
 namespace fs = std::filesystem;
 
@@ -450,17 +454,17 @@ Measures measure(const Scene& scene, const Hierarchy& h, const solver::Solution&
   for (std::size_t s = 0; s < m.surface_mean.size() && s < h.hidden_area.size(); ++s) m.surface_area[s] += h.hidden_area[s];
   for (std::size_t s = 0; s < m.surface_mean.size(); ++s)
     if (m.surface_area[s] > 0) m.surface_mean[s] = m.surface_mean[s] / m.surface_area[s];
-  // Values as the .vtp and the renderer show them (viewer::make_baked_solution: the
+  // Values as the .vtp and the renderer show them (io::make_baked_solution: the
   // conforming display mesh, one value per vertex and shading class), interpolated over
   // the triangles the renderer draws -- second-order accurate where the piecewise-constant
   // element value is only first-order.
   solver::Solution shown = sol;
   for (std::size_t e = 0; e < h.elements.size(); ++e) shown.radiosity[e] = reflected(scene, h, sol, e);
-  const viewer::BakedSolution baked = viewer::make_baked_solution(scene, h, shown, {});
+  const io::BakedSolution baked = io::make_baked_solution(scene, h, shown, {});
   const std::vector<int> where = locate_samples(h, pts);
   m.point_value.assign(pts.position.size(), Rgb{});
   for (std::size_t i = 0; i < where.size(); ++i)
-    if (where[i] >= 0) m.point_value[i] = viewer::displayed_radiosity(baked, static_cast<std::size_t>(where[i]), pts.position[i]);
+    if (where[i] >= 0) m.point_value[i] = io::displayed_radiosity(baked, static_cast<std::size_t>(where[i]), pts.position[i]);
   return m;
 }
 
@@ -641,7 +645,7 @@ void write_vtp(const Baked& b, const Config& c, const fs::path& path) {
       {"settings.form_factors", c.method.label()},
       {"settings.solver", c.solver.label()},
   };
-  viewer::write_solution(viewer::make_baked_solution(b.scene, b.hierarchy, b.solution, meta), path);
+  io::write_solution(io::make_baked_solution(b.scene, b.hierarchy, b.solution, meta), path);
 }
 
 // ------------------------------------------------------------------ reference ----
@@ -656,7 +660,7 @@ struct Reference {
   // they put under every error figure (the error a perfect bake would still show).
   bool path = false;
   std::vector<Rgb> surface_se, point_se;
-  viewer::Image image;          // width 0: none
+  io::Image image;          // width 0: none
   std::vector<float> image_se;
   std::vector<float> image_mask;  // 1: compared; 0: the pixel sees an emitter (its E is input, exact in any bake)
   double surface_noise = std::nan(""), point_noise = std::nan(""), image_noise = std::nan("");
@@ -1024,12 +1028,12 @@ Reference get_path_reference(const BenchArgs& a, const Scene& scene, const PathS
         std::vector<float> mask(img.emitter.size());
         for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = img.emitter[k] ? 0.0f : 1.0f;
         write_floats(image, img.width, img.height, {img.rgb, img.se, mask});
-        viewer::Image vi;
+        io::Image vi;
         vi.width = img.width;
         vi.height = img.height;
         vi.rgb = img.rgb;
         vi.coverage = img.coverage;
-        viewer::write_image(vi, dir / "reference.exr", 1.0, 0.0);
+        io::write_image(vi, dir / "reference.exr", 1.0, 0.0);
         write_text(image_report, "seconds=" + g17(run_i.seconds) + "\npaths=" + std::to_string(run_i.paths) + "\n");
       }
       r.ok = 1;
@@ -1120,7 +1124,15 @@ double median_of(std::vector<double> v) {
 // Relative L2 of the picture over the pixels the mask keeps (all without one): the
 // path-traced reference leaves out the pixels that see an emitter, whose radiance E/pi is
 // input (exact in every bake) and, for a small bright lamp, would outweigh the rest.
-double image_error(const viewer::Image& a, const viewer::Image& ref, const std::vector<float>& mask) {
+// The bakes' pictures for the render metric: one ray through each pixel centre, as the
+// path-traced reference samples (render/trace.h, headless).
+io::Image pixel_centre_render(const io::BakedSolution& s, const io::RenderOptions& ro) {
+  render::TraceOptions t;
+  t.samples_per_axis = 1;
+  return render::trace_render(s, ro, t);
+}
+
+double image_error(const io::Image& a, const io::Image& ref, const std::vector<float>& mask) {
   if (a.rgb.size() != ref.rgb.size()) return std::nan("");
   double num = 0, den = 0;
   for (std::size_t i = 0; i < ref.rgb.size(); ++i) {
@@ -1208,9 +1220,9 @@ int run_bench(const BenchArgs& a) {
   if (!scene.cameras.empty()) {
     camera = scene.cameras.front();
   } else {
-    viewer::BakedSolution frame;
+    io::BakedSolution frame;
     for (const auto& poly : scene.polygons) frame.points.insert(frame.points.end(), poly.vertices.begin(), poly.vertices.end());
-    camera = viewer::default_camera(frame, 1.0);
+    camera = io::default_camera(frame, 1.0);
   }
   const PointSpec point_spec = path_ref ? (a.quick ? kPathPointsQuick : kPathPoints) : kSelfPoints;
   Reference ref;
@@ -1221,8 +1233,7 @@ int run_bench(const BenchArgs& a) {
     ps.point_samples = a.reference_point_samples > 0 ? a.reference_point_samples : (a.quick ? 64 : 1024);
     ps.image_samples = a.reference_image_samples > 0 ? a.reference_image_samples : (a.quick ? 16 : 1024);
     // The picture only where the render metric will use it (it needs X to render the bakes).
-    const char* display = std::getenv("DISPLAY");
-    ps.image_size = a.render && display && *display ? a.render_size : 0;
+    ps.image_size = a.render ? a.render_size : 0;
     ps.camera = camera;
     ref = get_path_reference(a, scene, ps, out / "reference_path");
   } else {
@@ -1260,7 +1271,7 @@ int run_bench(const BenchArgs& a) {
   const fs::path runs_dir = out / "runs";
   fs::create_directories(runs_dir);
   std::set<std::string> unavailable;  // "method" or "solver" labels that said invalid_argument
-  const bool want_render = a.render && std::getenv("DISPLAY") && *std::getenv("DISPLAY");
+  const bool want_render = a.render;  // headless (render/trace.h): no display needed
   for (std::size_t i = 0; i < rows.size(); ++i) {
     Row& row = rows[i];
     const Config& c = row.config;
@@ -1336,16 +1347,16 @@ int run_bench(const BenchArgs& a) {
     render_note = "render metric skipped: no X display (DISPLAY unset and xvfb-run not available)";
   } else {
     try {
-      viewer::RenderOptions ro;
+      io::RenderOptions ro;
       ro.width = ro.height = a.render_size;
       ro.camera = camera;
       // The path-traced picture (every path through the pixel centre, as VTK samples), or
       // a render of the fine bake.
-      const viewer::Image ref_image =
-          ref.path ? ref.image : viewer::render(viewer::read_solution(out / "reference" / "reference.vtp"), ro);
+      const io::Image ref_image =
+          ref.path ? ref.image : pixel_centre_render(io::read_solution(out / "reference" / "reference.vtp"), ro);
       for (Row& row : rows) {
         if (row.status != "ok" || !fs::exists(row.vtp)) continue;
-        row.render_error = image_error(viewer::render(viewer::read_solution(row.vtp), ro), ref_image, ref.image_mask);
+        row.render_error = image_error(pixel_centre_render(io::read_solution(row.vtp), ro), ref_image, ref.image_mask);
       }
       render_note = "render metric: camera '" + ro.camera.name + "', " + std::to_string(a.render_size) + "x" +
                     std::to_string(a.render_size);
@@ -1436,7 +1447,7 @@ int run_bench(const BenchArgs& a) {
        << (ok ? (r.result.converged ? "ok" : "not converged") : r.status) << " |\n";
   }
 
-  // speed_vs_error.png: per form-factor method, the Pareto front (the lowest point error
+  // speed_vs_error.svg: per form-factor method, the Pareto front (the lowest point error
   // reached in at most that time) over all its runs -- what the method can do at its best.
   bool plotted = false;
   if (want_render) {
@@ -1454,7 +1465,7 @@ int run_bench(const BenchArgs& a) {
         t_lo = std::min(t_lo, r.median);
         t_hi = std::max(t_hi, r.median);
       }
-    std::vector<viewer::PlotSeries> series;
+    std::vector<io::PlotSeries> series;
     // The reference's own noise: flat lines across the times swept.
     if (ref.path && t_hi > 0)
       for (const auto& [name, v] : {std::pair<std::string, double>{"reference noise, points", ref.point_noise},
@@ -1462,7 +1473,7 @@ int run_bench(const BenchArgs& a) {
         if (std::isfinite(v) && v > 0) series.push_back({name, {t_lo, t_hi}, {v, v}});
     for (auto& [name, pts] : by_method) {
       std::sort(pts.begin(), pts.end());
-      viewer::PlotSeries ps;
+      io::PlotSeries ps;
       ps.name = name;
       double best = 1e300;
       for (const auto& [t, e] : pts)
@@ -1473,26 +1484,70 @@ int run_bench(const BenchArgs& a) {
         }
       series.push_back(ps);
     }
-    viewer::PlotOptions po;
+    io::PlotOptions po;
     po.title = "Speed against error: " + fs::path(a.scene).filename().string() + " (Pareto front per method)";
     po.x_label = "time (s)";
     po.y_label = "relative L2 error of B - E";
     po.log_x = po.log_y = true;
     try {
-      viewer::write_line_plot(series, po, out / "speed_vs_error.png");
+      io::write_line_plot_svg(series, po, out / "speed_vs_error.svg");
       plotted = true;
     } catch (const std::exception& e) {
       std::cerr << "bench: plot not written: " << e.what() << "\n";
     }
   } else {
-    std::cerr << "bench: speed_vs_error.png not written (--no-render, or no display)\n";
+    std::cerr << "bench: speed_vs_error.svg not written (--no-render)\n";
   }
-  if (plotted) md << "\n![speed against error](speed_vs_error.png)\n";
+  if (plotted) md << "\n![speed against error](speed_vs_error.svg)\n";
   write_text(out / "results.md", md.str());
   std::cout << "bench: " << rows.size() << " configurations, wrote " << (out / "results.csv").string() << ", "
-            << (out / "results.md").string() << (plotted ? ", " + (out / "speed_vs_error.png").string() : "")
+            << (out / "results.md").string() << (plotted ? ", " + (out / "speed_vs_error.svg").string() : "")
             << "\n";
   return 0;
+}
+
+Command add_bench_command(CLI::App& app) {
+  auto bench_args = std::make_shared<BenchArgs>();
+  BenchArgs& bench = *bench_args;
+  auto* bench_cmd = app.add_subcommand("bench", "Sweep bake settings and report speed against error to a reference");
+  bench_cmd->add_option("scene", bench.scene, "Scene file (.toml or .obj)")->required();
+  bench_cmd->add_option("--out", bench.out, "Folder for results.csv, results.md, speed_vs_error.svg, reference/")
+      ->capture_default_str();
+  bench_cmd->add_flag("--quick", bench.quick, "A tiny sweep (CI smoke test)");
+  bench_cmd->add_option("--repeats", bench.repeats, "Timed repeats per configuration, median (default 3, --quick 1)")
+      ->check(CLI::Range(1, 100));
+  bench_cmd->add_option("--threads", bench.threads, "Solver threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  bench_cmd->add_option("--seed", bench.seed, "Seed of the bakes' sample patterns (the reference keeps its own)")
+      ->capture_default_str();
+  bench_cmd->add_option("--unit", bench.unit, "Length unit of a bare .obj")->capture_default_str();
+  bench_cmd->add_option("--patch-size", bench.patch_size, "Patch size, scene units (default: the scene's)")
+      ->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--element-sizes", bench.element_sizes, "Element sizes to sweep, scene units, e.g. 80,40,20");
+  bench_cmd->add_option("--methods", bench.methods, "Form-factor methods, e.g. raycast:16,hemicube:256");
+  bench_cmd->add_option("--solvers", bench.solvers, "Solvers and tolerances, e.g. gauss-seidel:1e-3,direct");
+  bench_cmd->add_option("--patch-sizes", bench.patch_sizes,
+                        "Patch sizes to sweep at the scene's element size, e.g. 160,40,20 (default: 2x, 1/2, 1/4 of the scene's)");
+  bench_cmd->add_option("--reference", bench.reference,
+                        "path: path-traced reference (radiosity reference); self: a fine bake of the same method")
+      ->check(CLI::IsMember({"path", "self"}))
+      ->capture_default_str();
+  bench_cmd->add_option("--reference-rel-error", bench.reference_rel_error,
+                        "Path reference: relative standard error of each surface mean (default 0.002, --quick 0.01)")
+      ->check(CLI::Range(1e-6, 0.5));
+  bench_cmd->add_option("--reference-point-samples", bench.reference_point_samples,
+                        "Path reference: paths per fixed point (default 1024, --quick 64)")
+      ->check(CLI::Range(1, 1 << 24));
+  bench_cmd->add_option("--reference-image-samples", bench.reference_image_samples,
+                        "Path reference: paths per pixel of the image metric (default 1024, --quick 16)")
+      ->check(CLI::Range(1, 1 << 20));
+  bench_cmd->add_option("--reference-factor", bench.reference_factor,
+                        "Self reference: element size = finest swept / this")->check(CLI::Range(1.0, 64.0))
+      ->capture_default_str();
+  bench_cmd->add_option("--render-size", bench.render_size, "Side of the renders compared, pixels")
+      ->check(CLI::Range(16, 4096))->capture_default_str();
+  bench_cmd->add_flag("!--no-render", bench.render, "Skip the render metric and the plot");
+
+  return {bench_cmd, [bench_args] { return run_bench(*bench_args); }};
 }
 
 }  // namespace rad::app

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "rad/core/format.h"
+#include "rad/io/image.h"
 
 namespace rad::app {
 namespace {
@@ -53,6 +54,42 @@ std::string hidden_line(const meshing::Scene& scene, const meshing::Hierarchy& h
   return "  hidden area       " + format_g(hidden * m2, 4) + " m^2 in " + std::to_string(hierarchy.hidden_pieces) +
          " pieces (" + format_g(100 * hidden / (hidden + visible), 3) +
          "% of the surface area; no elements, radiosity 0)\n";
+}
+
+void add_camera_flags(CLI::App& c, CameraFlags& f) {
+  auto* camera_opt = c.add_option("--camera", f.camera, "A camera stored in the solution, by name");
+  auto* eye_opt = c.add_option("--eye", f.eye, "Camera position X,Y,Z (scene units)");
+  auto* look_opt = c.add_option("--look-at", f.look_at, "Point looked at X,Y,Z");
+  camera_opt->excludes(eye_opt)->excludes(look_opt);
+  c.add_option("--up", f.up, "Up vector X,Y,Z")->capture_default_str();
+  c.add_option("--fov", f.fov, "Vertical field of view, degrees")->check(CLI::Range(0.01, 179.0));
+}
+
+meshing::Camera pick_camera(const CameraFlags& a, const io::BakedSolution& s, double aspect) {
+  if (!a.eye.empty() || !a.look_at.empty()) {
+    if (a.eye.empty() || a.look_at.empty()) throw CLI::ValidationError("--eye/--look-at", "give both --eye and --look-at");
+    meshing::Camera c;
+    c.name = "command line";
+    c.eye = parse_vec3("--eye", a.eye);
+    c.look_at = parse_vec3("--look-at", a.look_at);
+    c.up = parse_vec3("--up", a.up);
+    c.fov_deg = a.fov > 0 ? a.fov : 45.0;
+    return c;
+  }
+  meshing::Camera c;
+  if (!a.camera.empty()) {
+    try {
+      c = io::find_camera(s, a.camera);
+    } catch (const std::runtime_error& e) {
+      throw CLI::ValidationError("--camera", e.what());  // a name the solution lacks: bad input
+    }
+  } else if (!s.cameras.empty()) {
+    c = s.cameras.front();
+  } else {
+    c = io::default_camera(s, aspect);
+  }
+  if (a.fov > 0) c.fov_deg = a.fov;
+  return c;
 }
 
 std::atomic<bool>& cancel_flag() { return g_cancel; }

@@ -6,10 +6,15 @@
 
 #include "rad/core/csv.h"
 #include "rad/core/format.h"
+#include "rad/io/baked_solution.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
 #include "rad/meshing/vec3.h"
 #include "rad/solver/form_factor.h"
+
+namespace CLI {
+class App;
+}
 
 namespace rad::app {
 
@@ -29,6 +34,19 @@ std::string visibility_counts(const solver::RowVisibilityStats& v);
 /// block, a wall's foot inside another wall): "  hidden area       A m^2 in N pieces (F% of
 /// the scene's area; no elements, radiosity 0)\n"; empty when there are none.
 std::string hidden_line(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy);
+
+/// The camera flags render and view share: --camera NAME, or --eye/--look-at [--up] [--fov].
+struct CameraFlags {
+  std::string camera;
+  std::string eye, look_at, up = "0,1,0";
+  double fov = 0;
+};
+void add_camera_flags(CLI::App& command, CameraFlags& flags);
+
+/// The camera the flags ask for: --eye/--look-at (both, else CLI::ValidationError), else
+/// --camera by name (unknown: CLI::ValidationError listing the names: bad input), else the
+/// solution's first camera, else io::default_camera(aspect); --fov overrides the angle.
+meshing::Camera pick_camera(const CameraFlags& flags, const io::BakedSolution& solution, double aspect);
 
 /// Set by the first Ctrl-C once install_cancel_handler() ran; a second Ctrl-C kills the
 /// process as usual.

@@ -27,7 +27,7 @@
 #include "rad/meshing/probe_points.h"
 #include "rad/meshing/scene.h"
 #include "rad/solver/reference.h"
-#include "rad/viewer/render.h"
+#include "rad/io/image.h"
 
 namespace fs = std::filesystem;
 
@@ -175,7 +175,7 @@ int run(const Args& a) {
   std::optional<CancelScope> cancel_scope;
   cancel_scope.emplace();
   std::string surfaces_text, values_text;
-  std::optional<viewer::Image> image;
+  std::optional<io::Image> image;
 
   if (!a.surfaces_csv.empty()) {
     solver::ReferenceRun run;
@@ -229,7 +229,7 @@ int run(const Args& a) {
     solver::ReferenceRun run;
     const solver::ImageReference ir = tracer.image(io, stop, settings, progress, &run);
     end_stage();
-    viewer::Image im;
+    io::Image im;
     im.width = ir.width;
     im.height = ir.height;
     im.rgb = ir.rgb;
@@ -246,7 +246,7 @@ int run(const Args& a) {
   if (image) {
     const fs::path out(a.image);
     if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
-    viewer::write_image(*image, out, 1.0, 0.0);
+    io::write_image(*image, out, 1.0, 0.0);
   }
   std::cout << summary.str() << "  wrote            ";
   bool first = true;

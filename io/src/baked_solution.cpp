@@ -1,8 +1,11 @@
 #include "rad/io/baked_solution.h"
 
 #include "display_mesh.h"
+#include "rad/core/format.h"
+#include "rad/solver/form_factors.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -12,11 +15,7 @@ namespace {
 
 // %.17g round-trips every double exactly, so a report read back from a .vtp compares
 // equal to the one the solver produced.
-std::string format_number(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string format_number(double v) { return core::format_exact(v); }
 std::string format_number(int v) { return std::to_string(v); }
 std::string format_number(std::uint64_t v) { return std::to_string(v); }
 std::string format_bool(bool v) { return v ? "true" : "false"; }
@@ -47,9 +46,45 @@ void add_report(const solver::SolveReport& r, std::map<std::string, std::string>
   meta["report.nodes"] = format_number(r.nodes);
   meta["report.links_capped"] = format_bool(r.links_capped);
   meta["report.residual_seconds"] = format_number(r.residual_seconds);
+  meta["report.quadrature_tolerance"] = format_number(r.quadrature_tolerance);
+  meta["settings.ff_tolerance"] = format_number(r.quadrature_tolerance);  // the budget used
+  meta["report.matrix_bytes"] = format_number(static_cast<std::uint64_t>(r.matrix_bytes));
+  meta["report.solver"] = solver::to_string(r.solver);
+  meta["report.stop_reason"] = r.stop_reason;
+  meta["report.error_estimate"] = format_number(r.error_estimate);
+  const solver::FormFactorDiagnostics& d = r.form_factor_diagnostics;
+  meta["report.ff_max_row_sum"] = format_number(d.max_row_sum);
+  meta["report.ff_max_row_sum_deviation"] = format_number(d.max_row_sum_deviation);
+  meta["report.ff_mean_row_sum_deviation"] = format_number(d.mean_row_sum_deviation);
+  meta["report.ff_max_reciprocity_error"] = format_number(d.max_reciprocity_error);
+  meta["report.ff_weighted_reciprocity_error"] = format_number(d.weighted_reciprocity_error);
+  meta["report.ff_rays_per_second"] = format_number(d.rays_per_second);
+  meta["history"] = solver::history_csv(r.history);
 }
 
 }  // namespace
+
+std::map<std::string, std::string> bake_settings_metadata(const std::string& scene_path,
+                                                          const meshing::Scene& scene,
+                                                          const meshing::Hierarchy& hierarchy,
+                                                          const solver::SolverSettings& s) {
+  return {
+      {"scene", scene_path},
+      {"unit", scene.unit},
+      {"settings.patch_size", format_number(hierarchy.options.patch_size)},
+      {"settings.element_size", format_number(hierarchy.options.element_size)},
+      {"settings.tolerance", format_number(s.tolerance)},
+      {"settings.max_iterations", format_number(s.max_iterations)},
+      {"settings.visibility_rays", format_number(s.form_factors.visibility_rays)},
+      {"settings.visibility", solver::to_string(s.form_factors.visibility)},
+      {"settings.seed", format_number(static_cast<std::uint64_t>(s.form_factors.seed))},
+      {"settings.form_factors", solver::to_string(s.form_factors.method)},
+      {"settings.hemicube_resolution", format_number(s.form_factors.hemicube_resolution)},
+      {"settings.solver", solver::to_string(s.solver)},
+      {"settings.overshoot", format_bool(s.overshoot)},
+      {"settings.max_seconds", format_number(s.max_seconds)},
+  };
+}
 
 BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
                                   const solver::Solution& solution,

@@ -26,6 +26,7 @@
 #include <vtkWindowToImageFilter.h>
 
 #include "rad/viewer/render.h"
+#include "rad/core/format.h"
 #include "rad/io/tone_map.h"
 #include "render_support.h"
 #include "view_controls.h"
@@ -80,6 +81,14 @@ std::filesystem::path next_screenshot_path(const std::filesystem::path& folder) 
   }
 }
 
+std::string camera_flags(const meshing::Camera& c) {
+  auto v = [](const Vec3& p) {
+    return core::format_g(p.x, 9) + "," + core::format_g(p.y, 9) + "," + core::format_g(p.z, 9);
+  };
+  return "--eye " + v(c.eye) + " --look-at " + v(c.look_at) + " --up " + v(c.up) + " --fov " +
+         core::format_g(c.fov_deg, 9);
+}
+
 std::string view_help() {
   return "radiosity view controls\n"
          "  left drag         orbit about the focal point\n"
@@ -91,6 +100,7 @@ std::string view_help() {
          "  + / -             exposure up / down by 0.5 EV\n"
          "  r                 back to the starting camera\n"
          "  k                 save radiosity_screenshot_<N>.png in the current folder\n"
+         "  c                 print the current camera as `radiosity render` flags\n"
          "  h                 this help\n"
          "  Esc               close the window\n";
 }
@@ -221,6 +231,8 @@ class ViewPipeline {
     window_->Render();
   }
 
+  meshing::Camera camera() { return read_camera(*renderer_->GetActiveCamera(), "view"); }
+
   void reset_camera() {
     apply_camera(*renderer_, start_);
     window_->Render();
@@ -294,6 +306,7 @@ class WalkThroughStyle : public vtkInteractorStyleTrackballCamera {
           case 'r': pipeline->reset_camera(); break;
           case 'k': pipeline->screenshot(); break;
           case 'h': std::cout << view_help() << std::flush; break;
+          case 'c': std::cout << camera_flags(pipeline->camera()) << std::endl; break;
           default: break;  // everything else is deliberately inert
         }
       }

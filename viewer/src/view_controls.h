@@ -28,6 +28,10 @@ std::vector<std::uint8_t> point_colors(const BakedSolution& solution, double sca
 /// that screenshots of earlier sessions are never overwritten.
 std::filesystem::path next_screenshot_path(const std::filesystem::path& folder);
 
+/// `camera` as the flags `radiosity render` takes ("--eye X,Y,Z --look-at X,Y,Z --up X,Y,Z
+/// --fov F", 9 digits): what key 'c' prints, so a view found in the window can be rendered.
+std::string camera_flags(const meshing::Camera& camera);
+
 /// The key and mouse help that 'h' prints.
 std::string view_help();
 

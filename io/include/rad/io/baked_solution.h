@@ -43,6 +43,16 @@ struct BakedSolution {
   std::map<std::string, std::string> metadata;
 };
 
+/// The settings part of a bake's metadata, assembled in one place for every caller (the
+/// CLI, the bench): "scene" (the path as given), "unit", and "settings.<name>" for the
+/// sizes and the solver settings the stages ran with (numbers %.17g). The quadrature
+/// budget actually used is the report's ("report.quadrature_tolerance"), added by
+/// make_baked_solution with every other report field.
+std::map<std::string, std::string> bake_settings_metadata(const std::string& scene_path,
+                                                          const meshing::Scene& scene,
+                                                          const meshing::Hierarchy& hierarchy,
+                                                          const solver::SolverSettings& settings);
+
 /// Builds the baked solution from a bake: per-element values on
 /// the conforming display mesh: points welded, T-junctions inserted into the cells'
 /// outlines, one value per vertex and shading class (coplanar cells of one material

@@ -1,26 +1,12 @@
 #pragma once
-// Line charts to PNG (VTK's 2-D charts, rendered offscreen), for reports such as
-// `radiosity bench`'s speed-against-error plot. Plain types only: VTK stays inside.
-#include <filesystem>
-#include <string>
-#include <vector>
+// Line charts to PNG through VTK's 2-D charts (offscreen, needs X). The series and options
+// are io's (rad/io/plot.h), which also writes the same chart as SVG without a display.
+#include "rad/io/plot.h"
 
 namespace rad::viewer {
 
-/// One curve: points (x[i], y[i]) joined in the order given, with markers.
-struct PlotSeries {
-  std::string name;  ///< legend entry
-  std::vector<double> x, y;
-};
-
-struct PlotOptions {
-  std::string title;
-  std::string x_label, y_label;
-  bool log_x = false;  ///< logarithmic axes; points with a value <= 0 on a log axis are left out
-  bool log_y = false;
-  int width = 900;
-  int height = 600;
-};
+using io::PlotOptions;
+using io::PlotSeries;
 
 /// Draws the series as a line chart with a legend and writes it as an 8-bit PNG
 /// (atomically). Non-finite points (and, on log axes, non-positive ones) are dropped; a

@@ -1,0 +1,385 @@
+// `radiosity bake`: scene -> meshing -> form factors -> solve -> .vtp (and the surface CSV,
+// the history), with progress on stderr and a summary of cost and accuracy on stdout (or
+// a JSON document with --json).
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "rad/core/atomic_file.h"
+#include "rad/core/format.h"
+#include "rad/io/baked_solution.h"
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/bake_settings.h"
+#include "rad/solver/solve.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fmt_double(double v, int precision = 6) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+// The summary's visibility line: how the pairs got their visibility, and the bound.
+std::string visibility_line(const rad::solver::RowVisibilityStats& v) {
+  const std::string counts = rad::app::visibility_counts(v);
+  return counts.empty() ? "" : "  visibility        " + counts + "\n";
+}
+
+
+// Report values: 10 significant digits, far finer than any error the bake reports.
+std::string fmt_g10(double v) { return rad::app::format_g(v, 10); }
+
+
+bool stderr_is_tty() { return ::isatty(fileno(stderr)) != 0; }
+
+std::string format_seconds(double s) {
+  if (s < 1) return fmt_double(s * 1000, 3) + " ms";
+  if (s < 120) return fmt_double(s, 3) + " s";
+  return fmt_double(s / 60, 3) + " min";
+}
+
+struct BakeArgs {
+  std::string scene;
+  std::string output;
+  std::string surfaces_csv;
+  std::string unit = "m";
+  rad::solver::BakeRequest request;
+  bool quiet = false;
+  bool json = false;         // --json: a JSON summary on stdout instead of the text
+  std::string history_csv;   // --history: per-iteration convergence as CSV
+};
+
+nlohmann::json rgb_json(const rad::meshing::Rgb& c) { return {c.r, c.g, c.b}; }
+
+// The --json summary: the same numbers as the text one, keys named as in the .vtp's
+// report (docs/conventions.md, "Bake summary").
+std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const rad::meshing::Hierarchy& hierarchy,
+                      const rad::solver::Solution& solution, const fs::path& out, double load_mesh_seconds,
+                      double write_seconds, double total_seconds, int exit_code) {
+  const auto& r = solution.report;
+  const double unshot_power = r.unshot_fraction * r.injected_power;
+  nlohmann::json j;
+  j["command"] = "bake";
+  j["scene"] = a.scene;
+  j["output"] = out.string();
+  if (!a.surfaces_csv.empty()) j["surfaces_csv"] = a.surfaces_csv;
+  j["exit_code"] = exit_code;
+  j["converged"] = r.converged;
+  j["stop_reason"] = r.stop_reason;
+  j["solver"] = rad::solver::to_string(r.solver);
+  j["unit"] = scene.unit;
+  j["patch_size"] = hierarchy.options.patch_size;
+  j["element_size"] = hierarchy.options.element_size;
+  j["input_polygons"] = r.input_polygons;
+  j["patches"] = r.patches;
+  j["elements"] = r.elements;
+  j["links"] = {{"coarse", r.links_coarse}, {"fine", r.links_fine}, {"element", r.links_element},
+                {"refined", r.links_refined}, {"nodes", r.nodes}, {"capped", r.links_capped}};
+  j["form_factors_stored"] = r.form_factors_stored;
+  j["matrix_bytes"] = r.matrix_bytes;
+  j["rays_cast"] = r.rays_cast;
+  j["iterations"] = r.iterations;
+  j["tolerance"] = r.tolerance;
+  j["error_estimate"] = r.error_estimate;
+  j["unshot_fraction"] = r.unshot_fraction;
+  j["residual"] = r.residual;
+  j["seconds"] = {{"load_mesh", load_mesh_seconds}, {"form_factors", r.form_factor_seconds},
+                  {"solve", r.solve_seconds}, {"write", write_seconds}, {"total", total_seconds}};
+  j["energy_W_summed_over_channels"] = {{"emitted", r.emitted_power}, {"absorbed", r.absorbed_power},
+                                        {"escaped", r.escaped_power}, {"unshot", unshot_power}};
+  nlohmann::json surfaces = nlohmann::json::array();
+  for (const auto& s : rad::solver::summarize_surfaces(scene, hierarchy, solution))
+    surfaces.push_back({{"name", s.name}, {"area_m2", s.area_m2}, {"reflectance", rgb_json(s.rho)},
+                        {"emission_W_m2", rgb_json(s.emission)}, {"radiosity_W_m2", rgb_json(s.radiosity)}});
+  j["surfaces"] = surfaces;
+  j["warnings"] = scene.warnings;
+  return j.dump(2);
+}
+
+// Ctrl-C during a bake (rad::app::cancel_flag): the first stops the solve, which returns
+// its current iterate (written, marked not converged, exit 130); a second one kills the
+// process.
+
+void write_surfaces_csv(const fs::path& path, const std::vector<rad::solver::SurfaceSummary>& rows) {
+  rad::core::write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
+    out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b\n";
+    for (const auto& r : rows) {
+      // Names with commas or quotes would break the columns: quote them as RFC 4180 says.
+      out << rad::app::csv_field(r.name) << ',' << fmt_g10(r.area_m2);
+      for (const auto* c : {&r.rho, &r.emission, &r.radiosity}) {
+        out << ',' << fmt_g10(c->r) << ',' << fmt_g10(c->g) << ',' << fmt_g10(c->b);
+      }
+      out << '\n';
+    }
+    out.close();
+    if (!out) throw std::runtime_error(path.string() + ": write failed");
+  });
+}
+
+int run_bake(const BakeArgs& a) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  rad::meshing::Scene scene = rad::meshing::load_scene(a.scene, a.unit);
+  rad::meshing::validate_scene(scene);
+  if (!a.quiet)
+    for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+  const double load_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  // Flags override the scene file, which overrides the built-in defaults (bake_settings.h).
+  const rad::meshing::MeshingOptions mopt = rad::solver::resolve_meshing(scene, a.request);
+  const auto t1 = Clock::now();
+  rad::meshing::Hierarchy hierarchy = rad::meshing::build_hierarchy(scene, mopt);
+  rad::solver::SolverSettings sopt = rad::solver::resolve_solver(scene, hierarchy, a.request);
+  sopt.cancel = &rad::app::cancel_flag();
+  const double mesh_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  if (!a.quiet) {
+    std::cerr << "meshed " << scene.polygons.size() << " polygons into " << hierarchy.patches.size()
+              << " patches and " << hierarchy.elements.size() << " elements (patch "
+              << fmt_double(hierarchy.options.patch_size) << " " << scene.unit << ", element "
+              << fmt_double(hierarchy.options.element_size) << " " << scene.unit << ")\n";
+  }
+
+  const bool tty = stderr_is_tty();
+  double last_print = -1e9;
+  double iteration_start = -1;
+  auto progress = [&](const rad::solver::Progress& p) {
+    if (a.quiet || a.json) return;
+    // On a terminal one line is rewritten in place; in a log, a line every 2 s at most.
+    if (!tty && p.elapsed_seconds - last_print < 2.0) return;
+    last_print = p.elapsed_seconds;
+    // Unshot energy falls roughly geometrically from the start of the iteration (after a
+    // matrix solver's rows); extrapolate the time to the tolerance from there.
+    if (p.rows_total == 0 && iteration_start < 0) iteration_start = p.elapsed_seconds;
+    const double iterating = p.elapsed_seconds - std::max(0.0, iteration_start);
+    std::string eta;
+    if (p.rows_total == 0 && p.unshot_fraction > sopt.tolerance && p.unshot_fraction < 1 && iterating > 0.5) {
+      const double rate = -std::log(p.unshot_fraction) / iterating;
+      if (rate > 0) eta = ", ~" + format_seconds(std::log(p.unshot_fraction / sopt.tolerance) / rate) + " left";
+    }
+    std::ostringstream line;
+    if (p.rows_total > 0) {
+      // Computing the matrix: the rows take about equally long, so the rest is linear.
+      line << "  form factors  row " << p.rows_done << "/" << p.rows_total << "  rays " << p.rays_cast << "  "
+           << format_seconds(p.elapsed_seconds);
+      if (p.rows_done > 0) {
+        line << ", ~" << format_seconds(p.elapsed_seconds * (p.rows_total - p.rows_done) / p.rows_done)
+             << " left";
+      }
+      if (tty) {
+        std::cerr << "\r" << line.str() << "\033[K" << std::flush;
+      } else {
+        std::cerr << line.str() << "\n";
+      }
+      return;
+    }
+    line << (sopt.solver == rad::solver::SolverKind::progressive ? "  shot " : "  sweep ") << p.iteration
+         << "  unshot " << fmt_double(p.unshot_fraction, 3) << "  rays "
+         << p.rays_cast << "  " << format_seconds(p.elapsed_seconds) << eta;
+    if (tty) {
+      std::cerr << "\r" << line.str() << "\033[K" << std::flush;
+    } else {
+      std::cerr << line.str() << "\n";
+    }
+  };
+  rad::solver::Solution solution;
+  std::optional<rad::app::CancelScope> cancel_scope;
+  cancel_scope.emplace();
+  try {
+    solution = rad::solver::solve(scene, hierarchy, sopt, progress);
+  } catch (const rad::solver::MatrixBudgetExceeded& e) {
+    // A two-level solver picked by default (the hemicube's) needs the whole matrix; a
+    // scene too big for it is still bakeable by progressive refinement, which recomputes
+    // the rows it cannot keep. An explicit --solver is the user's choice: respect it and
+    // report.
+    if (!a.request.solver.empty()) throw;
+    if (tty && !a.quiet) std::cerr << "\n";
+    std::cerr << "warning: " << e.what() << "\nwarning: falling back to --solver progressive\n";
+    sopt.solver = rad::solver::SolverKind::progressive;
+    solution = rad::solver::solve(scene, hierarchy, sopt, progress);
+  }
+  cancel_scope.reset();
+  if (tty && !a.quiet) std::cerr << "\n";
+  const auto& r = solution.report;
+
+  const std::map<std::string, std::string> settings = rad::io::bake_settings_metadata(
+      fs::absolute(a.scene).lexically_normal().string(), scene, hierarchy, sopt);
+  const auto t2 = Clock::now();
+  rad::io::BakedSolution baked = rad::io::make_baked_solution(scene, hierarchy, solution, settings);
+  fs::path out(a.output);
+  if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
+  rad::io::write_solution(baked, out);
+  if (!a.surfaces_csv.empty()) {
+    fs::path csv(a.surfaces_csv);
+    if (!csv.parent_path().empty()) fs::create_directories(csv.parent_path());
+    write_surfaces_csv(csv, rad::solver::summarize_surfaces(scene, hierarchy, solution));
+  }
+  if (!a.history_csv.empty()) {
+    fs::path hist(a.history_csv);
+    if (!hist.parent_path().empty()) fs::create_directories(hist.parent_path());
+    rad::core::write_atomically(hist, [&](const fs::path& tmp) {
+      std::ofstream h(tmp);
+      h << rad::solver::history_csv(r.history);
+      h.close();
+      if (!h) throw std::runtime_error(hist.string() + ": write failed");
+    });
+  }
+  const double write_seconds = std::chrono::duration<double>(Clock::now() - t2).count();
+  const double total = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  const double unshot_power = r.unshot_fraction * r.injected_power;
+  const double balance = r.emitted_power > 0
+                             ? (r.emitted_power - r.absorbed_power - r.escaped_power - unshot_power) / r.emitted_power
+                             : 0.0;
+  std::ostringstream summary;
+  summary << "bake summary: " << a.scene << "\n"
+            << "  input polygons    " << r.input_polygons << "\n"
+            << "  patches           " << r.patches << "\n"
+            << "  elements          " << r.elements << "\n"
+            << rad::app::hidden_line(scene, hierarchy)
+            << (r.solver == rad::solver::SolverKind::hierarchical
+                    ? "  links             " + std::to_string(r.links_coarse) + " patch -> patch, " +
+                          std::to_string(r.links_fine) + " below a patch on one side or both, " +
+                          std::to_string(r.links_element) + " element -> element (" +
+                          std::to_string(r.links_refined) + " split; " + std::to_string(r.nodes) + " nodes" +
+                          (r.links_capped ? "; refinement stopped at --max-matrix-MiB" : "") + "), " +
+                          std::to_string(r.matrix_bytes) + " bytes\n"
+                    : std::string())
+            << "  form factors      " << r.form_factors_stored << " stored ("
+            << (r.solver == rad::solver::SolverKind::hierarchical ? "links" : "patch -> element") << ", "
+            << r.form_factor_diagnostics.bytes_per_form_factor << " bytes each), "
+            << rad::solver::to_string(sopt.form_factors.method)
+            << (sopt.form_factors.method == rad::solver::FormFactorMethod::raycast
+                    ? " (visibility " + rad::solver::to_string(sopt.form_factors.visibility) +
+                          (a.request.visibility == "auto" ? ", auto" : "") + ")"
+                    : std::string())
+            << "\n"
+            << "  rays cast         " << r.rays_cast << " ("
+            << fmt_double(r.form_factor_diagnostics.rays_per_second / 1e6, 3) << " M rays/s)\n"
+            << visibility_line(r.form_factor_diagnostics.visibility)
+            << "  row sums          max " << fmt_double(r.form_factor_diagnostics.max_row_sum, 6)
+            << ", deviation from 1: max " << fmt_double(r.form_factor_diagnostics.max_row_sum_deviation, 3)
+            << " mean " << fmt_double(r.form_factor_diagnostics.mean_row_sum_deviation, 3)
+            << " (1 in a closed scene)\n"
+            << (r.form_factor_diagnostics.reciprocity_pairs > 0 || r.solver != rad::solver::SolverKind::hierarchical
+                    ? "  reciprocity       max |A_i F_ij - A_j F_ji| / max = " +
+                          fmt_double(r.form_factor_diagnostics.max_reciprocity_error, 3) + " over " +
+                          std::to_string(r.form_factor_diagnostics.reciprocity_pairs) +
+                          " patch pairs, weighted by coupling " +
+                          fmt_double(r.form_factor_diagnostics.weighted_reciprocity_error, 3) + "\n"
+                    : "  reciprocity       exact (each pair is one link)\n")
+            << "  load + mesh time  " << format_seconds(load_seconds + mesh_seconds) << "\n"
+            << "  form-factor time  " << format_seconds(r.form_factor_seconds) << "\n"
+            << "  solve time        " << format_seconds(r.solve_seconds) << "\n"
+            << "  write time        " << format_seconds(write_seconds) << "\n"
+            << "  total time        " << format_seconds(total) << "\n"
+            << "  solver            " << rad::solver::to_string(r.solver) << " (stopped: " << r.stop_reason
+            << ", estimated error " << fmt_double(r.error_estimate, 3) << ")\n"
+            << "  iterations        " << r.iterations
+            << (r.solver == rad::solver::SolverKind::progressive ? " shots\n" : " sweeps\n")
+            << "  unshot fraction   " << fmt_double(r.unshot_fraction, 4) << " (tolerance "
+            << fmt_double(r.tolerance, 3) << (r.converged ? ", converged)" : ", NOT converged)") << "\n"
+            << "  residual          " << fmt_double(r.residual, 4) << " (||B - E - rho F B|| / ||B||)\n"
+            << "  energy            emitted " << fmt_double(r.emitted_power, 6) << " W = absorbed "
+            << fmt_double(r.absorbed_power, 6) << " + escaped " << fmt_double(r.escaped_power, 6) << " + unshot "
+            << fmt_double(unshot_power, 6) << " W (imbalance " << fmt_double(balance, 3) << ")\n"
+            << "  wrote             " << out.string();
+  if (!a.surfaces_csv.empty()) summary << ", " << a.surfaces_csv;
+  summary << "\n";
+  const int exit_code = r.stop_reason == "cancelled" ? rad::app::kExitInterrupted
+                        : r.converged                ? rad::app::kExitOk
+                                                     : rad::app::kExitNotConverged;
+  if (a.json) {
+    std::cout << bake_json(a, scene, hierarchy, solution, out, load_seconds + mesh_seconds, write_seconds, total,
+                           exit_code)
+              << "\n";
+  } else {
+    std::cout << summary.str();
+  }
+  if (!r.converged && !a.quiet) {
+    // The solution is still valid (and marked as not converged in its field data).
+    std::cerr << "warning: stopped before the tolerance was met (" << r.stop_reason
+              << "); raise --max-iterations or --max-seconds to go on\n";
+  }
+  return exit_code;
+}
+
+
+}  // namespace
+
+namespace rad::app {
+
+Command add_bake_command(CLI::App& app) {
+  auto a = std::make_shared<BakeArgs>();
+  rad::solver::BakeRequest& q = a->request;
+  auto* c = app.add_subcommand("bake", "Mesh a scene, compute form factors and solve for radiosity");
+  c->add_option("scene", a->scene, "Scene file: .toml (see docs/scene-format.md), .obj with .mtl, .gltf or .glb")
+      ->required();
+  c->add_option("-o,--output", a->output, "Solution file to write (.vtp)")->required();
+  c->add_option("--surfaces", a->surfaces_csv, "Also write a per-surface CSV report");
+  c->add_option("--unit", a->unit, "Length unit of a bare .obj (m, cm, mm, km, in, ft)")->capture_default_str();
+  c->add_option("--patch-size", q.patch_size, "Largest patch edge, scene units (default: scene file, else diagonal/10)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--element-size", q.element_size,
+                "Largest element edge, scene units (default: scene file, else patch size / 4)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--tolerance", q.tolerance, "Stop when the estimated relative error of B falls below this (default 1e-3)")
+      ->check(CLI::Range(1e-12, 1.0));
+  c->add_option("--max-iterations", q.max_iterations, "Cap on patch shots (default 100000)")->check(CLI::PositiveNumber);
+  c->add_option("--form-factors", q.form_factors, "Form-factor method: raycast or hemicube")
+      ->check(CLI::IsMember({"raycast", "hemicube"}))
+      ->capture_default_str();
+  c->add_option("--hemicube-res", q.hemicube_resolution, "Hemicube: pixels along the top face (default 256)")
+      ->check(CLI::Range(8, 4096));
+  c->add_flag("--hemicube-jitter", q.hemicube_jitter, "Hemicube: jitter each pixel's ray");
+  c->add_option("--ff-tolerance", q.ff_tolerance,
+                "Ray cast: relative error budget of each form factor's quadrature (default 1e-5; "
+                "hierarchical: 2 x tolerance x (1 - mean reflectance), in [1e-5, 1e-3])")
+      ->check(CLI::Range(1e-9, 0.5));
+  c->add_option("--visibility", q.visibility,
+                "Ray cast: exact (occluded pairs integrated past their occluders), rays, or auto "
+                "(exact when the mean reflectance is >= 0.9)")
+      ->check(CLI::IsMember({"auto", "exact", "rays"}))
+      ->capture_default_str();
+  c->add_option("--visibility-rays", q.visibility_rays, "Ray cast: shadow rays per pair by rays (default 16)")
+      ->check(CLI::Range(1, 4096));
+  c->add_option("--threads", q.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  c->add_option("--seed", q.seed, "Seed of the sample patterns")->capture_default_str();
+  c->add_flag("-q,--quiet", a->quiet, "No progress output and no warnings on stderr");
+  c->add_flag("--json", a->json, "Print the summary as JSON on stdout (instead of the text summary)");
+  c->add_option("--solver", q.solver,
+                "progressive, gauss-seidel, jacobi, direct or hierarchical (default " +
+                    rad::solver::to_string(rad::solver::kDefaultSolver) + ")")
+      ->check(CLI::IsMember({"progressive", "gauss-seidel", "jacobi", "direct", "hierarchical"}));
+  c->add_option("--history", a->history_csv, "Write the convergence history (CSV)");
+  c->add_option("--max-seconds", q.max_seconds, "Stop the solve after this many seconds (not converged)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("--overshoot", q.overshoot, "Progressive: overshoot by the ambient estimate");
+  c->add_option("--max-matrix-MiB", q.max_matrix_MiB,
+                "Memory for stored form-factor rows (progressive recomputes rows beyond it)")
+      ->check(CLI::NonNegativeNumber);
+  return {c, [a] { return run_bake(*a); }};
+}
+
+}  // namespace rad::app
