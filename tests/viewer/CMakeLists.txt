@@ -15,6 +15,7 @@ rad_test(test_viewer
     test_image_io.cpp
     test_camera.cpp
     test_render.cpp
+    test_input_mesh_io.cpp
   LIBS rad::viewer OpenImageIO::OpenImageIO)
 # White-box access to the VTK-free helpers of the window (view_controls.h).
 target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer/src)

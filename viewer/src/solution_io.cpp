@@ -13,6 +13,12 @@
 //               meters_per_unit double[1]
 //               camera_names   string[n]; cameras double[n x 10]: eye, look_at, up, fov_deg
 //               meta:<key>     string[1], one per metadata entry
+//   the user's input mesh (only when the solution has one; a .vtp without reads empty):
+//   field data  input_points   3 x double, scene units
+//               input_polygon_offsets  int64[n+1], polygon k = connectivity[offsets[k]..offsets[k+1])
+//               input_polygon_connectivity  int32, indices into input_points
+//               input_polygon_surface, input_polygon_material  int32[n]
+//   cell data   input_polygon  int32, the input polygon each element was cut from
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -34,6 +40,7 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkStringArray.h>
+#include <vtkTypeInt64Array.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
@@ -109,6 +116,50 @@ void check_size(std::size_t got, std::size_t want, const char* what, const char*
   }
 }
 
+vtkSmartPointer<vtkIntArray> int_array(const char* name, const std::vector<int>& values) {
+  auto a = vtkSmartPointer<vtkIntArray>::New();
+  a->SetName(name);
+  a->SetNumberOfValues(static_cast<vtkIdType>(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i) a->SetValue(static_cast<vtkIdType>(i), values[i]);
+  return a;
+}
+
+// The user's input mesh (BakedSolution::input_*), written only when there is one.
+void write_input_mesh(const BakedSolution& s, vtkPolyData* poly) {
+  const std::size_t n = s.input_polygons.size();
+  if (n == 0 && s.cell_input_polygon.empty()) return;
+  check_size(s.input_polygon_surface.size(), n, "input polygon surfaces", "input polygons");
+  check_size(s.input_polygon_material.size(), n, "input polygon materials", "input polygons");
+  check_size(s.cell_input_polygon.size(), s.cells.size(), "cell input polygons", "cells");
+  for (int k : s.cell_input_polygon)
+    if (k < 0 || static_cast<std::size_t>(k) >= n)
+      throw std::runtime_error("write_solution: cell input polygon " + std::to_string(k) +
+                               " of " + std::to_string(n));
+  vtkNew<vtkTypeInt64Array> offsets;
+  offsets->SetName("input_polygon_offsets");
+  std::vector<int> connectivity;
+  offsets->InsertNextValue(0);
+  for (const auto& outline : s.input_polygons) {
+    for (int v : outline) {
+      if (v < 0 || static_cast<std::size_t>(v) >= s.input_points.size())
+        throw std::runtime_error("write_solution: input polygon refers to point " +
+                                 std::to_string(v) + " of " + std::to_string(s.input_points.size()));
+      connectivity.push_back(v);
+    }
+    offsets->InsertNextValue(static_cast<vtkTypeInt64>(connectivity.size()));
+  }
+  vtkFieldData* fd = poly->GetFieldData();
+  std::vector<Rgb> points;
+  points.reserve(s.input_points.size());
+  for (const Vec3& p : s.input_points) points.push_back({p.x, p.y, p.z});
+  fd->AddArray(rgb_array("input_points", points));
+  fd->AddArray(offsets);
+  fd->AddArray(int_array("input_polygon_connectivity", connectivity));
+  fd->AddArray(int_array("input_polygon_surface", s.input_polygon_surface));
+  fd->AddArray(int_array("input_polygon_material", s.input_polygon_material));
+  poly->GetCellData()->AddArray(int_array("input_polygon", s.cell_input_polygon));
+}
+
 vtkSmartPointer<vtkPolyData> to_polydata(const BakedSolution& s) {
   check_size(s.cell_radiosity.size(), s.cells.size(), "cell radiosities", "cells");
   check_size(s.cell_reflectance.size(), s.cells.size(), "cell reflectances", "cells");
@@ -154,6 +205,8 @@ vtkSmartPointer<vtkPolyData> to_polydata(const BakedSolution& s) {
   fd->AddArray(string_array("camera_names", camera_names));
   fd->AddArray(cameras);
 
+  write_input_mesh(s, poly);
+
   for (const std::string& name : s.surface_names) check_no_nul(name, "a surface name");
   for (const meshing::Camera& c : s.cameras) check_no_nul(c.name, "a camera name");
   check_no_nul(s.unit, "the unit");
@@ -196,6 +249,83 @@ std::vector<Rgb> read_optional_rgb(const std::filesystem::path& path, vtkCellDat
   vtkDataArray* a = cd->GetArray(name);
   if (a == nullptr) return std::vector<Rgb>(static_cast<std::size_t>(expected));
   return read_rgb(path, a, "cell data", expected);
+}
+
+// Integer values of a one-component array, each checked to lie in [lo, hi].
+std::vector<long long> read_ints(const std::filesystem::path& path, vtkDataArray* a,
+                                 const std::string& what, long long lo, long long hi) {
+  if (a->GetNumberOfComponents() != 1)
+    fail(path, what + " has " + std::to_string(a->GetNumberOfComponents()) + " components, expected 1");
+  std::vector<long long> out(static_cast<std::size_t>(a->GetNumberOfTuples()));
+  for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i) {
+    const double v = a->GetTuple1(i);
+    if (!(v >= static_cast<double>(lo) && v <= static_cast<double>(hi)) || v != static_cast<double>(static_cast<long long>(v)))
+      fail(path, what + " value " + std::to_string(i) + " (" + std::to_string(v) +
+                     ") is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    out[static_cast<std::size_t>(i)] = static_cast<long long>(v);
+  }
+  return out;
+}
+
+// The input mesh (write_input_mesh); absent arrays leave it empty.
+void read_input_mesh(const std::filesystem::path& path, vtkPolyData* poly, BakedSolution& s) {
+  vtkFieldData* fd = poly->GetFieldData();
+  vtkDataArray* points = fd->GetArray("input_points");
+  vtkDataArray* offsets = fd->GetArray("input_polygon_offsets");
+  vtkDataArray* connectivity = fd->GetArray("input_polygon_connectivity");
+  vtkDataArray* surface = fd->GetArray("input_polygon_surface");
+  vtkDataArray* material = fd->GetArray("input_polygon_material");
+  vtkDataArray* cell_polygon = poly->GetCellData()->GetArray("input_polygon");
+  const bool any = points || offsets || connectivity || surface || material || cell_polygon;
+  if (!any) return;
+  if (!(points && offsets && connectivity && surface && material && cell_polygon))
+    fail(path, "incomplete input mesh: needs field data 'input_points', 'input_polygon_offsets', "
+               "'input_polygon_connectivity', 'input_polygon_surface', 'input_polygon_material' "
+               "and cell data 'input_polygon'");
+  if (points->GetNumberOfComponents() != 3)
+    fail(path, "field data array 'input_points' has " +
+                   std::to_string(points->GetNumberOfComponents()) + " components, expected 3");
+  const long long n_points = points->GetNumberOfTuples();
+  s.input_points.resize(static_cast<std::size_t>(n_points));
+  for (vtkIdType i = 0; i < n_points; ++i) {
+    double t[3];
+    points->GetTuple(i, t);
+    s.input_points[static_cast<std::size_t>(i)] = {t[0], t[1], t[2]};
+  }
+  const long long n_conn = connectivity->GetNumberOfTuples();
+  const std::vector<long long> off =
+      read_ints(path, offsets, "field data array 'input_polygon_offsets'", 0, n_conn);
+  const std::vector<long long> conn = read_ints(
+      path, connectivity, "field data array 'input_polygon_connectivity'", 0, n_points - 1);
+  if (off.empty() || off.front() != 0 || off.back() != n_conn)
+    fail(path, "field data array 'input_polygon_offsets' must start at 0 and end at " +
+                   std::to_string(n_conn) + " (the connectivity's size)");
+  const std::size_t n = off.size() - 1;
+  s.input_polygons.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (off[k + 1] < off[k])
+      fail(path, "field data array 'input_polygon_offsets' decreases at value " + std::to_string(k + 1));
+    for (long long i = off[k]; i < off[k + 1]; ++i)
+      s.input_polygons[k].push_back(static_cast<int>(conn[static_cast<std::size_t>(i)]));
+  }
+  auto per_polygon = [&](vtkDataArray* a, const char* name, long long hi) {
+    const std::string what = std::string("field data array '") + name + "'";
+    if (a->GetNumberOfTuples() != static_cast<vtkIdType>(n))
+      fail(path, what + " has " + std::to_string(a->GetNumberOfTuples()) + " values for " +
+                     std::to_string(n) + " input polygons");
+    std::vector<int> out;
+    for (long long v : read_ints(path, a, what, 0, hi)) out.push_back(static_cast<int>(v));
+    return out;
+  };
+  s.input_polygon_surface = per_polygon(surface, "input_polygon_surface", 1000000000);
+  s.input_polygon_material = per_polygon(material, "input_polygon_material", 1000000000);
+  if (cell_polygon->GetNumberOfTuples() != static_cast<vtkIdType>(s.cells.size()))
+    fail(path, "cell data array 'input_polygon' has " +
+                   std::to_string(cell_polygon->GetNumberOfTuples()) + " values for " +
+                   std::to_string(s.cells.size()) + " cells");
+  for (long long v : read_ints(path, cell_polygon, "cell data array 'input_polygon'", 0,
+                               static_cast<long long>(n) - 1))
+    s.cell_input_polygon.push_back(static_cast<int>(v));
 }
 
 std::vector<std::string> read_strings(vtkFieldData* fd, const char* name) {
@@ -430,9 +560,14 @@ BakedSolution read_solution(const std::filesystem::path& path) {
     }
   }
 
+  read_input_mesh(path, poly, s);
+
   vtkFieldData* fd = poly->GetFieldData();
   s.surface_names = read_strings(fd, "surface_names");
   for (int id : s.cell_surface)
+    while (s.surface_names.size() <= static_cast<std::size_t>(id))
+      s.surface_names.push_back("surface_" + std::to_string(s.surface_names.size()));
+  for (int id : s.input_polygon_surface)
     while (s.surface_names.size() <= static_cast<std::size_t>(id))
       s.surface_names.push_back("surface_" + std::to_string(s.surface_names.size()));
   if (auto unit = read_strings(fd, "unit"); !unit.empty()) s.unit = unit.front();

@@ -76,11 +76,17 @@ Rgb displayed_radiosity(const BakedSolution& solution, std::size_t cell, const V
 ///   field data `surface_names` (string[]), `unit` (string[1]), `meters_per_unit`
 ///   (Float64[1]), `camera_names` (string[n]) with `cameras` (Float64, n x 10: eye,
 ///   look_at, up, fov_deg), and one string[1] array `meta:<key>` per metadata entry.
+///   The input mesh, when the solution has one: field data `input_points` (Float64,
+///   3 x n), `input_polygon_offsets` (Int64[polygons+1], polygon k's corners are
+///   `input_polygon_connectivity` (Int32)[offsets[k]..offsets[k+1])),
+///   `input_polygon_surface` and `input_polygon_material` (Int32[polygons]), and cell
+///   data `input_polygon` (Int32). A .vtp without them reads with the input mesh empty.
 void write_solution(const BakedSolution& solution, const std::filesystem::path& path);
 
 /// Reads a .vtp written by write_solution. Throws meshing::InputError naming the file
 /// and what is missing or damaged ("FILE: cannot open file", "FILE: missing cell data
-/// array 'radiosity'", ...). Only the two `radiosity` arrays are required: a .vtp trimmed
+/// array 'radiosity'", ...; an input mesh with an index out of range names the array
+/// and the value). Only the two `radiosity` arrays are required: a .vtp trimmed
 /// elsewhere reads with zero reflectance/emission, surface 0 and no cameras.
 BakedSolution read_solution(const std::filesystem::path& path);
 
