@@ -11,6 +11,11 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel IOXML
   RenderingCore RenderingOpenGL2 RenderingUI InteractionStyle
   ChartsCore ViewsContext2D RenderingContextOpenGL2)
+# The independent glTF/OBJ and PLY readers the export tests check with: found here (their
+# dependencies' imported targets must live at the top), linked by the tests only.
+set(RAD_VTK_LIBRARIES ${VTK_LIBRARIES})
+find_package(VTK 9.1 REQUIRED COMPONENTS IOGeometry IOPLY)
+set(VTK_LIBRARIES ${RAD_VTK_LIBRARIES})
 find_package(OpenImageIO REQUIRED CONFIG)
 find_package(tomlplusplus REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)

@@ -6,6 +6,7 @@ rad_module(meshing
   src/obj_loader.cpp
   src/toml_loader.cpp
   src/triangulate.cpp
+  src/polygon_triangulation.cpp
   src/contacts.cpp
   src/hierarchy.cpp
   src/probe_points.cpp)
