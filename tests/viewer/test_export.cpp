@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 #include <vtkCellArray.h>
 #include <vtkDataArray.h>
@@ -623,4 +624,24 @@ TEST(ViewerExport, GltfAndObjWithLightmapWriteThePngBeside) {
   EXPECT_EQ(vt, 8u);
   const std::string png = test::slurp(dir / "box_lightmap.png");
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+}
+
+TEST(ViewerExport, PngRecordsTheExposureScale) {
+  TempDir dir;
+  Image img;
+  img.width = 2;
+  img.height = 1;
+  img.rgb = {0.1f, 0.2f, 0.3f, 0.4f, 0.5f, 0.6f};
+  img.coverage = {1, 1};
+  const Exposure e{Exposure::Mode::white, 2};
+  write_image(img, dir / "a.png", kPi / 2, 0, exposure_record(e, kPi / 2));
+  write_image(img, dir / "b.png", 0.5, 1);  // the old form: the scale x 2^ev
+  auto description = [](const std::filesystem::path& p) {
+    auto in = OIIO::ImageInput::open(p.string());
+    EXPECT_TRUE(in);
+    if (!in) return std::string();
+    return std::string(in->spec().get_string_attribute("ImageDescription"));
+  };
+  EXPECT_EQ(description(dir / "a.png"), "exposure mode=white value=2 scale=1.5707963267948966");
+  EXPECT_EQ(description(dir / "b.png"), "exposure scale=1");
 }

@@ -1,6 +1,8 @@
 // The only file that talks to OpenImageIO.
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -19,6 +21,12 @@ std::string lower_extension(const std::filesystem::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
   return ext;
+}
+
+std::string format_scale(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
 }
 
 std::string oiio_error(const std::string& fallback) {
@@ -53,12 +61,13 @@ void write_with_oiio(const std::filesystem::path& tmp, const std::filesystem::pa
 namespace detail {
 
 void write_srgb8_png(const std::vector<std::uint8_t>& rgb, int width, int height,
-                     const std::filesystem::path& path) {
+                     const std::filesystem::path& path, const std::string& description) {
   if (width < 1 || height < 1 ||
       rgb.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3)
     throw std::runtime_error(path.string() + ": cannot write image: bad pixel buffer size");
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", "sRGB");
+  if (!description.empty()) spec.attribute("ImageDescription", description);
   meshing::write_atomically(path, [&](const std::filesystem::path& tmp) {
     write_with_oiio(tmp, path, spec, rgb.data());
   });
@@ -75,6 +84,11 @@ void check_image_format(const std::filesystem::path& path) {
 }
 
 void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev) {
+  write_image(image, path, scale, ev, "exposure scale=" + format_scale(scale * std::exp2(ev)));
+}
+
+void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev,
+                 const std::string& description) {
   // Decide the format before anything touches the disk, so that a typo in the
   // extension leaves no file (not even a temporary) behind.
   check_image_format(path);
@@ -105,7 +119,7 @@ void write_image(const Image& image, const std::filesystem::path& path, double s
                             scale, ev);
     std::copy(c.begin(), c.end(), rgb8.begin() + static_cast<std::ptrdiff_t>(p * 3));
   }
-  detail::write_srgb8_png(rgb8, image.width, image.height, path);
+  detail::write_srgb8_png(rgb8, image.width, image.height, path, description);
 }
 
 }  // namespace rad::viewer

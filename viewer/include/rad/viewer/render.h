@@ -32,6 +32,12 @@ Image render(const BakedSolution& solution, const RenderOptions& options);
 /// .png as 8-bit sRGB of L * scale * 2^ev (tone_map.h). Atomic (temporary file + rename).
 void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev);
 
+/// write_image with the PNG's ImageDescription text given (e.g. exposure_record() of the
+/// Exposure used, export.h); the four-argument form records "exposure scale=<scale x 2^ev>".
+/// Ignored for .exr (linear: no exposure applied).
+void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev,
+                 const std::string& description);
+
 /// Throws the std::runtime_error write_image() would throw for an unsupported
 /// extension ("unsupported image format '.bmp' (use .png or .exr)"), so that a caller
 /// can refuse a bad output path before spending time on a render.
