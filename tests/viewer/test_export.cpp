@@ -360,6 +360,11 @@ TEST(ViewerExport, DispatchUnitsAndErrors) {
   onto.onto = ExportOptions::Onto::input;
   EXPECT_THROW(export_mesh(old, dir / "old.glb", onto), std::runtime_error);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"BOX.GLB"});
+  // A failed export over an existing file leaves it as it was.
+  const std::string before = test::slurp(dir / "BOX.GLB");
+  EXPECT_THROW(export_mesh(old, dir / "BOX.GLB", onto), std::runtime_error);
+  EXPECT_EQ(test::slurp(dir / "BOX.GLB"), before);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"BOX.GLB"});
 }
 
 TEST(ViewerExport, TriangulatedPlyInMetresWithRequestedZUp) {

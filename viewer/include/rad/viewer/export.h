@@ -48,7 +48,8 @@ struct ExportOptions {
   /// rotation as glTF's). glTF output is always Y-up.
   char output_up = 0;
   /// PLY: every cell as triangles (cell_triangles) instead of one polygon, for readers
-  /// that take only triangles (trimesh). OBJ and glTF are always triangles.
+  /// that take only triangles (trimesh). OBJ and glTF, and every export onto the input
+  /// mesh, are always triangles.
   bool triangulate = false;
   enum class Onto {
     solution,  ///< the radiosity (display) mesh: per-vertex point_radiosity
