@@ -3,4 +3,5 @@ rad_test(test_meshing
     obj_loader_test.cpp
     toml_loader_test.cpp
     hierarchy_test.cpp
+    polygon_triangulation_test.cpp
   LIBS rad::meshing)
