@@ -23,6 +23,9 @@
 #include <vtkSmartPointer.h>
 
 #include "export_test_util.h"
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/solve.h"
 #include "rad/viewer/export.h"
 #include "rad/viewer/lightmap.h"
 #include "rad/viewer/render.h"
@@ -649,4 +652,50 @@ TEST(ViewerExport, PngRecordsTheExposureScale) {
   };
   EXPECT_EQ(description(dir / "a.png"), "exposure mode=white value=2 scale=1.5707963267948966");
   EXPECT_EQ(description(dir / "b.png"), "exposure scale=1");
+}
+
+TEST(ViewerExport, OntoInputOfARealBakeThroughTheVtp) {
+  // A non-convex L floor lit by an emitting square above it: meshed, solved, baked,
+  // written to and read from a .vtp, then exported onto the input mesh.
+  meshing::Scene scene;
+  scene.surfaces = {{"floor"}, {"lamp"}};
+  scene.materials = {{"white", {0.5, 0.5, 0.5}, {}}, {"lamp", {0, 0, 0}, {10, 10, 10}}};
+  meshing::Polygon floor;
+  floor.vertices = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}};
+  meshing::Polygon lamp;
+  lamp.vertices = {{0, 0, 1}, {0, 2, 1}, {2, 2, 1}, {2, 0, 1}};  // facing -z
+  lamp.material = 1;
+  lamp.surface = 1;
+  scene.polygons = {floor, lamp};
+  meshing::MeshingOptions mo;
+  mo.patch_size = 0.5;
+  mo.element_size = 0.25;
+  const meshing::Hierarchy h = meshing::build_hierarchy(scene, mo);
+  const solver::Solution sol = solver::solve(scene, h, solver::SolverSettings{});
+  TempDir dir;
+  write_solution(make_baked_solution(scene, h, sol, {}), dir / "l.vtp");
+  const BakedSolution s = read_solution(dir / "l.vtp");
+  ASSERT_EQ(s.input_polygons.size(), 2u);
+
+  ExportOptions o;
+  o.onto = ExportOptions::Onto::input;
+  export_mesh(s, dir / "l.glb", o);
+  const auto blocks = read_gltf_vtk(dir / "l.glb");
+  ASSERT_EQ(blocks.size(), 2u);
+  EXPECT_EQ(blocks[0]->GetNumberOfPolys(), 4);  // the L: 6 corners, 4 triangles
+  EXPECT_EQ(blocks[0]->GetNumberOfPoints(), 6);
+  EXPECT_EQ(blocks[1]->GetNumberOfPolys(), 2);
+  // The L's corners are element corners: what the picture shows there is the floor's
+  // point radiosity at that place.
+  const std::vector<std::size_t> among = surface_points(s, 0);
+  vtkDataArray* r = point_array(blocks[0], "_RADIOSITY");
+  ASSERT_NE(r, nullptr);
+  for (vtkIdType i = 0; i < blocks[0]->GetNumberOfPoints(); ++i) {
+    double q[3];
+    blocks[0]->GetPoint(i, q);
+    // glTF is Y-up, metres: the scene's (x, y, z) (Y-up assumed, unit m) is unchanged.
+    const Rgb& want = s.point_radiosity[point_at(s, {q[0], q[1], q[2]}, 1, among)];
+    EXPECT_GT(want.r, 0);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(r->GetComponent(i, k), want[k], 1e-6 * want[k]);
+  }
 }
