@@ -363,6 +363,9 @@ TEST(ViewerExport, DispatchUnitsAndErrors) {
   onto.onto = ExportOptions::Onto::input;
   EXPECT_THROW(export_mesh(old, dir / "old.glb", onto), std::runtime_error);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"BOX.GLB"});
+  BakedSolution bad = s;
+  bad.cell_input_polygon[0] = 5;  // there are 2 input polygons
+  EXPECT_THROW(export_mesh(bad, dir / "bad.glb", onto), std::runtime_error);
   // A failed export over an existing file leaves it as it was.
   const std::string before = test::slurp(dir / "BOX.GLB");
   EXPECT_THROW(export_mesh(old, dir / "BOX.GLB", onto), std::runtime_error);

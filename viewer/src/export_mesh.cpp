@@ -154,6 +154,16 @@ void check_input_mesh(const BakedSolution& s, const char* why) {
       s.input_polygon_surface.size() != s.input_polygons.size() ||
       s.input_polygon_material.size() != s.input_polygons.size())
     throw std::runtime_error(std::string(why) + ": the solution's input mesh is inconsistent");
+  for (std::size_t c = 0; c < s.cell_input_polygon.size(); ++c)
+    if (s.cell_input_polygon[c] < 0 ||
+        static_cast<std::size_t>(s.cell_input_polygon[c]) >= s.input_polygons.size())
+      throw std::runtime_error(std::string(why) + ": cell " + std::to_string(c) + " has input polygon " +
+                               std::to_string(s.cell_input_polygon[c]) + " of " +
+                               std::to_string(s.input_polygons.size()));
+  for (std::size_t k = 0; k < s.input_polygons.size(); ++k)
+    if (s.input_polygon_surface[k] < 0)
+      throw std::runtime_error(std::string(why) + ": input polygon " + std::to_string(k) +
+                               " has a negative surface index");
 }
 
 // Builds parts per surface from triangles with a vertex key.
@@ -292,8 +302,9 @@ std::vector<ExportPart> input_parts(const BakedSolution& s, const ExportOptions&
     try {
       triangles[k] = meshing::triangulate_outline(v);
     } catch (const std::runtime_error& e) {
+      const std::size_t surface = static_cast<std::size_t>(s.input_polygon_surface[k]);
       throw std::runtime_error("export: input polygon " + std::to_string(k) + " (surface '" +
-                               s.surface_names[static_cast<std::size_t>(s.input_polygon_surface[k])] +
+                               (surface < s.surface_names.size() ? s.surface_names[surface] : "?") +
                                "'): " + e.what());
     }
     for (const Vec3& p : v) {
