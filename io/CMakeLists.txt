@@ -8,6 +8,11 @@ rad_module(io
   src/camera.cpp
   src/image_io.cpp
   src/export_ply.cpp
+  src/exposure.cpp
+  src/export_mesh.cpp
+  src/export_obj.cpp
+  src/export_gltf.cpp
+  src/image_memory.cpp
   src/lightmap.cpp
   src/plot_svg.cpp
   src/vtk_support.cpp)
@@ -17,6 +22,9 @@ target_link_libraries(rad_io PUBLIC rad::solver rad::meshing rad::core
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_link_libraries(rad_io PRIVATE PkgConfig::STB)
+# tinygltf (Debian's libtinygltf.so) writes glTF; private to export_gltf.cpp.
+pkg_check_modules(TINYGLTF REQUIRED IMPORTED_TARGET tinygltf)
+target_link_libraries(rad_io PRIVATE PkgConfig::TINYGLTF)
 
 # OpenImageIO behind a module opened on first use (image_io.cpp): linked into the binary,
 # Debian's build would load ~260 shared libraries into every run.

@@ -3,6 +3,7 @@
 // never loads it.
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 #include <unistd.h>
 
 #include "rad/core/atomic_file.h"
+#include "rad/core/format.h"
 #include "rad/io/image.h"
 #include "rad/io/tone_map.h"
 
@@ -29,7 +31,13 @@ std::string lower_extension(const std::filesystem::path& path) {
   return ext;
 }
 
-using WriteFn = const char* (*)(const char*, int, int, int, const void*);
+using WriteFn = const char* (*)(const char*, int, int, int, const void*, const char*);
+using EncodeFn = const char* (*)(int, int, const void*, const char*, void (*)(void*, const void*, std::size_t), void*);
+
+struct Module {
+  WriteFn write = nullptr;
+  EncodeFn encode_png = nullptr;
+};
 
 std::filesystem::path executable_dir() {
   std::error_code ec;
@@ -39,9 +47,9 @@ std::filesystem::path executable_dir() {
 
 // The module: $RAD_OIIO_MODULE if set, else librad_oiio.so beside the executable, else
 // where the build put it. Opened once, never closed.
-WriteFn oiio_write() {
+const Module& oiio() {
   static std::once_flag once;
-  static WriteFn fn = nullptr;
+  static Module fn;
   static std::string why;
   std::call_once(once, [] {
     std::vector<std::filesystem::path> candidates;
@@ -60,32 +68,34 @@ WriteFn oiio_write() {
         why += "\n  " + c.string() + ": " + (e ? e : "dlopen failed");
         continue;
       }
-      fn = reinterpret_cast<WriteFn>(dlsym(handle, "rad_oiio_write"));
-      if (fn) return;
-      why += "\n  " + c.string() + ": no rad_oiio_write";
+      fn.write = reinterpret_cast<WriteFn>(dlsym(handle, "rad_oiio_write"));
+      fn.encode_png = reinterpret_cast<EncodeFn>(dlsym(handle, "rad_oiio_encode_png"));
+      if (fn.write && fn.encode_png) return;
+      fn = Module{};
+      why += "\n  " + c.string() + ": not the image module of this version (no rad_oiio_write/rad_oiio_encode_png)";
     }
   });
-  if (!fn) throw std::runtime_error("cannot load the image module (OpenImageIO):" + why);
+  if (!fn.write) throw std::runtime_error("cannot load the image module (OpenImageIO):" + why);
   return fn;
 }
 
 // Writes RGB pixels to `tmp` (a temporary path with the real extension: the module picks
 // the format from it); errors name `shown`, the path the user asked for.
 void write_pixels(const std::filesystem::path& tmp, const std::filesystem::path& shown, int width,
-                  int height, bool is_float, const void* pixels) {
-  if (const char* e = oiio_write()(tmp.c_str(), width, height, is_float ? 1 : 0, pixels))
+                  int height, bool is_float, const void* pixels, const std::string& description = "") {
+  if (const char* e = oiio().write(tmp.c_str(), width, height, is_float ? 1 : 0, pixels, description.c_str()))
     throw std::runtime_error(shown.string() + ": cannot write image: " + e);
 }
 
 }  // namespace
 
 void write_png8(const std::vector<std::uint8_t>& rgb, int width, int height,
-                     const std::filesystem::path& path) {
+                     const std::filesystem::path& path, const std::string& description) {
   if (width < 1 || height < 1 ||
       rgb.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3)
     throw std::runtime_error(path.string() + ": cannot write image: bad pixel buffer size");
   core::write_atomically(path, [&](const std::filesystem::path& tmp) {
-    write_pixels(tmp, path, width, height, false, rgb.data());
+    write_pixels(tmp, path, width, height, false, rgb.data(), description);
   });
 }
 
@@ -97,7 +107,28 @@ void check_image_format(const std::filesystem::path& path) {
   }
 }
 
+std::vector<std::uint8_t> encode_png8(const std::vector<std::uint8_t>& rgb, int width, int height,
+                                      const std::string& description) {
+  if (width < 1 || height < 1 ||
+      rgb.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3)
+    throw std::runtime_error("cannot encode PNG: bad pixel buffer size");
+  std::vector<std::uint8_t> bytes;
+  auto sink = [](void* ctx, const void* data, std::size_t n) {
+    auto* out = static_cast<std::vector<std::uint8_t>*>(ctx);
+    const auto* p = static_cast<const std::uint8_t*>(data);
+    out->assign(p, p + n);
+  };
+  if (const char* e = oiio().encode_png(width, height, rgb.data(), description.c_str(), sink, &bytes))
+    throw std::runtime_error(std::string("cannot encode PNG: ") + e);
+  return bytes;
+}
+
 void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev) {
+  write_image(image, path, scale, ev, "exposure scale=" + core::format_exact(scale * std::exp2(ev)));
+}
+
+void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev,
+                 const std::string& description) {
   // Decide the format before anything touches the disk, so that a typo in the
   // extension leaves no file (not even a temporary) behind.
   check_image_format(path);
@@ -123,7 +154,7 @@ void write_image(const Image& image, const std::filesystem::path& path, double s
                             scale, ev);
     std::copy(c.begin(), c.end(), rgb8.begin() + static_cast<std::ptrdiff_t>(p * 3));
   }
-  write_png8(rgb8, image.width, image.height, path);
+  write_png8(rgb8, image.width, image.height, path, description);
 }
 
 }  // namespace rad::io

@@ -27,11 +27,22 @@ struct Image {
 /// L * scale * 2^ev (tone_map.h); the extension's case does not matter. Atomic (temporary
 /// file + rename). The pixels go through OpenImageIO, in a module (librad_oiio.so) opened on
 /// the first image written. Throws std::runtime_error.
+/// The PNG records "exposure scale=<scale x 2^ev>" as its ImageDescription.
 void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev);
 
+/// write_image with the PNG's ImageDescription text given (e.g. exposure_record() of the
+/// Exposure used, export.h). Ignored for .exr (linear: no exposure applied).
+void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev,
+                 const std::string& description);
+
 /// 8-bit sRGB RGB (row 0 at the top, width*height*3 bytes) as a PNG, atomically.
+/// A non-empty `description` is stored as the PNG's ImageDescription text.
 void write_png8(const std::vector<std::uint8_t>& rgb, int width, int height,
-                const std::filesystem::path& path);
+                const std::filesystem::path& path, const std::string& description = "");
+
+/// The same PNG encoded into memory (an image embedded in a .glb).
+std::vector<std::uint8_t> encode_png8(const std::vector<std::uint8_t>& rgb, int width, int height,
+                                      const std::string& description = "");
 
 /// Throws the std::runtime_error write_image() would throw for an unsupported
 /// extension ("unsupported image format '.bmp' (use .png or .exr)"), so that a caller
