@@ -19,6 +19,7 @@ set(VTK_LIBRARIES ${RAD_VTK_LIBRARIES})
 find_package(OpenImageIO REQUIRED CONFIG)
 find_package(tomlplusplus REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
 
 if(NOT TARGET OpenMesh::OpenMeshCore)
   # OpenMesh 9's config defines plain targets.

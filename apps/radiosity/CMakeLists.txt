@@ -2,7 +2,6 @@
 # OpenImageIO: images go through io's module, opened when one is written), so that every
 # subcommand starts at once; the window is its own program, radiosity-view, which
 # `radiosity view` runs.
-find_package(nlohmann_json 3 REQUIRED CONFIG)
 add_executable(radiosity main.cpp bake_command.cpp render_command.cpp export_command.cpp view_command.cpp
   bench_command.cpp reference_command.cpp viewfactors_command.cpp cli_common.cpp)
 target_link_libraries(radiosity PRIVATE rad::render rad::io rad::solver rad::meshing rad::core CLI11::CLI11

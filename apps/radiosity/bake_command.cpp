@@ -143,8 +143,7 @@ int run_bake(const BakeArgs& a) {
   const auto t0 = Clock::now();
   rad::meshing::Scene scene = rad::meshing::load_scene(a.scene, a.unit);
   rad::meshing::validate_scene(scene);
-  if (!a.quiet)
-    for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+  for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   const double load_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
   // Flags override the scene file, which overrides the built-in defaults (bake_settings.h).
@@ -317,7 +316,7 @@ int run_bake(const BakeArgs& a) {
   } else {
     std::cout << summary.str();
   }
-  if (!r.converged && !a.quiet) {
+  if (!r.converged) {
     // The solution is still valid (and marked as not converged in its field data).
     std::cerr << "warning: stopped before the tolerance was met (" << r.stop_reason
               << "); raise --max-iterations or --max-seconds to go on\n";
@@ -366,7 +365,7 @@ Command add_bake_command(CLI::App& app) {
       ->check(CLI::Range(1, 4096));
   c->add_option("--threads", q.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--seed", q.seed, "Seed of the sample patterns")->capture_default_str();
-  c->add_flag("-q,--quiet", a->quiet, "No progress output and no warnings on stderr");
+  c->add_flag("-q,--quiet", a->quiet, "No progress output (warnings and the summary stay)");
   c->add_flag("--json", a->json, "Print the summary as JSON on stdout (instead of the text summary)");
   c->add_option("--solver", q.solver,
                 "progressive, gauss-seidel, jacobi, direct or hierarchical (default " +

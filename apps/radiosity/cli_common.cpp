@@ -1,6 +1,8 @@
 #include "cli_common.h"
 
+#include <cctype>
 #include <csignal>
+#include <filesystem>
 #include <sstream>
 #include <vector>
 
@@ -90,6 +92,33 @@ meshing::Camera pick_camera(const CameraFlags& a, const io::BakedSolution& s, do
   }
   if (a.fov > 0) c.fov_deg = a.fov;
   return c;
+}
+
+void add_exposure_flags(CLI::App& c, ExposureFlags& f) {
+  f.relative = c.add_option("--exposure", f.relative_ev, "Exposure in EV stops on top of the automatic one (default 0)");
+  f.absolute = c.add_option("--ev", f.absolute_ev,
+                            "Fixed exposure: radiance x 2^EV, the same for every bake (pieces baked apart match)");
+  f.white_opt = c.add_option("--white", f.white, "Fixed exposure: this radiosity B (W/m^2) is shown as white")
+                    ->check(CLI::PositiveNumber);
+  f.scale_opt = c.add_option("--exposure-scale", f.scale, "Fixed exposure: radiance x this factor")
+                    ->check(CLI::NonNegativeNumber);
+  f.relative->excludes(f.absolute)->excludes(f.white_opt)->excludes(f.scale_opt);
+  f.absolute->excludes(f.white_opt)->excludes(f.scale_opt);
+  f.white_opt->excludes(f.scale_opt);
+}
+
+io::Exposure exposure_from_flags(const ExposureFlags& f) {
+  using Mode = io::Exposure::Mode;
+  if (f.absolute && *f.absolute) return {Mode::ev, f.absolute_ev};
+  if (f.white_opt && *f.white_opt) return {Mode::white, f.white};
+  if (f.scale_opt && *f.scale_opt) return {Mode::scale, f.scale};
+  return {Mode::automatic, f.relative_ev};
+}
+
+std::string lower_extension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& ch : e) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return e;
 }
 
 std::atomic<bool>& cancel_flag() { return g_cancel; }

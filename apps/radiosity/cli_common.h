@@ -7,6 +7,7 @@
 #include "rad/core/csv.h"
 #include "rad/core/format.h"
 #include "rad/io/baked_solution.h"
+#include "rad/io/export.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
 #include "rad/meshing/vec3.h"
@@ -14,6 +15,7 @@
 
 namespace CLI {
 class App;
+class Option;
 }
 
 namespace rad::app {
@@ -47,6 +49,19 @@ void add_camera_flags(CLI::App& command, CameraFlags& flags);
 /// --camera by name (unknown: CLI::ValidationError listing the names: bad input), else the
 /// solution's first camera, else io::default_camera(aspect); --fov overrides the angle.
 meshing::Camera pick_camera(const CameraFlags& flags, const io::BakedSolution& solution, double aspect);
+
+/// The exposure flags render and export share (io::Exposure): --exposure EV on top of the
+/// automatic exposure (the default, EV 0), or one fixed exposure: --ev EV (absolute: L x
+/// 2^EV), --white B (the radiosity B, W/m^2, shown as white) or --exposure-scale S.
+struct ExposureFlags {
+  double relative_ev = 0, absolute_ev = 0, white = 0, scale = 0;
+  CLI::Option *relative = nullptr, *absolute = nullptr, *white_opt = nullptr, *scale_opt = nullptr;
+};
+void add_exposure_flags(CLI::App& command, ExposureFlags& flags);
+io::Exposure exposure_from_flags(const ExposureFlags& flags);
+
+/// Lower-case extension of `path` (".PNG" -> ".png").
+std::string lower_extension(const std::string& path);
 
 /// Set by the first Ctrl-C once install_cancel_handler() ran; a second Ctrl-C kills the
 /// process as usual.

@@ -11,6 +11,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "rad/io/baked_solution.h"
+#include "rad/io/export.h"
 #include "rad/io/image.h"
 #include "rad/render/trace.h"
 
@@ -25,7 +26,7 @@ struct RenderArgs {
   CameraFlags camera;
   int width = 512;
   int height = 512;
-  double exposure = 0;
+  ExposureFlags exposure;
   int samples = 3;
   int threads = 0;
   bool quiet = false;
@@ -49,15 +50,17 @@ int run_render(const RenderArgs& a) {
   const io::Image img = render::trace_render(s, ro, to);
   fs::path out(a.output);
   if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
-  const double scale = io::solution_exposure_scale(s);
-  io::write_image(img, out, scale, a.exposure);
+  const io::Exposure exposure = exposure_from_flags(a.exposure);
+  const double scale = io::exposure_scale(s, exposure);
+  io::write_image(img, out, scale, 0, io::exposure_record(exposure, scale));
   if (a.json) {
     nlohmann::json j = {{"command", "render"}, {"solution", a.solution}, {"output", a.output},
                         {"camera", ro.camera.name}, {"width", a.width}, {"height", a.height},
-                        {"samples_per_axis", a.samples}, {"exposure_scale", scale}, {"exposure_ev", a.exposure},
+                        {"samples_per_axis", a.samples}, {"exposure_mode", io::exposure_mode_name(exposure.mode)}, {"exposure_value", exposure.value},
+                        {"exposure_scale", scale},
                         {"exit_code", kExitOk}};
     std::cout << j.dump(2) << "\n";
-  } else if (!a.quiet) {
+  } else {
     std::cout << "rendered " << a.solution << " from camera '" << ro.camera.name << "' (" << a.width << "x"
               << a.height << ", " << a.samples << "x" << a.samples << " samples a pixel) to " << a.output << "\n";
   }
@@ -74,14 +77,13 @@ Command add_render_command(CLI::App& app) {
   add_camera_flags(*c, a->camera);
   c->add_option("--width", a->width, "Image width in pixels")->check(CLI::Range(1, 16384))->capture_default_str();
   c->add_option("--height", a->height, "Image height in pixels")->check(CLI::Range(1, 16384))->capture_default_str();
-  c->add_option("--exposure", a->exposure, "PNG exposure in EV stops on top of the automatic one")
-      ->capture_default_str();
+  add_exposure_flags(*c, a->exposure);
   c->add_option("--samples", a->samples,
                 "Rays per pixel along each axis (n x n, averaged: antialiased edges, no value blended across them)")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
   c->add_option("--threads", a->threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
-  c->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+  c->add_flag("-q,--quiet", a->quiet, "No progress or notes on stderr (the result line stays on stdout)");
   c->add_flag("--json", a->json, "Print a JSON summary on stdout");
   return {c, [a] { return run_render(*a); }};
 }

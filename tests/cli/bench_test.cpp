@@ -89,14 +89,15 @@ TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
   EXPECT_FALSE(fs::exists(out / "runs")) << "per-run solutions are temporary";
   const std::string md = slurp(out / "results.md");
   EXPECT_NE(md.find("| element"), std::string::npos) << md;
-  // The plot and the render metric need X (xvfb-run); without it the bench says so.
-  const bool rendered = md.find("render metric skipped") == std::string::npos;
-  if (rendered) {
-    EXPECT_TRUE(fs::exists(out / "speed_vs_error.png"));
-    EXPECT_GT(fs::file_size(out / "speed_vs_error.png"), 1000u);
-    EXPECT_TRUE(fs::exists(out / "reference_path/image.f32"));
-    EXPECT_TRUE(fs::exists(out / "reference_path/reference.exr"));
-  }
+  // The plot (SVG) and the render metric (traced headless) need no display.
+  EXPECT_EQ(md.find("render metric skipped"), std::string::npos) << md;
+  ASSERT_TRUE(fs::exists(out / "speed_vs_error.svg"));
+  const std::string svg = slurp(out / "speed_vs_error.svg");
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u) << svg.substr(0, 100);
+  EXPECT_NE(svg.find("<polyline"), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "reference_path/image.f32"));
+  EXPECT_TRUE(fs::exists(out / "reference_path/reference.exr"));
   EXPECT_NE(md.find("Reference: path-traced"), std::string::npos) << md;
   EXPECT_NE(md.find("noise floors"), std::string::npos) << md;
 
@@ -124,7 +125,7 @@ TEST(CliBench, QuickCornellBoxWritesFiniteResultsAndErrorFallsWithRefinement) {
     EXPECT_TRUE(std::isfinite(number(row, "contact_error")));
     EXPECT_LT(number(row, "contact_noise"), number(row, "contact_error"));
     EXPECT_TRUE(std::isfinite(point) && point >= 0) << point;
-    if (rendered) {
+    {
       const double render = number(row, "render_error");
       EXPECT_TRUE(std::isfinite(render));
       EXPECT_LT(render, last_render) << "element size " << number(row, "element_size");

@@ -115,11 +115,12 @@ TEST_F(SolverCli, HistoryIsWrittenAsCsvAndStoredInTheSolution) {
   EXPECT_EQ(last.substr(0, last.find(',')), meta.at("report.iterations"));
 }
 
-// An iteration cap: a valid solution is still written, marked as not converged.
+// An iteration cap: a valid solution is still written, marked as not converged, and the
+// exit code says so (1: stopped early or not converged; README, "Exit codes").
 TEST_F(SolverCli, IterationCapWritesAnUnconvergedSolution) {
   for (const std::string solver : {"progressive", "gauss-seidel"}) {
     Output r = bake(solver, "--solver " + solver + " --max-iterations 3");
-    ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+    ASSERT_EQ(r.exit_code, 1) << r.err << r.out;
     EXPECT_NE(r.out.find("NOT converged"), std::string::npos) << r.out;
     EXPECT_NE(r.err.find("max_iterations"), std::string::npos) << r.err;
     const rad::viewer::BakedSolution s = rad::viewer::read_solution(dir_ / (solver + ".vtp"));
