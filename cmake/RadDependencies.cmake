@@ -14,7 +14,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
 # The independent glTF/OBJ and PLY readers the export tests check with: found here (their
 # dependencies' imported targets must live at the top), linked by the tests only.
 set(RAD_VTK_LIBRARIES ${VTK_LIBRARIES})
-find_package(VTK 9.1 REQUIRED COMPONENTS IOGeometry IOPLY)
+find_package(VTK 9.1 REQUIRED COMPONENTS IOGeometry IOPLY IOImport)
 set(VTK_LIBRARIES ${RAD_VTK_LIBRARIES})
 find_package(OpenImageIO REQUIRED CONFIG)
 find_package(tomlplusplus REQUIRED CONFIG)

@@ -20,9 +20,10 @@ rad_test(test_viewer
     test_lightmap.cpp
     test_input_mesh_io.cpp
     test_export.cpp
+    test_lightmap_gltf.cpp
   LIBS rad::viewer rad::render OpenImageIO::OpenImageIO)
 # Independent readers for the exports (test_export.cpp): VTK's glTF/OBJ and PLY readers.
-target_link_libraries(test_viewer PRIVATE VTK::IOGeometry VTK::IOPLY)
+target_link_libraries(test_viewer PRIVATE VTK::IOGeometry VTK::IOPLY VTK::IOImport)
 # White-box access to the VTK-free helpers of the window (view_controls.h).
 target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer/src ${PROJECT_SOURCE_DIR}/io/src)
 
