@@ -99,6 +99,7 @@ BakedSolution make_baked_solution(const meshing::Scene& scene, const meshing::Hi
 
   BakedSolution out;
   out.cell_radiosity = solution.radiosity;
+  if (solution.irradiance.size() == n_elements) out.cell_irradiance = solution.irradiance;
   out.cell_reflectance.reserve(n_elements);
   out.cell_emission.reserve(n_elements);
   out.cell_surface.reserve(n_elements);

@@ -7,19 +7,26 @@
 //   cell data   radiosity      3 x double, B per element (W/m^2)
 //               reflectance    3 x double, rho
 //               emission       3 x double, E (W/m^2)
+//               irradiance     3 x double, H (W/m^2), when the solution has it
 //               surface_id     int, index into surface_names
+//   every array: its unit in its information (vtkDataArray::UNITS_LABEL) and in
+//   field data  array_units    string[], "cell:radiosity=W/m^2", ...
+//   field data  format_version int[1] (kSolutionFormatVersion; absent: version 1)
 //   field data  surface_names  string[]
 //               unit           string[1]
 //               meters_per_unit double[1]
 //               camera_names   string[n]; cameras double[n x 10]: eye, look_at, up, fov_deg
-//               meta:<key>     string[1], one per metadata entry
+//               meta:<key>     one per metadata entry: int64[1] / double[1] for a number that
+//                              reads back to the same text, else string[1]
 //   the user's input mesh (only when the solution has one; a .vtp without reads empty):
 //   field data  input_points   3 x double, scene units
 //               input_polygon_offsets  int64[n+1], polygon k = connectivity[offsets[k]..offsets[k+1])
 //               input_polygon_connectivity  int32, indices into input_points
 //               input_polygon_surface, input_polygon_material  int32[n]
 //   cell data   input_polygon  int32, the input polygon each element was cut from
+#include <cctype>
 #include <cstdint>
+#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -34,6 +41,8 @@
 #include <vtkExecutive.h>
 #include <vtkFieldData.h>
 #include <vtkIdList.h>
+#include <vtkInformation.h>
+#include <vtkInformationStringKey.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -45,6 +54,7 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include "rad/core/atomic_file.h"
+#include "rad/core/format.h"
 #include "rad/core/input_error.h"
 #include "rad/io/baked_solution.h"
 #include "vtk_support.h"
@@ -160,6 +170,34 @@ void write_input_mesh(const BakedSolution& s, vtkPolyData* poly) {
   poly->GetCellData()->AddArray(int_array("input_polygon", s.cell_input_polygon));
 }
 
+// A unit on an array: in its information (ParaView shows it) and in the list written as
+// field data `array_units`, for readers that do not look at array information.
+void set_unit(vtkAbstractArray* a, const std::string& where, const std::string& unit,
+              std::vector<std::string>& listing) {
+  a->GetInformation()->Set(vtkDataArray::UNITS_LABEL(), unit.c_str());
+  listing.push_back(where + ":" + a->GetName() + "=" + unit);
+}
+
+// A metadata value as a number when it is one that reads back to the same text.
+vtkSmartPointer<vtkAbstractArray> meta_array(const std::string& name, const std::string& value) {
+  bool integer = !value.empty() && value.size() < 19;
+  for (std::size_t i = 0; i < value.size() && integer; ++i)
+    integer = std::isdigit(static_cast<unsigned char>(value[i])) || (i == 0 && value[i] == '-' && value.size() > 1);
+  if (integer && (value == "0" || (value[0] != '0' && value.rfind("-0", 0) != 0))) {
+    auto a = vtkSmartPointer<vtkTypeInt64Array>::New();
+    a->SetName(name.c_str());
+    a->InsertNextValue(std::stoll(value));
+    return a;
+  }
+  if (const std::optional<double> v = core::parse_finite(value); v && core::format_exact(*v) == value) {
+    auto a = vtkSmartPointer<vtkDoubleArray>::New();
+    a->SetName(name.c_str());
+    a->InsertNextValue(*v);
+    return a;
+  }
+  return string_array(name, {value});
+}
+
 vtkSmartPointer<vtkPolyData> to_polydata(const BakedSolution& s) {
   check_size(s.cell_radiosity.size(), s.cells.size(), "cell radiosities", "cells");
   check_size(s.cell_reflectance.size(), s.cells.size(), "cell reflectances", "cells");
@@ -170,20 +208,40 @@ vtkSmartPointer<vtkPolyData> to_polydata(const BakedSolution& s) {
   vtkSmartPointer<vtkPolyData> poly = detail::make_geometry(s);
 
   vtkCellData* cd = poly->GetCellData();
-  cd->AddArray(rgb_array("radiosity", s.cell_radiosity));
-  cd->AddArray(rgb_array("reflectance", s.cell_reflectance));
-  cd->AddArray(rgb_array("emission", s.cell_emission));
+  std::vector<std::string> units;
+  set_unit(poly->GetPoints()->GetData(), "points", s.unit, units);
+  auto add_cell_rgb = [&](const char* name, const std::vector<Rgb>& v, const char* unit) {
+    auto a = rgb_array(name, v);
+    set_unit(a, "cell", unit, units);
+    cd->AddArray(a);
+  };
+  add_cell_rgb("radiosity", s.cell_radiosity, "W/m^2");
+  add_cell_rgb("reflectance", s.cell_reflectance, "1");
+  add_cell_rgb("emission", s.cell_emission, "W/m^2");
+  if (!s.cell_irradiance.empty()) {
+    check_size(s.cell_irradiance.size(), s.cells.size(), "cell irradiances", "cells");
+    add_cell_rgb("irradiance", s.cell_irradiance, "W/m^2");
+  }
   vtkNew<vtkIntArray> surface;
   surface->SetName("surface_id");
   surface->SetNumberOfValues(static_cast<vtkIdType>(s.cell_surface.size()));
   for (std::size_t i = 0; i < s.cell_surface.size(); ++i)
     surface->SetValue(static_cast<vtkIdType>(i), s.cell_surface[i]);
+  set_unit(surface, "cell", "index", units);
   cd->AddArray(surface);
 
   // Active scalars: ParaView colours by them when the file is opened.
-  poly->GetPointData()->SetScalars(rgb_array("radiosity", s.point_radiosity));
+  {
+    auto b = rgb_array("radiosity", s.point_radiosity);
+    set_unit(b, "point", "W/m^2", units);
+    poly->GetPointData()->SetScalars(b);
+  }
 
   vtkFieldData* fd = poly->GetFieldData();
+  vtkNew<vtkIntArray> version;
+  version->SetName("format_version");
+  version->InsertNextValue(kSolutionFormatVersion);
+  fd->AddArray(version);
   fd->AddArray(string_array("surface_names", s.surface_names));
   fd->AddArray(string_array("unit", {s.unit}));
   vtkNew<vtkDoubleArray> mpu;
@@ -206,13 +264,14 @@ vtkSmartPointer<vtkPolyData> to_polydata(const BakedSolution& s) {
   fd->AddArray(cameras);
 
   write_input_mesh(s, poly);
+  fd->AddArray(string_array("array_units", units));
 
   for (const std::string& name : s.surface_names) check_no_nul(name, "a surface name");
   for (const meshing::Camera& c : s.cameras) check_no_nul(c.name, "a camera name");
   check_no_nul(s.unit, "the unit");
   for (const auto& [key, value] : s.metadata) {
     check_no_nul(value, ("the value of metadata key '" + key + "'").c_str());
-    fd->AddArray(string_array(kMetaPrefix + xml_escaped_name(key), {value}));
+    fd->AddArray(meta_array(kMetaPrefix + xml_escaped_name(key), value));
   }
   return poly;
 }
@@ -549,6 +608,7 @@ BakedSolution read_solution(const std::filesystem::path& path) {
       read_rgb(path, poly->GetPointData()->GetArray("radiosity"), "point data", n_points);
   s.cell_reflectance = read_optional_rgb(path, cd, "reflectance", n_cells);
   s.cell_emission = read_optional_rgb(path, cd, "emission", n_cells);
+  if (cd->GetArray("irradiance")) s.cell_irradiance = read_rgb(path, cd->GetArray("irradiance"), "cell data", n_cells);
   s.cell_surface.assign(static_cast<std::size_t>(n_cells), 0);
   if (vtkDataArray* a = cd->GetArray("surface_id")) {
     if (a->GetNumberOfComponents() != 1 || a->GetNumberOfTuples() != n_cells)
@@ -563,6 +623,12 @@ BakedSolution read_solution(const std::filesystem::path& path) {
   read_input_mesh(path, poly, s);
 
   vtkFieldData* fd = poly->GetFieldData();
+  if (vtkDataArray* v = fd->GetArray("format_version"); v && v->GetNumberOfTuples() > 0) {
+    const double version = v->GetTuple1(0);
+    if (!(version >= 1) || version > kSolutionFormatVersion)
+      fail(path, "solution format version " + core::format_g(version, 6) + ", newer than this radiosity reads (up to " +
+                     std::to_string(kSolutionFormatVersion) + "): use a newer radiosity");
+  }
   s.surface_names = read_strings(fd, "surface_names");
   for (int id : s.cell_surface)
     while (s.surface_names.size() <= static_cast<std::size_t>(id))
@@ -594,11 +660,19 @@ BakedSolution read_solution(const std::filesystem::path& path) {
 
   const std::string prefix = kMetaPrefix;
   for (int i = 0; i < fd->GetNumberOfArrays(); ++i) {
-    auto* a = vtkStringArray::SafeDownCast(fd->GetAbstractArray(i));
-    if (a == nullptr || a->GetName() == nullptr) continue;
-    const std::string name = a->GetName();
+    vtkAbstractArray* any = fd->GetAbstractArray(i);
+    if (any == nullptr || any->GetName() == nullptr) continue;
+    const std::string name = any->GetName();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    s.metadata[name.substr(prefix.size())] = a->GetNumberOfValues() > 0 ? a->GetValue(0) : "";
+    std::string value;
+    if (auto* a = vtkStringArray::SafeDownCast(any)) {
+      value = a->GetNumberOfValues() > 0 ? a->GetValue(0) : "";
+    } else if (auto* i64 = vtkTypeInt64Array::SafeDownCast(any); i64 && i64->GetNumberOfValues() > 0) {
+      value = std::to_string(i64->GetValue(0));
+    } else if (auto* d = vtkDataArray::SafeDownCast(any); d && d->GetNumberOfTuples() > 0) {
+      value = core::format_exact(d->GetTuple1(0));
+    }
+    s.metadata[name.substr(prefix.size())] = value;
   }
   return s;
 }

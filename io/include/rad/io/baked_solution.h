@@ -22,6 +22,8 @@ struct BakedSolution {
   std::vector<Rgb> cell_radiosity;          ///< B per element, W/m^2
   std::vector<Rgb> cell_reflectance;
   std::vector<Rgb> cell_emission;           ///< E per element, W/m^2
+  /// H per element (incident, W/m^2; E + rho H = B). Empty when the .vtp had none.
+  std::vector<Rgb> cell_irradiance;
   std::vector<int> cell_surface;            ///< index into surface_names
   std::vector<Rgb> point_radiosity;         ///< B per vertex and shading class (make_baked_solution)
   std::vector<std::string> surface_names;
@@ -76,16 +78,27 @@ std::vector<std::array<int, 3>> cell_triangles(const BakedSolution& solution, st
 /// linearly over the cell's triangle that contains p (else the nearest, p clamped into it).
 Rgb displayed_radiosity(const BakedSolution& solution, std::size_t cell, const Vec3& p);
 
+/// The .vtp layout this build writes (field data `format_version`, Int32[1]). 1: the files
+/// before it was recorded; 2: input mesh, irradiance, units on every array, numeric
+/// metadata as numbers. read_solution refuses a newer version, naming both.
+constexpr int kSolutionFormatVersion = 2;
+
 /// Writes VTK XML PolyData (.vtp, appended binary, zlib). Written to a temporary file in
 /// the same folder and renamed, so an existing file is replaced only by a complete one.
 /// Throws std::runtime_error (also for inconsistent array sizes).
 ///
 /// File layout (ParaView shows all of it; the names are the format):
 ///   polys: one polygon per cell; point data `radiosity` (3 x Float64, the active scalars);
-///   cell data `radiosity`, `reflectance`, `emission` (3 x Float64), `surface_id` (Int32);
+///   cell data `radiosity`, `reflectance`, `emission`, `irradiance` (3 x Float64),
+///   `surface_id` (Int32); every array carries its unit in its information
+///   (vtkDataArray::UNITS_LABEL: "W/m^2", "1", the scene unit for the points), also listed
+///   in field data `array_units` ("cell:radiosity=W/m^2", ...);
+///   field data `format_version` (Int32[1], kSolutionFormatVersion);
 ///   field data `surface_names` (string[]), `unit` (string[1]), `meters_per_unit`
 ///   (Float64[1]), `camera_names` (string[n]) with `cameras` (Float64, n x 10: eye,
-///   look_at, up, fov_deg), and one string[1] array `meta:<key>` per metadata entry.
+///   look_at, up, fov_deg), and one array `meta:<key>` per metadata entry: Int64[1] or
+///   Float64[1] when the value is a number that reads back to the same text (%.17g),
+///   else string[1]; read back as the same text either way.
 ///   The input mesh, when the solution has one: field data `input_points` (Float64,
 ///   3 x n), `input_polygon_offsets` (Int64[polygons+1], polygon k's corners are
 ///   `input_polygon_connectivity` (Int32)[offsets[k]..offsets[k+1])),
