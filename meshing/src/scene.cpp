@@ -11,6 +11,7 @@
 
 #include "loader_common.h"
 #include "rad/meshing/input_error.h"
+#include "rad/meshing/mesh_formats.h"
 
 namespace rad::meshing {
 
@@ -98,10 +99,18 @@ Scene load_scene(const std::filesystem::path& path, const std::string& default_u
     drop_duplicate_faces(scene);
     return scene;
   }
-  if (ext != ".obj") {
+  const std::optional<MeshFormat> format = mesh_format_of(path);
+  if (format == MeshFormat::ply || format == MeshFormat::stl) {
+    throw InputError(path.string(), 0,
+                     "a " + path.extension().string() +
+                         " file carries no material: list it in a .toml scene that gives "
+                         "one, e.g.\n  [[mesh]]\n  file = \"" + path.filename().string() +
+                         "\"\n  material = { reflectance = [0.5, 0.5, 0.5], emission = [0, 0, 0] }");
+  }
+  if (format != MeshFormat::obj && format != MeshFormat::gltf) {
     throw InputError(path.string(), 0,
                      "unsupported scene format '" + path.extension().string() +
-                         "' (expected a .toml scene file or an .obj mesh)");
+                         "' (expected a .toml scene file, an .obj mesh or a .gltf/.glb model)");
   }
   Scene scene;
   scene.source = path.string();
@@ -112,7 +121,11 @@ Scene load_scene(const std::filesystem::path& path, const std::string& default_u
   }
   scene.unit = default_unit;
   scene.meters_per_unit = *mpu;
-  load_obj(path, scene, nullptr);
+  if (format == MeshFormat::gltf) {
+    load_gltf(path, scene, nullptr);
+  } else {
+    load_obj(path, scene, nullptr);
+  }
   drop_duplicate_faces(scene);
   validate_scene(scene);
   return scene;

@@ -11,7 +11,9 @@
 #include <toml++/toml.h>
 
 #include "loader_common.h"
+#include "mesh_common.h"
 #include "rad/meshing/input_error.h"
+#include "rad/meshing/mesh_formats.h"
 #include "rad/meshing/scene.h"
 
 namespace rad::meshing::detail {
@@ -185,7 +187,8 @@ class TomlSceneReader {
   }
 
   void read_mesh(const toml::table& t) {
-    check_keys(t, {"file", "translate", "scale", "rotate_deg"}, "[[mesh]]");
+    check_keys(t, {"file", "translate", "scale", "rotate_deg", "unit", "material", "surface"},
+               "[[mesh]]");
     const toml::node& file_node = required(t, "file", "[[mesh]]");
     const std::string name = string(file_node, "file");
     if (name.empty()) fail(line_of(file_node), "'file' must name a mesh file");
@@ -222,20 +225,59 @@ class TomlSceneReader {
 
     fs::path mesh_path = fs::path(name);
     if (mesh_path.is_relative()) mesh_path = (path_.parent_path() / mesh_path).lexically_normal();
-    std::string ext = mesh_path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (ext != ".obj") {
+    const std::optional<MeshFormat> format = mesh_format_of(mesh_path);
+    if (!format) {
       fail(line_of(file_node), "unsupported mesh format '" + mesh_path.extension().string() +
-                                   "' in '" + name + "' (only .obj meshes can be read)");
+                                   "' in '" + name +
+                                   "' (expected .obj, .gltf, .glb, .ply or .stl)");
     }
+    // The mesh's own unit: its coordinates become scene units before the transform
+    // (x' = T + R S (f x), f = metres per mesh unit / metres per scene unit). glTF is in
+    // metres unless `unit` says otherwise; the other formats are in the scene's unit.
+    if (const toml::node* n = t.get("unit")) {
+      const std::string unit = string(*n, "unit");
+      const std::optional<double> mpu = meters_per_unit(unit);
+      if (!mpu) fail(line_of(*n), "unknown unit '" + unit + "' (expected m, cm, mm, km, in or ft)");
+      // load_gltf divides metres by the scene's metres per unit itself.
+      const double f = *format == MeshFormat::gltf ? *mpu : *mpu / scene_.meters_per_unit;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) m[4 * i + j] *= f;
+    }
+    const bool takes_material = *format == MeshFormat::ply || *format == MeshFormat::stl;
+    Material material;
+    std::string surface;
+    if (const toml::node* n = t.get("material")) {
+      if (!takes_material) {
+        fail(line_of(*n), "'material' is only for .ply and .stl meshes (an " +
+                              mesh_path.extension().string() + " file gives its own materials)");
+      }
+      material = read_material(*n);
+    } else if (takes_material) {
+      fail(line_of(t), "a " + mesh_path.extension().string() +
+                           " mesh carries no material: give one, e.g. material = { reflectance = "
+                           "[0.5, 0.5, 0.5], emission = [0, 0, 0] }");
+    }
+    if (const toml::node* n = t.get("surface")) {
+      if (!takes_material) {
+        fail(line_of(*n), "'surface' is only for .ply and .stl meshes (an " +
+                              mesh_path.extension().string() + " file names its own surfaces)");
+      }
+      surface = string(*n, "surface");
+      if (surface.empty()) fail(line_of(*n), "'surface' must not be empty");
+    }
+    if (takes_material) material.name = surface.empty() ? mesh_path.stem().string() : surface;
     std::error_code ec;
     if (!fs::is_regular_file(mesh_path, ec)) {
       fail(line_of(file_node),
            "cannot open mesh file '" + name + "' (looked for '" + mesh_path.string() + "')");
     }
     try {
-      load_obj(mesh_path, scene_, m);
+      switch (*format) {
+        case MeshFormat::obj: load_obj(mesh_path, scene_, m); break;
+        case MeshFormat::gltf: load_gltf(mesh_path, scene_, m); break;
+        case MeshFormat::ply: load_ply(mesh_path, scene_, m, material, surface); break;
+        case MeshFormat::stl: load_stl(mesh_path, scene_, m, material, surface); break;
+      }
     } catch (const InputError& e) {
       // The OBJ's own file:line leads; where it was included from follows.
       const std::string prefix = e.line() > 0 ? e.file() + ":" + std::to_string(e.line()) + ": "
@@ -246,6 +288,34 @@ class TomlSceneReader {
                        message + " (in the mesh included at " + file_ + ":" +
                            std::to_string(line_of(file_node)) + ")");
     }
+  }
+
+  /// `material = { reflectance = [r, g, b], emission = [r, g, b] }` of a .ply/.stl mesh:
+  /// reflectance in [0, 1) (default 0.5 grey), emission = exitance E in W/m^2 (default 0).
+  Material read_material(const toml::node& n) const {
+    const toml::table* t = n.as_table();
+    if (t == nullptr) {
+      fail(line_of(n), "'material' must be a table { reflectance = [r, g, b], emission = "
+                       "[r, g, b] }, not " + std::string(describe_type(n)));
+    }
+    check_keys(*t, {"reflectance", "emission"}, "the mesh's material");
+    Material m;
+    if (const toml::node* r = t->get("reflectance")) {
+      const Vec3 c = vec3(*r, "reflectance");
+      for (int i = 0; i < 3; ++i) {
+        if (!(c[i] >= 0 && c[i] < 1)) {
+          fail(line_of(*r), "'reflectance' component " + format_number(c[i]) +
+                                " is outside [0,1): a surface cannot reflect all the light it receives");
+        }
+      }
+      m.rho = {c.x, c.y, c.z};
+    }
+    if (const toml::node* e = t->get("emission")) {
+      const Vec3 c = vec3(*e, "emission");
+      if (c.x < 0 || c.y < 0 || c.z < 0) fail(line_of(*e), "'emission' components must be >= 0");
+      m.emission = {c.x, c.y, c.z};
+    }
+    return m;
   }
 
   void read_light(const toml::table& t) {

@@ -3,4 +3,5 @@ rad_test(test_meshing
     obj_loader_test.cpp
     toml_loader_test.cpp
     hierarchy_test.cpp
+    mesh_formats_test.cpp
   LIBS rad::meshing)

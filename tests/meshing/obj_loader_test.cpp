@@ -461,8 +461,8 @@ TEST(MeshingObjErrors, UndefinedMaterial) {
 
 TEST(MeshingObjErrors, LoadSceneRejectsUnknownFormatAndEmptyScenes) {
   ScratchDir dir;
-  const fs::path ply = dir.write("a.ply", "ply\n");
-  expect_input_error([&] { load_scene(ply); }, ply, 0, "unsupported scene format '.ply'");
+  const fs::path ply = dir.write("a.3ds", "3ds\n");  // .ply and .stl are read now (mesh_formats.h)
+  expect_input_error([&] { load_scene(ply); }, ply, 0, "unsupported scene format '.3ds'");
   const fs::path empty = dir.write("empty.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
   expect_input_error([&] { load_scene(empty); }, empty, 0, "no polygons");
   const fs::path ok = data_dir() / "shapes.obj";

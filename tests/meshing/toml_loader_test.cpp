@@ -304,9 +304,9 @@ TEST_F(MeshingTomlErrors, MissingSceneFile) {
 }
 
 TEST_F(MeshingTomlErrors, UnsupportedMeshFormat) {
-  dir_.write("m.ply", "ply\n");
-  const fs::path p = scene("[[mesh]]\nfile = \"m.ply\"\n");
-  expect_input_error([&] { load_scene(p); }, p, 2, "unsupported mesh format '.ply'");
+  dir_.write("m.3ds", "ply\n");
+  const fs::path p = scene("[[mesh]]\nfile = \"m.3ds\"\n");
+  expect_input_error([&] { load_scene(p); }, p, 2, "unsupported mesh format '.3ds'");
 }
 
 }  // namespace
