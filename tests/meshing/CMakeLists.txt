@@ -4,4 +4,5 @@ rad_test(test_meshing
     toml_loader_test.cpp
     hierarchy_test.cpp
     mesh_formats_test.cpp
+    reader_fuzz_test.cpp
   LIBS rad::meshing)
