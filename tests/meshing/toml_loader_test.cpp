@@ -31,16 +31,22 @@ TEST(MeshingToml, ReadsEveryKey) {
   EXPECT_EQ(s.unit, "mm");
   EXPECT_DOUBLE_EQ(s.meters_per_unit, 0.001);
 
-  ASSERT_EQ(s.polygons.size(), 4u);  // box.obj twice
-  ASSERT_EQ(s.surfaces.size(), 4u);
+  ASSERT_EQ(s.polygons.size(), 5u);  // box.obj twice, tri.ply
+  ASSERT_EQ(s.surfaces.size(), 5u);
   EXPECT_EQ(s.surfaces[0].name, "floor");
   EXPECT_EQ(s.surfaces[1].name, "wall");
   // The second mesh's names clash with the first's: prefixed with its file stem.
   EXPECT_EQ(s.surfaces[2].name, "box/floor");
   EXPECT_EQ(s.surfaces[3].name, "box/wall");
   // The same material from the same library is shared, not duplicated.
-  ASSERT_EQ(s.materials.size(), 1u);
+  ASSERT_EQ(s.materials.size(), 2u);
   EXPECT_EQ(s.materials[0].name, "grey");
+  // tri.ply: its material and surface from the TOML, its centimetres in millimetres.
+  EXPECT_EQ(s.surfaces[4].name, "tri");
+  EXPECT_EQ(s.materials[1].name, "tri");
+  EXPECT_DOUBLE_EQ(s.materials[1].rho.b, 0.4);
+  EXPECT_DOUBLE_EQ(s.materials[1].emission.b, 3);
+  expect_vec(s.polygons[4].vertices[1], {10, 0, 0});
 
   // First mesh untransformed.
   EXPECT_EQ(s.polygons[0].vertices[2], (Vec3{1, 0, 1}));
