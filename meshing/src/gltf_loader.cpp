@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <sstream>
 
 #include <tiny_gltf.h>
@@ -33,6 +34,33 @@ constexpr double kDefaultReflectance = 0.8;
 bool ignore_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
                   const unsigned char*, int, void*) {
   return true;
+}
+
+// External buffers are read through these: regular files only (a uri naming a folder, a
+// FIFO or /dev/zero would otherwise block or read forever), nothing is ever written.
+bool file_exists(const std::string& path, void*) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+std::string expand_path(const std::string& path, void*) { return path; }
+bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                     void*) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    if (err) *err += "'" + path + "' is not a regular file. ";
+    return false;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (err) *err += "cannot open '" + path + "'. ";
+    return false;
+  }
+  out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return !in.bad();
+}
+bool write_nothing(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "the glTF reader writes no files. ";
+  return false;
 }
 
 /// A GLB's container, checked before tinygltf sees it (tinygltf trusts the chunk
@@ -104,6 +132,8 @@ class GltfReader {
   void load_model() {
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(ignore_image, nullptr);
+    loader.SetFsCallbacks(
+        tinygltf::FsCallbacks{file_exists, expand_path, read_whole_file, write_nothing, nullptr});
     std::string err, warn;
     bool ok = false;
     const std::string data = detail::read_text_file(path_, file_, 0, "file");

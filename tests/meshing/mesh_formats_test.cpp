@@ -94,6 +94,28 @@ TEST(MeshingGltf, GlbMatrixMirrorAndDefaultMaterial) {
   EXPECT_GT(n.y, 0);
 }
 
+TEST(MeshingGltf, ExternalBufferAndNonIndexedPrimitive) {
+  ScratchDir dir;
+  dir.write("sq.bin", test::gltf_bin());
+  std::string json = test::gltf_json({}, "sq.bin");
+  // Non-indexed: the first 3 positions are one triangle.
+  json.replace(json.find(R"("indices":1,)"), 12, "");
+  json.replace(json.find(R"("count":4)"), 9, R"("count":3)");
+  const fs::path path = dir.write("ext.gltf", json);
+  Scene s;
+  load_gltf(path, s, nullptr);
+  ASSERT_EQ(s.polygons.size(), 1u);
+  expect_vec(s.polygons[0].vertices[2], {1, 0, 1});
+  // A missing external buffer is an error naming the .gltf (tinygltf's message).
+  const fs::path missing = dir.write("missing.gltf", test::gltf_json({}, "nowhere.bin"));
+  const std::string what = expect_input_error([&] { Scene t; load_gltf(missing, t, nullptr); }, missing, 0, "");
+  EXPECT_NE(what.find("nowhere.bin"), std::string::npos) << what;
+  // A uri naming a folder is refused, not read.
+  fs::create_directories(dir.path() / "folder.bin");
+  const fs::path folder = dir.write("folder.gltf", test::gltf_json({}, "folder.bin"));
+  expect_input_error([&] { Scene t; load_gltf(folder, t, nullptr); }, folder, 0, "folder.bin");
+}
+
 TEST(MeshingGltf, StripsAndFans) {
   ScratchDir dir;
   for (const char* mode : {"5", "6"}) {
