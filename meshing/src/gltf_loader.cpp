@@ -453,9 +453,9 @@ class GltfReader {
     const tinygltf::Light& gl = model_.lights[index];
     const std::string lw = "light " + std::to_string(index) +
                            (gl.name.empty() ? "" : " '" + gl.name + "'") + ": ";
-    if (gl.type != "point") {
+    if (gl.type != "point" && gl.type != "spot") {
       fail(lw + "'" + gl.type +
-           "' lights are not supported (only isotropic point lights); replace it by a point "
+           "' lights are not supported (only point and spot lights); replace it by a point "
            "light or an emissive surface");
     }
     if (!(gl.intensity >= 0 && std::isfinite(gl.intensity))) {
@@ -465,6 +465,19 @@ class GltfReader {
     light.position = world.apply(Vec3{0, 0, 0});
     // Candela -> watts at 683 lm/W; an isotropic source of intensity I emits 4 pi I.
     light.power_W = 4 * kPi * gl.intensity / kLumensPerWatt;
+    if (gl.type == "spot") {
+      // The cone points along the node's local -z.
+      const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
+      if (!(inner >= 0 && inner < outer && outer <= kPi / 2)) {
+        fail(lw + "the spot cone needs 0 <= innerConeAngle < outerConeAngle <= pi/2, got " +
+             format_number(inner) + " and " + format_number(outer));
+      }
+      const Vec3 tip = world.apply(Vec3{0, 0, -1}) - light.position;
+      if (!(length(tip) > 0) || !is_finite(tip)) fail(lw + "the node's transform has no direction");
+      light.spot_direction = normalized(tip);
+      light.spot_inner_rad = inner;
+      light.spot_outer_rad = outer;
+    }
     if (!gl.color.empty()) {
       if (gl.color.size() != 3) fail(lw + "'color' must have 3 numbers");
       for (int c = 0; c < 3; ++c) {

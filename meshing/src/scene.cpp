@@ -22,6 +22,14 @@ int Scene::surface_index(const std::string& name) {
   return static_cast<int>(surfaces.size()) - 1;
 }
 
+double spot_attenuation(const PointLight& light, const Vec3& to_point) {
+  if (!(light.spot_outer_rad < 3.14159265358979323846)) return 1.0;
+  const double co = std::cos(light.spot_outer_rad), ci = std::cos(light.spot_inner_rad);
+  const double a = dot(light.spot_direction, to_point);
+  const double t = std::clamp((a - co) / std::max(1e-3, ci - co), 0.0, 1.0);
+  return t * t;
+}
+
 std::optional<double> meters_per_unit(const std::string& unit) {
   if (unit == "m") return 1.0;
   if (unit == "cm") return 0.01;
@@ -190,6 +198,14 @@ void validate_scene(const Scene& scene) {
     for (int c = 0; c < 3; ++c) {
       if (!(l.color[c] >= 0 && std::isfinite(l.color[c]))) {
         throw InputError(source, 0, which + "color components must be finite and >= 0");
+      }
+    }
+    if (l.spot_outer_rad < 3.14159265358979323846) {
+      if (!(std::abs(length(l.spot_direction) - 1) < 1e-9)) {
+        throw InputError(source, 0, which + "spot_direction must be a unit vector");
+      }
+      if (!(l.spot_inner_rad >= 0 && l.spot_inner_rad < l.spot_outer_rad)) {
+        throw InputError(source, 0, which + "the spot cone needs 0 <= inner < outer angle");
       }
     }
   }

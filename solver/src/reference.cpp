@@ -182,6 +182,7 @@ struct ReferenceTracer::Impl {
   struct Light {
     Vec3 position;
     Rgb intensity;  // W/sr per channel
+    meshing::PointLight source;  // for its spot cone (meshing::spot_attenuation)
   };
   std::vector<Light> lights;
   double m2 = 1;       // (metres per unit)^2, for the point lights' inverse square law
@@ -260,10 +261,12 @@ struct ReferenceTracer::Impl {
         const double r = std::sqrt(r2);
         const double c = dot(n, d) / r;
         if (c <= 0) continue;
+        const double spot = meshing::spot_attenuation(L.source, d / -r);
+        if (!(spot > 0)) continue;
         ++rays;
         const Vec3 s = L.position - org;
         const double rs = length(s);
-        if (!(rs > 0) || !occluded(org, s / rs, rs)) H += beta * L.intensity * (c / (r2 * m2));
+        if (!(rs > 0) || !occluded(org, s / rs, rs)) H += beta * L.intensity * (spot * c / (r2 * m2));
       }
       // Area emitters by their power.
       if (!emitters.empty()) {
@@ -586,7 +589,7 @@ ReferenceTracer::ReferenceTracer(const meshing::Scene& scene, const meshing::Hie
   for (const meshing::PointLight& L : scene.lights) {
     if (!is_finite(L.position) || !(L.power_W >= 0) || !std::isfinite(L.power_W))
       throw std::invalid_argument("reference: a point light needs a finite position and power >= 0");
-    I.lights.push_back({L.position, L.color * (L.power_W / (4 * kPi))});
+    I.lights.push_back({L.position, L.color * (L.power_W / (4 * kPi)), L});
   }
 
   // Surfaces: their triangles by area, and the material means the report carries.

@@ -84,12 +84,14 @@ void prepare(Problem& pb) {
         if (!(dist > 0)) continue;
         const double cos_theta = dot(e.normal, d) / dist;
         if (!(cos_theta > 0)) continue;
+        const double spot = meshing::spot_attenuation(light, d / -dist);
+        if (!(spot > 0)) continue;
         // From the element's plane: its own polygon (and coplanar ones) cannot shadow.
         const SurfacePlane plane{e.centroid, e.normal};
         if (vis.count_visible_between(&e.centroid, &light.position, 1, &plane, nullptr) == 0)
           continue;
         const double r_m = dist * mpu;  // the one place where lengths carry a unit
-        pb.direct[j] += phi * (cos_theta / (4 * M_PI * r_m * r_m));
+        pb.direct[j] += phi * (spot * cos_theta / (4 * M_PI * r_m * r_m));
       }
     });
   }

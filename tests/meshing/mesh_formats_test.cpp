@@ -69,6 +69,33 @@ TEST(MeshingGltf, ReadsNodesMaterialsAndLights) {
   EXPECT_DOUBLE_EQ(s.lights[0].color.b, 0.25);
 }
 
+TEST(MeshingGltf, SpotLightTakesItsConeAndDirectionFromTheNode) {
+  ScratchDir dir;
+  GltfParts g;
+  // Rotated by 90 degrees about x (quaternion (sin 45, 0, 0, cos 45)): local -z -> +y.
+  g.nodes = R"([{"name":"floor","mesh":0},{"name":"spot","translation":[1,2,3],)"
+            R"("rotation":[0.7071067811865476,0,0,0.7071067811865476],"extensions":{"KHR_lights_punctual":{"light":0}}}])";
+  g.scenes = R"([{"nodes":[0,1]}])";
+  g.extra = R"("extensions":{"KHR_lights_punctual":{"lights":[{"type":"spot","intensity":2,)"
+            R"("spot":{"innerConeAngle":0.25,"outerConeAngle":0.5}}]}},)";
+  const fs::path path = dir.write("spot.gltf", test::gltf_embedded(g));
+  Scene s;
+  load_gltf(path, s, nullptr);
+  ASSERT_EQ(s.lights.size(), 1u);
+  const PointLight& l = s.lights[0];
+  expect_vec(l.position, {1, 2, 3});
+  expect_vec(l.spot_direction, {0, 1, 0}, 1e-15);
+  EXPECT_DOUBLE_EQ(l.spot_inner_rad, 0.25);
+  EXPECT_DOUBLE_EQ(l.spot_outer_rad, 0.5);
+  EXPECT_NEAR(l.power_W, 4 * kPi * 2 / 683, 1e-15);
+  // The attenuation: 1 inside the inner cone, 0 outside the outer one, glTF's curve between.
+  EXPECT_EQ(spot_attenuation(l, {0, 1, 0}), 1.0);
+  EXPECT_EQ(spot_attenuation(l, normalized(Vec3{std::sin(0.6), std::cos(0.6), 0})), 0.0);
+  const double a = std::cos(0.375), t = (a - std::cos(0.5)) / (std::cos(0.25) - std::cos(0.5));
+  EXPECT_NEAR(spot_attenuation(l, {std::sin(0.375), std::cos(0.375), 0}), t * t, 1e-12);
+  EXPECT_NO_THROW(validate_scene([&] { Scene v = s; v.source = "x"; return v; }()));
+}
+
 TEST(MeshingGltf, GlbMatrixMirrorAndDefaultMaterial) {
   ScratchDir dir;
   GltfParts g;
@@ -169,9 +196,16 @@ TEST(MeshingGltf, MalformedFilesNameFileAndPlace) {
   {
     GltfParts g;
     g.nodes = R"([{"name":"floor","mesh":0,"extensions":{"KHR_lights_punctual":{"light":0}}}])";
-    g.extra = R"("extensions":{"KHR_lights_punctual":{"lights":[{"name":"spot1","type":"spot","spot":{}}]}},)";
-    const fs::path p = dir.write("spot.gltf", test::gltf_embedded(g));
-    expect_input_error(load(p), p, 0, "light 0 'spot1': 'spot' lights are not supported");
+    g.extra = R"("extensions":{"KHR_lights_punctual":{"lights":[{"name":"sun","type":"directional"}]}},)";
+    const fs::path p = dir.write("sun.gltf", test::gltf_embedded(g));
+    expect_input_error(load(p), p, 0, "light 0 'sun': 'directional' lights are not supported");
+  }
+  {
+    GltfParts g;
+    g.nodes = R"([{"name":"floor","mesh":0,"extensions":{"KHR_lights_punctual":{"light":0}}}])";
+    g.extra = R"("extensions":{"KHR_lights_punctual":{"lights":[{"name":"s","type":"spot","spot":{"innerConeAngle":0.5,"outerConeAngle":0.4}}]}},)";
+    const fs::path p = dir.write("cone.gltf", test::gltf_embedded(g));
+    expect_input_error(load(p), p, 0, "light 0 's': the spot cone needs 0 <= innerConeAngle < outerConeAngle");
   }
   {
     std::string json = test::gltf_json({}, "");
@@ -252,7 +286,9 @@ TEST(MeshingPly, AsciiAndBinaryGiveTheSamePolygons) {
     ASSERT_EQ(s.surfaces.size(), 1u);
     EXPECT_EQ(s.surfaces[0].name, fs::path(name).stem().string());
     EXPECT_EQ(s.materials[0].name, "grey");
-    if (name == "a.ply") EXPECT_EQ(s.polygons[1].line, 22);  // its line in the file (15 header lines, 5 vertices)
+    if (name == "a.ply") {
+      EXPECT_EQ(s.polygons[1].line, 22);  // its line in the file (15 header lines, 5 vertices)
+    }
   }
 }
 
@@ -329,7 +365,9 @@ TEST(MeshingStl, AsciiAndBinaryIncludingASolidHeader) {
     const auto& v = s.polygons[0].vertices;
     EXPECT_GT(cross(v[1] - v[0], v[2] - v[0]).z, 0) << name;
     EXPECT_EQ(s.surfaces[0].name, "part");
-    if (name == "a.stl") EXPECT_EQ(s.polygons[1].line, 9);
+    if (name == "a.stl") {
+      EXPECT_EQ(s.polygons[1].line, 9);
+    }
   }
 }
 

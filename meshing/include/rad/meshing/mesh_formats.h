@@ -27,8 +27,9 @@ std::optional<MeshFormat> mesh_format_of(const std::filesystem::path& path);
 /// and then `transform` is applied. One surface per node with a mesh (the node's name,
 /// else the mesh's, else "node_<i>"); materials from baseColorFactor (reflectance) and
 /// emissiveFactor x KHR_materials_emissive_strength (radiance: E = pi x that); point
-/// lights of KHR_lights_punctual become PointLight (power per channel 4 pi I / 683 W x
-/// colour). Spot and directional lights and points/lines primitives are refused.
+/// and spot lights of KHR_lights_punctual become PointLight (power per channel 4 pi I /
+/// 683 W x colour; a spot's cone along its node's -z). Directional lights and points/lines
+/// primitives are refused.
 void load_gltf(const std::filesystem::path& path, Scene& scene, const double transform[12]);
 
 /// Reads a PLY file (ascii, binary_little_endian or binary_big_endian): `vertex` x, y, z

@@ -40,7 +40,21 @@ struct PointLight {
   Vec3 position;  ///< scene units
   double power_W = 0;
   Rgb color{1, 1, 1};
+  /// A spot cone (glTF KHR_lights_punctual "spot"): the intensity power_W / (4 pi) x color
+  /// holds within spot_inner_rad of spot_direction, falls off as glTF's smooth curve to 0
+  /// at spot_outer_rad and is 0 beyond (spot_attenuation). spot_outer_rad >= pi (the
+  /// default): no cone, an isotropic light. power_W stays the power of the isotropic light
+  /// of the same intensity; the spot emits less.
+  Vec3 spot_direction{0, 0, -1};  ///< unit
+  double spot_inner_rad = 0;
+  double spot_outer_rad = 3.14159265358979323846;
 };
+
+/// The factor in [0, 1] the light's intensity is multiplied by towards the unit direction
+/// `to_point` (from the light to the lit point): 1 for an isotropic light; for a spot
+/// (with a = cos angle to spot_direction, co = cos outer, ci = cos inner)
+/// clamp((a - co) / max(1e-3, ci - co), 0, 1)^2, the curve glTF's specification gives.
+double spot_attenuation(const PointLight& light, const Vec3& to_point);
 
 struct Camera {
   std::string name;
