@@ -30,6 +30,7 @@ constexpr double kLumensPerWatt = 683.0;
 /// Reflectance given to primitives without a material (glTF's default is 1, which the
 /// solver cannot take).
 constexpr double kDefaultReflectance = 0.8;
+constexpr int kMaxNodeDepth = 1000;
 
 bool ignore_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
                   const unsigned char*, int, void*) {
@@ -203,6 +204,11 @@ class GltfReader {
     visited_[index] = true;
     const tinygltf::Node& node = model_.nodes[index];
     const std::string where = "node " + std::to_string(index) + ": ";
+    // A chain of nodes this deep is no model an artist made, and recursing along a much
+    // longer one would overflow the stack.
+    if (depth >= kMaxNodeDepth) {
+      fail(where + "the node hierarchy is deeper than " + std::to_string(kMaxNodeDepth) + " levels");
+    }
     const Affine world =
         parent.then_after(local_transform(node, where, [this](const std::string& m) { fail(m); }));
     for (double v : world.m)

@@ -225,6 +225,16 @@ TEST(MeshingGltf, MalformedFilesNameFileAndPlace) {
     const fs::path p = dir.write("cycle.gltf", test::gltf_embedded(g));
     expect_input_error(load(p), p, 0, "node 0 is reached twice");
   }
+  {
+    // A chain of 5000 nodes: refused at depth 1000 instead of recursing to the end.
+    GltfParts g;
+    g.nodes = "[";
+    for (int i = 0; i < 5000; ++i)
+      g.nodes += (i ? "," : "") + (i + 1 < 5000 ? R"({"children":[)" + std::to_string(i + 1) + "]}" : R"({"mesh":0})");
+    g.nodes += "]";
+    const fs::path p = dir.write("deep.gltf", test::gltf_embedded(g));
+    expect_input_error(load(p), p, 0, "node 1000: the node hierarchy is deeper than 1000 levels");
+  }
 }
 
 // --- PLY -------------------------------------------------------------------------------
