@@ -302,6 +302,32 @@ TEST(MeshingPly, AsciiAndBinaryGiveTheSamePolygons) {
   }
 }
 
+TEST(MeshingPly, WarpedPolygonSplitDegenerateDroppedMirrorReversed) {
+  ScratchDir dir;
+  // A quad with one corner 0.1 off its plane, a zero-area triangle, a flat triangle.
+  const fs::path path = dir.write("w.ply",
+                                  "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\n"
+                                  "property float y\nproperty float z\nelement face 3\n"
+                                  "property list uchar uint vertex_indices\nend_header\n"
+                                  "0 0 0\n1 0 0\n1 1 0.1\n0 1 0\n2 0 0\n3 0 0\n"
+                                  "4 0 1 2 3\n3 0 4 5\n3 0 1 3\n");
+  Scene s;
+  load_ply(path, s, nullptr, grey(), "");
+  ASSERT_EQ(s.polygons.size(), 3u);  // the warped quad's 2 triangles + the flat triangle
+  ASSERT_EQ(s.warnings.size(), 2u);
+  EXPECT_NE(s.warnings[0].find(path.string() + ":16: face 0: non-planar face"), std::string::npos) << s.warnings[0];
+  EXPECT_NE(s.warnings[1].find(path.string() + ":17: face 1: degenerate (zero-area) face dropped"), std::string::npos)
+      << s.warnings[1];
+  // A mirroring transform (x -> -x) reverses the order: the flat triangle still faces +z.
+  Scene m;
+  const double mirror[12] = {-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  load_ply(path, m, mirror, grey(), "");
+  const auto& v = m.polygons.back().vertices;
+  EXPECT_GT(cross(v[1] - v[0], v[2] - v[0]).z, 0);
+  expect_vec(v[0], {0, 1, 0});
+  expect_vec(v[2], {0, 0, 0});
+}
+
 TEST(MeshingPly, MalformedFilesNameFileAndPlace) {
   ScratchDir dir;
   auto load = [](const fs::path& p) { return [p] { Scene s; load_ply(p, s, nullptr, grey(), ""); }; };
