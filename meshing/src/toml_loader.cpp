@@ -319,7 +319,8 @@ class TomlSceneReader {
   }
 
   void read_light(const toml::table& t) {
-    check_keys(t, {"position", "power_W", "color"}, "[[light]]");
+    check_keys(t, {"position", "power_W", "color", "spot_direction", "spot_inner_deg", "spot_outer_deg"},
+               "[[light]]");
     PointLight light;
     light.position = vec3(required(t, "position", "[[light]]"), "position");
     const toml::node& power = required(t, "power_W", "[[light]]");
@@ -331,6 +332,29 @@ class TomlSceneReader {
       const Vec3 c = vec3(*n, "color");
       if (c.x < 0 || c.y < 0 || c.z < 0) fail(line_of(*n), "'color' components must be >= 0");
       light.color = {c.x, c.y, c.z};
+    }
+    // A spot: spot_direction and spot_outer_deg together, spot_inner_deg optional (0).
+    const toml::node* dir = t.get("spot_direction");
+    const toml::node* outer = t.get("spot_outer_deg");
+    const toml::node* inner = t.get("spot_inner_deg");
+    if ((dir != nullptr) != (outer != nullptr) || (inner != nullptr && dir == nullptr)) {
+      fail(line_of(dir ? *dir : outer ? *outer : *inner),
+           "a spot light needs both 'spot_direction' and 'spot_outer_deg' ('spot_inner_deg' "
+           "is optional)");
+    }
+    if (dir != nullptr) {
+      const Vec3 d = vec3(*dir, "spot_direction");
+      if (!(length(d) > 0)) fail(line_of(*dir), "'spot_direction' must not be zero");
+      light.spot_direction = normalized(d);
+      const double o = number(*outer, "spot_outer_deg");
+      const double i = inner ? number(*inner, "spot_inner_deg") : 0.0;
+      if (!(i >= 0 && i < o && o <= 90)) {
+        fail(line_of(inner ? *inner : *outer),
+             "the spot cone needs 0 <= spot_inner_deg < spot_outer_deg <= 90, got " +
+                 format_number(i) + " and " + format_number(o));
+      }
+      light.spot_inner_rad = i * kPi / 180;
+      light.spot_outer_rad = o * kPi / 180;
     }
     scene_.lights.push_back(light);
   }

@@ -481,6 +481,29 @@ TEST(MeshingMixed, TomlMixesFormatsWithUnitsMaterialsAndSurfaces) {
   EXPECT_DOUBLE_EQ(s.materials[s.polygons[4].material].rho.r, 0.4);
 }
 
+TEST(MeshingMixed, TomlSpotLight) {
+  ScratchDir dir;
+  dir.write("box.obj", "v 0 0 0\nv 1 0 0\nv 1 0 1\ng floor\nf 1 3 2\n");
+  const std::string head = "[[mesh]]\nfile = \"box.obj\"\n[[light]]\nposition = [0, 2, 0]\npower_W = 5\n";
+  const Scene s = load_scene(dir.write("s.toml", head + "spot_direction = [0, -2, 0]\nspot_inner_deg = 10\nspot_outer_deg = 30\n"));
+  ASSERT_EQ(s.lights.size(), 1u);
+  expect_vec(s.lights[0].spot_direction, {0, -1, 0});  // normalised
+  EXPECT_NEAR(s.lights[0].spot_inner_rad, kPi / 18, 1e-15);
+  EXPECT_NEAR(s.lights[0].spot_outer_rad, kPi / 6, 1e-15);
+  {
+    const fs::path p = dir.write("a.toml", head + "spot_direction = [0, -1, 0]\n");
+    expect_input_error([&] { load_scene(p); }, p, 6, "a spot light needs both 'spot_direction' and 'spot_outer_deg'");
+  }
+  {
+    const fs::path p = dir.write("b.toml", head + "spot_direction = [0, -1, 0]\nspot_inner_deg = 40\nspot_outer_deg = 30\n");
+    expect_input_error([&] { load_scene(p); }, p, 7, "the spot cone needs 0 <= spot_inner_deg < spot_outer_deg <= 90, got 40 and 30");
+  }
+  {
+    const fs::path p = dir.write("c.toml", head + "spot_direction = [0, 0, 0]\nspot_outer_deg = 30\n");
+    expect_input_error([&] { load_scene(p); }, p, 6, "'spot_direction' must not be zero");
+  }
+}
+
 TEST(MeshingMixed, TomlMeshErrors) {
   ScratchDir dir;
   dir.write("box.obj", "v 0 0 0\nv 1 0 0\nv 1 0 1\ng floor\nf 1 3 2\n");

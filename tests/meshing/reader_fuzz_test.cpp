@@ -80,6 +80,8 @@ std::vector<Reader> readers() {
       "rotate_deg = [0, 90, 0]\n[[mesh]]\nfile = \"t.ply\"\nunit = \"cm\"\nsurface = \"tri\"\n"
       "material = { reflectance = [0.2, 0.3, 0.4], emission = [1, 1, 1] }\n"
       "[[light]]\nposition = [0.5, 2, 0.5]\npower_W = 10\ncolor = [1, 0.5, 0.25]\n"
+      "[[light]]\nposition = [0, 3, 0]\npower_W = 1\nspot_direction = [0, -1, 0]\n"
+      "spot_inner_deg = 20\nspot_outer_deg = 30\n"
       "[[camera]]\nname = \"c\"\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov_deg = 40\n"
       "[meshing]\npatch_size = 0.5\nelement_size = 0.25\n[solver]\ntolerance = 1e-3\n"
       "max_iterations = 100\nvisibility_rays = 4\n";
@@ -225,7 +227,10 @@ TEST(ReaderFuzz, EveryCaseLoadsOrThrowsInputErrorNamingTheFile) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 20.0) << "the fuzz set must stay fast (release)";
+  // Measured 0.7 s alone and 8 s on a loaded machine (release), 6 s under ASan+UBSan:
+  // a minute means a reader went quadratic or nearly hangs, not a slow machine.
+  std::printf("fuzz set: %.2f s\n", seconds);
+  EXPECT_LT(seconds, 60.0);
 }
 
 }  // namespace
