@@ -223,7 +223,8 @@ TEST(ReaderFuzz, EveryCaseLoadsOrThrowsInputErrorNamingTheFile) {
     // A few hundred cases per reader, and mutations that do not all fail the same way.
     EXPECT_GE(cases, 150) << reader.name;
     EXPECT_LT(loaded, cases) << reader.name;
-    std::printf("%-11s %4d cases, %4d loaded\n", reader.name.c_str(), cases, loaded);
+    std::printf("%-11s %4d cases, %4d loaded, %.2f s so far\n", reader.name.c_str(), cases, loaded,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

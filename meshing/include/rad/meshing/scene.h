@@ -90,10 +90,13 @@ struct Scene {
 /// Metres per unit for a unit name ("m", "cm", "mm", "km", "in", "ft"); nullopt if unknown.
 std::optional<double> meters_per_unit(const std::string& unit);
 
-/// Reads a `.toml` scene file or a bare `.obj` (with its `.mtl`). Throws InputError
+/// Reads a `.toml` scene file, a bare `.obj` (with its `.mtl`) or a bare `.gltf`/`.glb`
+/// (mesh_formats.h; extensions in any case; a bare `.ply`/`.stl` is refused: it needs a
+/// material from a `.toml`). Throws InputError
 /// naming the file and line on any problem; degenerate (zero-area) faces and faces that
 /// duplicate an earlier one (drop_duplicate_faces) are dropped and reported in
-/// Scene::warnings. `default_unit` applies to a bare OBJ.
+/// Scene::warnings. `default_unit` is the scene unit of a bare OBJ (its coordinates) or
+/// glTF (its metres are converted to it).
 Scene load_scene(const std::filesystem::path& path, const std::string& default_unit = "m");
 
 /// Drops every polygon whose corners all lie within 1e-6 of the scene's size of an
