@@ -18,6 +18,12 @@ std::string read_text_file(const std::filesystem::path& path, const std::string&
     throw InputError(reported_file, reported_line,
                      "cannot open " + what + " '" + path.string() + "': it is a folder");
   }
+  // A device or FIFO (an mtllib naming /dev/zero, a uri naming a pipe) would block or
+  // read forever: only regular files (or links to them) are read.
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(reported_file, reported_line,
+                     "cannot open " + what + " '" + path.string() + "': not a regular file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw InputError(reported_file, reported_line,

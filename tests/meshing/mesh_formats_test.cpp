@@ -481,6 +481,16 @@ TEST(MeshingMixed, TomlMixesFormatsWithUnitsMaterialsAndSurfaces) {
   EXPECT_DOUBLE_EQ(s.materials[s.polygons[4].material].rho.r, 0.4);
 }
 
+// Regression: an OBJ whose mtllib names a device read it until memory ran out (/dev/zero)
+// or blocked (a FIFO); every reader reads regular files only.
+TEST(MeshingMixed, DevicesAreNotRead) {
+  ScratchDir dir;
+  const fs::path obj = dir.write("z.obj", "mtllib /dev/zero\nv 0 0 0\n");
+  expect_input_error([&] { load_scene(obj); }, obj, 1, "cannot open file '/dev/zero': not a regular file");
+  const fs::path ply = dir.write("s.toml", "[[mesh]]\nfile = \"/dev/null.ply\"\nmaterial = {}\n");
+  expect_input_error([&] { load_scene(ply); }, ply, 2, "cannot open mesh file");
+}
+
 TEST(MeshingMixed, TomlSpotLight) {
   ScratchDir dir;
   dir.write("box.obj", "v 0 0 0\nv 1 0 0\nv 1 0 1\ng floor\nf 1 3 2\n");
