@@ -14,8 +14,7 @@ rad_module(meshing
   src/ply_loader.cpp
   src/stl_loader.cpp)
 target_link_libraries(rad_meshing PRIVATE CGAL::CGAL OpenMesh::OpenMeshCore tomlplusplus::tomlplusplus)
-# glTF via Debian's libtinygltf-dev (no CMake config; the header and one library).
-find_library(TINYGLTF_LIBRARY tinygltf REQUIRED)
-find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
-target_include_directories(rad_meshing PRIVATE ${TINYGLTF_INCLUDE_DIR})
-target_link_libraries(rad_meshing PRIVATE ${TINYGLTF_LIBRARY})
+# tinygltf (Debian's libtinygltf.so) reads glTF; private to gltf_loader.cpp.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TINYGLTF REQUIRED IMPORTED_TARGET tinygltf)
+target_link_libraries(rad_meshing PRIVATE PkgConfig::TINYGLTF)
