@@ -62,6 +62,9 @@ TEST(MeshingToml, ReadsEveryKey) {
   EXPECT_DOUBLE_EQ(s.lights[0].color.r, 1.0);
   EXPECT_DOUBLE_EQ(s.lights[0].color.g, 0.5);
   EXPECT_DOUBLE_EQ(s.lights[0].color.b, 0.25);
+  EXPECT_EQ(s.lights[0].spot_direction, (Vec3{0, -1, 0}));  // normalised
+  EXPECT_NEAR(s.lights[0].spot_outer_rad, 40 * 3.14159265358979323846 / 180, 1e-15);
+  EXPECT_NEAR(s.lights[0].spot_inner_rad, 30 * 3.14159265358979323846 / 180, 1e-15);
 
   ASSERT_EQ(s.cameras.size(), 1u);
   const Camera& c = s.cameras[0];
