@@ -726,6 +726,11 @@ std::string scene_hash(const Scene& s) {
     h = fnv(h, &l.position, sizeof l.position);
     h = fnv(h, &l.power_W, sizeof l.power_W);
     h = fnv(h, &l.color, sizeof l.color);
+    if (l.spot_outer_rad < 3.141592653589793) {  // a spot (isotropic lights hash as before)
+      h = fnv(h, &l.spot_direction, sizeof l.spot_direction);
+      h = fnv(h, &l.spot_inner_rad, sizeof l.spot_inner_rad);
+      h = fnv(h, &l.spot_outer_rad, sizeof l.spot_outer_rad);
+    }
   }
   h = fnv(h, &s.meters_per_unit, sizeof s.meters_per_unit);
   char b[32];

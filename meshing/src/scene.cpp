@@ -11,6 +11,7 @@
 
 #include "loader_common.h"
 #include "rad/meshing/input_error.h"
+#include "rad/meshing/mesh_formats.h"
 
 namespace rad::meshing {
 
@@ -19,6 +20,14 @@ int Scene::surface_index(const std::string& name) {
     if (surfaces[i].name == name) return static_cast<int>(i);
   surfaces.push_back(Surface{name});
   return static_cast<int>(surfaces.size()) - 1;
+}
+
+double spot_attenuation(const PointLight& light, const Vec3& to_point) {
+  if (!(light.spot_outer_rad < 3.14159265358979323846)) return 1.0;
+  const double co = std::cos(light.spot_outer_rad), ci = std::cos(light.spot_inner_rad);
+  const double a = dot(light.spot_direction, to_point);
+  const double t = std::clamp((a - co) / std::max(1e-3, ci - co), 0.0, 1.0);
+  return t * t;
 }
 
 std::optional<double> meters_per_unit(const std::string& unit) {
@@ -98,10 +107,18 @@ Scene load_scene(const std::filesystem::path& path, const std::string& default_u
     drop_duplicate_faces(scene);
     return scene;
   }
-  if (ext != ".obj") {
+  const std::optional<MeshFormat> format = mesh_format_of(path);
+  if (format == MeshFormat::ply || format == MeshFormat::stl) {
+    throw InputError(path.string(), 0,
+                     "a " + path.extension().string() +
+                         " file carries no material: list it in a .toml scene that gives "
+                         "one, e.g.\n  [[mesh]]\n  file = \"" + path.filename().string() +
+                         "\"\n  material = { reflectance = [0.5, 0.5, 0.5], emission = [0, 0, 0] }");
+  }
+  if (format != MeshFormat::obj && format != MeshFormat::gltf) {
     throw InputError(path.string(), 0,
                      "unsupported scene format '" + path.extension().string() +
-                         "' (expected a .toml scene file or an .obj mesh)");
+                         "' (expected a .toml scene file, an .obj mesh or a .gltf/.glb model)");
   }
   Scene scene;
   scene.source = path.string();
@@ -112,7 +129,11 @@ Scene load_scene(const std::filesystem::path& path, const std::string& default_u
   }
   scene.unit = default_unit;
   scene.meters_per_unit = *mpu;
-  load_obj(path, scene, nullptr);
+  if (format == MeshFormat::gltf) {
+    load_gltf(path, scene, nullptr);
+  } else {
+    load_obj(path, scene, nullptr);
+  }
   drop_duplicate_faces(scene);
   validate_scene(scene);
   return scene;
@@ -177,6 +198,14 @@ void validate_scene(const Scene& scene) {
     for (int c = 0; c < 3; ++c) {
       if (!(l.color[c] >= 0 && std::isfinite(l.color[c]))) {
         throw InputError(source, 0, which + "color components must be finite and >= 0");
+      }
+    }
+    if (l.spot_outer_rad < 3.14159265358979323846) {
+      if (!(std::abs(length(l.spot_direction) - 1) < 1e-9)) {
+        throw InputError(source, 0, which + "spot_direction must be a unit vector");
+      }
+      if (!(l.spot_inner_rad >= 0 && l.spot_inner_rad < l.spot_outer_rad)) {
+        throw InputError(source, 0, which + "the spot cone needs 0 <= inner < outer angle");
       }
     }
   }

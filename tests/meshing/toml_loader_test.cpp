@@ -31,16 +31,22 @@ TEST(MeshingToml, ReadsEveryKey) {
   EXPECT_EQ(s.unit, "mm");
   EXPECT_DOUBLE_EQ(s.meters_per_unit, 0.001);
 
-  ASSERT_EQ(s.polygons.size(), 4u);  // box.obj twice
-  ASSERT_EQ(s.surfaces.size(), 4u);
+  ASSERT_EQ(s.polygons.size(), 5u);  // box.obj twice, tri.ply
+  ASSERT_EQ(s.surfaces.size(), 5u);
   EXPECT_EQ(s.surfaces[0].name, "floor");
   EXPECT_EQ(s.surfaces[1].name, "wall");
   // The second mesh's names clash with the first's: prefixed with its file stem.
   EXPECT_EQ(s.surfaces[2].name, "box/floor");
   EXPECT_EQ(s.surfaces[3].name, "box/wall");
   // The same material from the same library is shared, not duplicated.
-  ASSERT_EQ(s.materials.size(), 1u);
+  ASSERT_EQ(s.materials.size(), 2u);
   EXPECT_EQ(s.materials[0].name, "grey");
+  // tri.ply: its material and surface from the TOML, its centimetres in millimetres.
+  EXPECT_EQ(s.surfaces[4].name, "tri");
+  EXPECT_EQ(s.materials[1].name, "tri");
+  EXPECT_DOUBLE_EQ(s.materials[1].rho.b, 0.4);
+  EXPECT_DOUBLE_EQ(s.materials[1].emission.b, 3);
+  expect_vec(s.polygons[4].vertices[1], {10, 0, 0});
 
   // First mesh untransformed.
   EXPECT_EQ(s.polygons[0].vertices[2], (Vec3{1, 0, 1}));
@@ -56,6 +62,9 @@ TEST(MeshingToml, ReadsEveryKey) {
   EXPECT_DOUBLE_EQ(s.lights[0].color.r, 1.0);
   EXPECT_DOUBLE_EQ(s.lights[0].color.g, 0.5);
   EXPECT_DOUBLE_EQ(s.lights[0].color.b, 0.25);
+  EXPECT_EQ(s.lights[0].spot_direction, (Vec3{0, -1, 0}));  // normalised
+  EXPECT_NEAR(s.lights[0].spot_outer_rad, 40 * 3.14159265358979323846 / 180, 1e-15);
+  EXPECT_NEAR(s.lights[0].spot_inner_rad, 30 * 3.14159265358979323846 / 180, 1e-15);
 
   ASSERT_EQ(s.cameras.size(), 1u);
   const Camera& c = s.cameras[0];
@@ -304,9 +313,9 @@ TEST_F(MeshingTomlErrors, MissingSceneFile) {
 }
 
 TEST_F(MeshingTomlErrors, UnsupportedMeshFormat) {
-  dir_.write("m.ply", "ply\n");
-  const fs::path p = scene("[[mesh]]\nfile = \"m.ply\"\n");
-  expect_input_error([&] { load_scene(p); }, p, 2, "unsupported mesh format '.ply'");
+  dir_.write("m.3ds", "ply\n");
+  const fs::path p = scene("[[mesh]]\nfile = \"m.3ds\"\n");
+  expect_input_error([&] { load_scene(p); }, p, 2, "unsupported mesh format '.3ds'");
 }
 
 }  // namespace
