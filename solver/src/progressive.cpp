@@ -78,13 +78,17 @@ class Progressive {
     r.absorbed_power = absorbed * m2;
     r.escaped_power = escaped_ * m2;
 
-    if (pb_.settings.compute_residual) {
+    // Ctrl-C means stop now: the residual needs the row of every patch that has light
+    // (seconds to minutes where rows are recomputed), so a cancelled solve reports none.
+    const bool with_residual = pb_.settings.compute_residual && stop_reason_ != "cancelled";
+    if (with_residual) {
       const auto t0 = Clock::now();
       r.residual = residual(true);
       r.residual_seconds = seconds_since(t0);
+    } else {
+      r.residual = kNaN;
     }
     history_.back().residual = r.residual;  // the last row gets the final residual
-    if (!pb_.settings.compute_residual) history_.back().residual = kNaN;
 
     uint64_t stored = 0;
     for (const auto& row : rows_) stored += row.size();

@@ -84,13 +84,14 @@ TEST_F(Scripting, StoppedEarlyExitsOneInterruptedExits130) {
   CliResult r = run("bake '" + kCornell + "' -o '" + vtp.string() + "' -q --solver gauss-seidel --max-iterations 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_TRUE(fs::exists(vtp));
-  // Ctrl-C during a long solve (the office, progressive, once its first shot is reported):
+  // Ctrl-C during a long solve (the Cornell box, progressive with exact visibility to 1e-12:
+  // over 10 s; interrupted once its first shot is reported):
   // the solution is still written, marked as stopped, and the exit code is 130.
-  const fs::path office = dir_ / "office.vtp", progress = dir_ / "progress.txt", script = dir_ / "ctrl_c.sh";
+  const fs::path office = dir_ / "long.vtp", progress = dir_ / "progress.txt", script = dir_ / "ctrl_c.sh";
   {
     std::ofstream sh(script);
-    sh << "'" << RAD_BINARY << "' bake '" << RAD_SOURCE_DIR << "/data/office/office.toml' -o '" << office.string()
-       << "' --solver progressive --tolerance 1e-9 2>'" << progress.string() << "' >/dev/null &\n"
+    sh << "'" << RAD_BINARY << "' bake '" << kCornell << "' -o '" << office.string()
+       << "' --solver progressive --visibility exact --tolerance 1e-12 2>'" << progress.string() << "' >/dev/null &\n"
        << "pid=$!\n"
        << "for i in $(seq 300); do sleep 0.2; grep -q 'shot ' '" << progress.string() << "' && break; done\n"
        << "kill -INT $pid\nwait $pid\n";
@@ -98,7 +99,10 @@ TEST_F(Scripting, StoppedEarlyExitsOneInterruptedExits130) {
   r = run_radiosity(dir_, "", "bash '" + script.string() + "'");
   EXPECT_EQ(r.exit_code, 130) << slurp(progress) << r.err;
   ASSERT_TRUE(fs::exists(office)) << slurp(progress);
-  EXPECT_EQ(rad::io::read_solution(office).metadata.at("report.stop_reason"), "cancelled");
+  const auto meta = rad::io::read_solution(office).metadata;
+  EXPECT_EQ(meta.at("report.stop_reason"), "cancelled");
+  EXPECT_EQ(meta.at("report.converged"), "false");
+  EXPECT_EQ(meta.at("report.residual"), "nan");  // Ctrl-C stops at once: no residual pass
 }
 
 TEST_F(Scripting, RenderNeedsNoDisplayNorXvfb) {

@@ -129,7 +129,9 @@ struct SolveReport {
   double unshot_fraction = 0;        ///< unshot power / injected power at the end
   /// ||B - E - rho (E_direct + F B)|| / ||B||, area-weighted L2 over elements and the 3
   /// channels, F_jp = A_p F_pj / A_j from the cached rows, B of a patch = area-weighted
-  /// mean of its elements. 0 when not computed (SolverSettings::compute_residual).
+  /// mean of its elements. 0 when not computed (SolverSettings::compute_residual); NaN
+  /// for a progressive solve stopped by `cancel` (Ctrl-C stops at once: the residual
+  /// would need the row of every lit patch).
   double residual = 0;
   bool converged = false;
   /// Sum over channels of E A plus the point-light power reaching surfaces (E_direct A).
