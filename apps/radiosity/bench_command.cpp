@@ -595,6 +595,8 @@ struct Baked {
   Scene scene;
   Hierarchy hierarchy;
   solver::Solution solution;
+  solver::SolverSettings settings;  // what the stages ran with (for the .vtp's metadata)
+  std::string scene_path;
   double seconds = 0;
   double cpu_seconds = 0;
 };
@@ -617,7 +619,9 @@ Baked bake(const std::string& scene_path, const std::string& unit, const Config&
   mo.patch_size = c.patch_size;
   mo.element_size = c.element_size;
   b.hierarchy = meshing::build_hierarchy(b.scene, mo);
-  b.solution = solver::solve(b.scene, b.hierarchy, make_settings(c, threads, b.scene, b.hierarchy));
+  b.settings = make_settings(c, threads, b.scene, b.hierarchy);
+  b.scene_path = scene_path;
+  b.solution = solver::solve(b.scene, b.hierarchy, b.settings);
   b.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   b.cpu_seconds = cpu_seconds_now() - cpu0;
   return b;
@@ -639,12 +643,10 @@ void fill_stats(RunResult& r, const Baked& b) {
 }
 
 void write_vtp(const Baked& b, const Config& c, const fs::path& path) {
-  std::map<std::string, std::string> meta = {
-      {"settings.patch_size", g17(b.hierarchy.options.patch_size)},
-      {"settings.element_size", g17(b.hierarchy.options.element_size)},
-      {"settings.form_factors", c.method.label()},
-      {"settings.solver", c.solver.label()},
-  };
+  // The same metadata as `bake` writes (io::bake_settings_metadata), plus the bench's labels.
+  std::map<std::string, std::string> meta = io::bake_settings_metadata(b.scene_path, b.scene, b.hierarchy, b.settings);
+  meta["bench.form_factors"] = c.method.label();
+  meta["bench.solver"] = c.solver.label();
   io::write_solution(io::make_baked_solution(b.scene, b.hierarchy, b.solution, meta), path);
 }
 

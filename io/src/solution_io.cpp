@@ -175,12 +175,12 @@ void write_input_mesh(const BakedSolution& s, vtkPolyData* poly) {
 void set_unit(vtkAbstractArray* a, const std::string& where, const std::string& unit,
               std::vector<std::string>& listing) {
   a->GetInformation()->Set(vtkDataArray::UNITS_LABEL(), unit.c_str());
-  listing.push_back(where + ":" + a->GetName() + "=" + unit);
+  listing.push_back(where + ":" + (a->GetName() ? a->GetName() : "") + "=" + unit);
 }
 
 // A metadata value as a number when it is one that reads back to the same text.
 vtkSmartPointer<vtkAbstractArray> meta_array(const std::string& name, const std::string& value) {
-  bool integer = !value.empty() && value.size() < 19;
+  bool integer = !value.empty() && value.size() <= 15;  // exact as a double too (< 2^53)
   for (std::size_t i = 0; i < value.size() && integer; ++i)
     integer = std::isdigit(static_cast<unsigned char>(value[i])) || (i == 0 && value[i] == '-' && value.size() > 1);
   if (integer && (value == "0" || (value[0] != '0' && value.rfind("-0", 0) != 0))) {
@@ -667,8 +667,9 @@ BakedSolution read_solution(const std::filesystem::path& path) {
     std::string value;
     if (auto* a = vtkStringArray::SafeDownCast(any)) {
       value = a->GetNumberOfValues() > 0 ? a->GetValue(0) : "";
-    } else if (auto* i64 = vtkTypeInt64Array::SafeDownCast(any); i64 && i64->GetNumberOfValues() > 0) {
-      value = std::to_string(i64->GetValue(0));
+    } else if (auto* n = vtkDataArray::SafeDownCast(any); n && n->GetDataTypeSize() == 8 &&
+                                                              n->GetDataType() != VTK_DOUBLE && n->GetNumberOfTuples() > 0) {
+      value = std::to_string(static_cast<long long>(n->GetTuple1(0)));  // Int64 (<= 15 digits: exact)
     } else if (auto* d = vtkDataArray::SafeDownCast(any); d && d->GetNumberOfTuples() > 0) {
       value = core::format_exact(d->GetTuple1(0));
     }

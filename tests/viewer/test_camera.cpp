@@ -129,3 +129,17 @@ TEST(ViewerCamera, RenderWithoutADisplayExplainsWhat) {
   EXPECT_THROW(render_view_frame(s, std::nullopt, ViewOptions{}), std::runtime_error);
   if (saved) ::setenv("DISPLAY", keep.c_str(), 1);
 }
+
+// Key 'c' in the window prints the camera as `radiosity render` flags, so a view found
+// by walking can be rendered: the flags must give the camera back.
+TEST(ViewerCamera, CameraFlagsAreRenderFlagsThatGiveTheCameraBack) {
+  meshing::Camera c;
+  c.eye = {278, 273.5, -800.25};
+  c.look_at = {278, 273, 0};
+  c.up = {0, 1, 0};
+  c.fov_deg = 39.3077;
+  EXPECT_EQ(detail::camera_flags(c), "--eye 278,273.5,-800.25 --look-at 278,273,0 --up 0,1,0 --fov 39.3077");
+  c.eye = {1.0 / 3, 2e-7, -1e6};
+  const std::string f = detail::camera_flags(c);
+  EXPECT_NE(f.find("--eye 0.333333333,2e-07,-1000000 "), std::string::npos) << f;  // 9 digits
+}

@@ -1,6 +1,20 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkInformation.h>
+#include <vtkInformationStringKey.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPolyData.h>
+#include <vtkStringArray.h>
+#include <vtkType.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
 
 #include "rad/meshing/input_error.h"
 #include "rad/viewer/baked_solution.h"
@@ -262,4 +276,65 @@ TEST(ViewerSolutionIo, MinimalForeignFileGetsDefaults) {
   EXPECT_EQ(s.surface_names.size(), 1u);
   EXPECT_EQ(s.unit, "m");
   EXPECT_TRUE(s.cameras.empty());
+}
+
+// Format 2 (issue 14): irradiance, units on every array, numbers stored as numbers that
+// read back as the same text, and a version newer than this build refused.
+TEST(ViewerSolutionIo, FormatTwoIrradianceUnitsTypedMetadata) {
+  TempDir dir;
+  BakedSolution s = sample();
+  s.cell_irradiance.assign(s.cells.size(), Rgb{0.25, 0.5, 0.75});
+  s.metadata["n.int"] = "12345";
+  s.metadata["n.neg"] = "-7";
+  s.metadata["n.real"] = "0.001";
+  s.metadata["n.exact"] = "0.10000000000000001";  // %.17g of 0.1
+  s.metadata["s.leading_zero"] = "007";            // not what an integer reads back as
+  s.metadata["s.text"] = "1e-3";                   // a number, but %.17g writes 0.001
+  s.metadata["s.word"] = "hierarchical";
+  const auto path = dir / "v2.vtp";
+  write_solution(s, path);
+  const BakedSolution r = read_solution(path);
+  ASSERT_EQ(r.cell_irradiance.size(), s.cells.size());
+  EXPECT_EQ(r.cell_irradiance[0].g, 0.5);
+  for (const auto& [k, v] : s.metadata) EXPECT_EQ(r.metadata.at(k), v) << k;
+  // What is in the file, read with VTK's own reader.
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkPolyData* poly = reader->GetOutput();
+  vtkFieldData* fd = poly->GetFieldData();
+  ASSERT_TRUE(vtkIntArray::SafeDownCast(fd->GetAbstractArray("format_version")));
+  EXPECT_EQ(fd->GetArray("format_version")->GetTuple1(0), kSolutionFormatVersion);
+  ASSERT_TRUE(fd->GetArray("meta:n.int"));
+  EXPECT_EQ(fd->GetArray("meta:n.int")->GetDataType(), VTK_TYPE_INT64);
+  EXPECT_TRUE(vtkDoubleArray::SafeDownCast(fd->GetAbstractArray("meta:n.real")));
+  EXPECT_TRUE(vtkStringArray::SafeDownCast(fd->GetAbstractArray("meta:s.text")));
+  EXPECT_TRUE(vtkStringArray::SafeDownCast(fd->GetAbstractArray("meta:s.leading_zero")));
+  auto* units = vtkStringArray::SafeDownCast(fd->GetAbstractArray("array_units"));
+  ASSERT_TRUE(units);
+  std::vector<std::string> listed;
+  for (vtkIdType i = 0; i < units->GetNumberOfValues(); ++i) listed.push_back(units->GetValue(i));
+  for (const std::string& want : std::vector<std::string>{"cell:radiosity=W/m^2", "cell:irradiance=W/m^2", "cell:reflectance=1",
+                                 "point:radiosity=W/m^2", std::string("points:") + "Points=" + s.unit})
+    EXPECT_NE(std::find(listed.begin(), listed.end(), want), listed.end()) << want;
+  vtkDataArray* b = poly->GetCellData()->GetArray("radiosity");
+  ASSERT_TRUE(b && b->GetInformation()->Has(vtkDataArray::UNITS_LABEL()));
+  EXPECT_STREQ(b->GetInformation()->Get(vtkDataArray::UNITS_LABEL()), "W/m^2");
+
+  // A file from a newer radiosity: refused, naming both versions. (Rewritten by VTK from a
+  // plain solution: the sample's metadata keys need the XML escaping write_solution does.)
+  BakedSolution plain;
+  plain.points = {{0, 0, 0}};
+  plain.point_radiosity = {{1, 1, 1}};
+  write_solution(plain, dir / "plain.vtp");
+  vtkNew<vtkXMLPolyDataReader> again;
+  again->SetFileName((dir / "plain.vtp").c_str());
+  again->Update();
+  again->GetOutput()->GetFieldData()->GetArray("format_version")->SetTuple1(0, 9);
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  writer->SetInputData(again->GetOutput());
+  writer->SetFileName((dir / "v9.vtp").c_str());
+  writer->SetDataModeToAscii();
+  ASSERT_EQ(writer->Write(), 1);
+  expect_input_error(dir / "v9.vtp", "solution format version 9, newer than this radiosity reads (up to 2)");
 }
