@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("--width", options.width, "Window width in pixels")->check(CLI::Range(64, 16384));
   app.add_option("--height", options.height, "Window height in pixels")->check(CLI::Range(64, 16384));
   app.add_option("--exposure", options.exposure_ev, "Starting exposure, EV stops on top of the automatic one");
+  bool quiet = false;  // the window prints only what its keys ask for
+  app.add_flag("-q,--quiet", quiet, "Print nothing but what the keys ask for (h, c)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1554,7 +1554,23 @@ Command add_bench_command(CLI::App& app) {
       ->check(CLI::Range(16, 4096))->capture_default_str();
   bench_cmd->add_flag("!--no-render", bench.render, "Skip the render metric and the plot");
 
-  return {bench_cmd, [bench_args] { return run_bench(*bench_args); }};
+  auto quiet = std::make_shared<bool>(false);
+  bench_cmd->add_flag("-q,--quiet", *quiet, "No progress or notes on stderr (errors still are)");
+  return {bench_cmd, [bench_args, quiet] {
+            // -q: stderr's progress and notes go nowhere while the sweep runs; an error
+            // is printed by main after this returns, with stderr restored.
+            struct NullBuffer : std::streambuf {
+              int overflow(int c) override { return c; }
+            } null;
+            std::streambuf* saved = *quiet ? std::cerr.rdbuf(&null) : nullptr;
+            struct Restore {
+              std::streambuf* saved;
+              ~Restore() {
+                if (saved) std::cerr.rdbuf(saved);
+              }
+            } restore{saved};
+            return run_bench(*bench_args);
+          }};
 }
 
 }  // namespace rad::app

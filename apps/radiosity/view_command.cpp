@@ -45,6 +45,7 @@ Command add_view_command(CLI::App& app, int argc, char** argv) {
     CameraFlags camera;
     int width = 1024, height = 768;
     double exposure = 0;
+    bool quiet = false;
   };
   auto a = std::make_shared<ViewArgs>();
   auto* c = app.add_subcommand("view", "Walk through a baked solution in a window (needs a display)");
@@ -54,6 +55,7 @@ Command add_view_command(CLI::App& app, int argc, char** argv) {
   c->add_option("--height", a->height, "Window height in pixels")->check(CLI::Range(64, 16384))->capture_default_str();
   c->add_option("--exposure", a->exposure, "Starting exposure, EV stops on top of the automatic one")
       ->capture_default_str();
+  c->add_flag("-q,--quiet", a->quiet, "Print nothing but what the keys ask for (h, c)");
   return {c, [a, argc, argv]() -> int {
             const char* display = std::getenv("DISPLAY");
             if (!display || !*display)
