@@ -20,6 +20,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_common.h"
+#include "commands.h"
 #include "rad/core/format.h"
 #include "rad/meshing/atomic_file.h"
 #include "rad/meshing/hierarchy.h"
@@ -167,7 +168,9 @@ int run(const Args& a) {
   };
   std::ostringstream summary;
   summary << "reference summary: " << a.scene << " (seed " << a.seed << ")\n";
+  bool time_limit = false;  // a stage stopped before its --samples / --rel-error: exit 1
   auto report = [&](const std::string& what, const solver::ReferenceRun& r) {
+    time_limit |= r.stop_reason == "time limit";
     summary << "  " << what << ": " << r.paths << " paths, " << r.rays << " rays, " << seconds_text(r.seconds)
             << ", worst relative standard error " << g(r.worst_rel_error, 3) << " (stopped: " << r.stop_reason << ")\n";
   };
@@ -259,8 +262,11 @@ int run(const Args& a) {
     first = false;
   }
   std::cout << "\n";
-  if (g_cancel.load()) std::cerr << "warning: stopped by Ctrl-C; what was written holds the samples taken so far\n";
-  return 0;
+  if (g_cancel.load()) {
+    std::cerr << "warning: stopped by Ctrl-C; what was written holds the samples taken so far\n";
+    return kExitInterrupted;
+  }
+  return time_limit ? kExitNotConverged : kExitOk;
 }
 
 }  // namespace

@@ -169,7 +169,7 @@ TEST_F(ReferenceCli, TimeLimitStopsAndWritesWhatItHas) {
   const fs::path out = dir_ / "ref.csv";
   const auto r = run_radiosity(dir_, "reference '" + kCornell + "' --surfaces '" + out.string() +
                                          "' --rel-error 0.0001 --max-seconds 2 --threads 1");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 1) << r.err;  // stopped before its --rel-error: "stopped early"
   EXPECT_NE(r.out.find("stopped: time limit"), std::string::npos) << r.out;
   std::string header;
   const auto rows = rows_by_name(slurp(out), &header);
