@@ -436,12 +436,19 @@ class GltfReader {
       if (triangles.empty()) fail(where + "fewer than 3 vertices: no triangle");
       const int material = material_index(prim.material, where);
       if (surface < 0) surface = names_.add(scene_, surface_name);
-      for (size_t t = 0; t < triangles.size(); ++t) {
-        detail::FaceSource src{file_, 0, where + "triangle " + std::to_string(t) + ": "};
-        detail::add_face(scene_,
-                         {positions[triangles[t][0]], positions[triangles[t][1]],
-                          positions[triangles[t][2]]},
-                         material, surface, src, mirrored);
+      // glTF holds triangles only: coplanar neighbours are joined back into the polygons
+      // they were cut from (mesh_common.h), so a face meshes as it did in its source.
+      std::vector<std::array<Vec3, 3>> corners(triangles.size());
+      for (size_t t = 0; t < triangles.size(); ++t)
+        corners[t] = {positions[triangles[t][0]], positions[triangles[t][1]], positions[triangles[t][2]]};
+      for (detail::MergedFace& face : detail::merge_coplanar_triangles(corners)) {
+        const size_t first = face.triangles.front();
+        const std::string which = face.triangles.size() == 1
+                                      ? "triangle " + std::to_string(first)
+                                      : "triangles " + std::to_string(first) + " and " +
+                                            std::to_string(face.triangles.size() - 1) + " more";
+        detail::FaceSource src{file_, 0, where + which + ": "};
+        detail::add_face(scene_, std::move(face.vertices), material, surface, src, mirrored);
       }
     }
   }

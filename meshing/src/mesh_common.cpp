@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <map>
+#include <set>
 
 #include "loader_common.h"
 #include "polygon_geometry.h"
@@ -10,6 +12,106 @@
 #include "triangulate.h"
 
 namespace rad::meshing::detail {
+
+std::vector<MergedFace> merge_coplanar_triangles(const std::vector<std::array<Vec3, 3>>& tris) {
+  const std::size_t n = tris.size();
+  // Corners welded by equal coordinates.
+  std::map<std::array<double, 3>, int> ids;
+  std::vector<Vec3> corner;
+  std::vector<std::array<int, 3>> t(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = tris[i][static_cast<std::size_t>(k)];
+      const auto [it, added] = ids.emplace(std::array<double, 3>{p.x, p.y, p.z}, static_cast<int>(corner.size()));
+      if (added) corner.push_back(p);
+      t[i][static_cast<std::size_t>(k)] = it->second;
+    }
+  std::vector<char> usable(n);
+  std::vector<Vec3> normal(n);
+  std::map<std::pair<int, int>, std::size_t> edge;  // directed edge -> its triangle
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::vector<Vec3> v{tris[i][0], tris[i][1], tris[i][2]};
+    usable[i] = t[i][0] != t[i][1] && t[i][1] != t[i][2] && t[i][2] != t[i][0] && !is_degenerate(v);
+    if (!usable[i]) continue;
+    normal[i] = normalized(cross(v[1] - v[0], v[2] - v[0]));
+    for (int k = 0; k < 3; ++k) {
+      const std::pair<int, int> e{t[i][static_cast<std::size_t>(k)], t[i][static_cast<std::size_t>((k + 1) % 3)]};
+      if (!edge.emplace(e, i).second) usable[i] = 0;  // an edge used twice the same way: not a manifold
+    }
+  }
+  std::vector<MergedFace> out;
+  std::vector<char> done(n);
+  for (std::size_t seed = 0; seed < n; ++seed) {
+    if (done[seed]) continue;
+    done[seed] = 1;
+    std::vector<std::size_t> group{seed};
+    if (usable[seed]) {
+      // Grow across shared edges while the group stays in the seed's plane.
+      const Vec3 n0 = normal[seed], p0 = tris[seed][0];
+      std::vector<Vec3> pts{tris[seed][0], tris[seed][1], tris[seed][2]};
+      for (std::size_t q = 0; q < group.size(); ++q) {
+        const std::size_t i = group[q];
+        for (int k = 0; k < 3; ++k) {
+          const auto it = edge.find({t[i][static_cast<std::size_t>((k + 1) % 3)], t[i][static_cast<std::size_t>(k)]});
+          if (it == edge.end()) continue;
+          const std::size_t j = it->second;
+          if (done[j] || !usable[j] || dot(normal[j], n0) < 0.99) continue;
+          std::vector<Vec3> with = pts;
+          with.insert(with.end(), tris[j].begin(), tris[j].end());
+          const double tol = kPlanarityTolerance * bbox_diagonal(with);
+          bool flat = true;
+          for (const Vec3& p : tris[j]) flat = flat && std::abs(dot(p - p0, n0)) <= tol;
+          if (!flat) continue;
+          done[j] = 1;
+          group.push_back(j);
+          pts = std::move(with);
+        }
+      }
+    }
+    auto as_triangles = [&] {
+      std::sort(group.begin(), group.end());
+      for (std::size_t i : group) out.push_back({{tris[i][0], tris[i][1], tris[i][2]}, {i}});
+    };
+    if (group.size() == 1) {
+      as_triangles();
+      continue;
+    }
+    // The outline: directed edges whose reverse is not in the group, one out of each corner.
+    std::set<std::pair<int, int>> inside;
+    for (std::size_t i : group)
+      for (int k = 0; k < 3; ++k)
+        inside.insert({t[i][static_cast<std::size_t>(k)], t[i][static_cast<std::size_t>((k + 1) % 3)]});
+    std::map<int, int> next;
+    bool simple = true;
+    std::size_t boundary = 0;
+    for (const auto& [a, b] : inside)
+      if (!inside.count({b, a})) {
+        ++boundary;
+        simple = simple && next.emplace(a, b).second;
+      }
+    std::vector<Vec3> loop;
+    if (simple) {
+      const int start = next.count(t[seed][0]) ? t[seed][0] : next.begin()->first;
+      int c = start;
+      do {
+        loop.push_back(corner[static_cast<std::size_t>(c)]);
+        const auto it = next.find(c);
+        if (it == next.end() || loop.size() > boundary) break;
+        c = it->second;
+      } while (c != start);
+      simple = c == start && loop.size() == boundary;
+    }
+    if (simple) simple = is_planar(loop, normalized(newell_vector(loop)));
+    if (!simple) {
+      as_triangles();
+      continue;
+    }
+    std::sort(group.begin(), group.end());
+    out.push_back({std::move(loop), std::move(group)});
+  }
+  return out;
+}
+
 
 Affine Affine::from(const double transform[12]) {
   Affine a;

@@ -4,6 +4,7 @@
 // merged, degenerate faces dropped with a warning, a warped polygon split into triangles,
 // a self-crossing one refused), and unique surface / shared material names.
 #include <array>
+#include <cstddef>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -36,6 +37,24 @@ struct FaceSource {
 /// crosses or overlaps itself. Returns the number of polygons added.
 int add_face(Scene& scene, std::vector<Vec3> vertices, int material, int surface,
              const FaceSource& source, bool reverse);
+
+/// One face of a triangle mesh after merge_coplanar_triangles: its outline, and which of
+/// the input triangles it is (the first, and how many; in input order when one).
+struct MergedFace {
+  std::vector<Vec3> vertices;
+  std::vector<std::size_t> triangles;
+};
+
+/// Rebuilds the polygons a triangle mesh was cut from (glTF and STL hold triangles only):
+/// triangles that share an edge (in opposite directions, so facing the same way), lie in
+/// one plane by add_face's rule (kPlanarityTolerance) and whose union's outline is one
+/// loop visiting each corner once are joined into that polygon -- a quad exported as two
+/// triangles, or an OBJ face as its fan, reads back as the quad or the face, meshed the
+/// same. The loop starts at the group's first triangle's first corner and keeps every
+/// corner (collinear ones too, as the source had them). Anything else -- degenerate
+/// triangles, a group with a hole or a pinched corner -- stays as its triangles.
+/// Corners are the same when their coordinates are equal.
+std::vector<MergedFace> merge_coplanar_triangles(const std::vector<std::array<Vec3, 3>>& triangles);
 
 /// Makes surface names unique the way load_obj does: a name an earlier mesh took is
 /// prefixed with `stem` ("box/floor"), one this file uses twice gets "#2", "#3".

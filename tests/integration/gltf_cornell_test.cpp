@@ -31,20 +31,6 @@ std::vector<solver::SurfaceSummary> bake(const meshing::Scene& scene, double pat
   return solver::summarize_surfaces(scene, h, sol);
 }
 
-/// Each polygon as the fan (0, i, i+1) the script writes into the glTF.
-meshing::Scene fan_triangulated(meshing::Scene s) {
-  std::vector<meshing::Polygon> tris;
-  for (const meshing::Polygon& p : s.polygons) {
-    for (size_t i = 1; i + 1 < p.vertices.size(); ++i) {
-      meshing::Polygon t = p;
-      t.vertices = {p.vertices[0], p.vertices[i], p.vertices[i + 1]};
-      tris.push_back(t);
-    }
-  }
-  s.polygons = tris;
-  return s;
-}
-
 }  // namespace
 
 TEST(IntegrationGltf, CornellBoxGlbBakesLikeTheObj) {
@@ -64,11 +50,20 @@ TEST(IntegrationGltf, CornellBoxGlbBakesLikeTheObj) {
     }
   }
 
-  // The same geometry up to the unit and float32: the glTF stores metres as float
-  // (relative rounding <= 6e-8), so the OBJ is triangulated the way the script does
-  // and compared against the glTF on the same 160 mm / 40 mm mesh.
+  // glTF holds triangles: the reader joins each fan back into the face it was cut from,
+  // so the glTF has the OBJ's polygons (same corners, same order) and meshes like it.
+  ASSERT_EQ(glb.polygons.size(), obj.polygons.size());
+  for (size_t k = 0; k < obj.polygons.size(); ++k) {
+    ASSERT_EQ(glb.polygons[k].vertices.size(), obj.polygons[k].vertices.size()) << k;
+    for (size_t v = 0; v < obj.polygons[k].vertices.size(); ++v) {
+      const meshing::Vec3 d = glb.polygons[k].vertices[v] * 1000.0 - obj.polygons[k].vertices[v];
+      EXPECT_LT(meshing::length(d), 1e-4) << "polygon " << k << " corner " << v;  // float32 of ~0.5 m
+    }
+  }
+  // The same geometry up to the unit and float32 (relative rounding <= 6e-8), baked on
+  // the same 160 mm / 40 mm mesh.
   const auto t0 = std::chrono::steady_clock::now();
-  const auto a = bake(fan_triangulated(obj), 160, 40);
+  const auto a = bake(obj, 160, 40);
   const auto t1 = std::chrono::steady_clock::now();
   const auto b = bake(glb, 0.16, 0.04);
   std::printf("bakes: OBJ %.2f s, glTF %.2f s\n", std::chrono::duration<double>(t1 - t0).count(),
@@ -83,7 +78,7 @@ TEST(IntegrationGltf, CornellBoxGlbBakesLikeTheObj) {
       worst = std::max(worst, std::abs(b[i].radiosity[c] - ref) / ref);
     }
   }
-  std::printf("glTF vs fan-triangulated OBJ: worst relative difference %.3g\n", worst);
+  std::printf("glTF vs OBJ: worst relative difference %.3g\n", worst);
   // float32 rounding moves each corner by up to 6e-8 of its coordinate, which changes
   // areas and form factors by a few 1e-8 each; measured 1.9e-7 in B (the solve converged
   // to 1e-7). 1e-6 leaves a factor 5; a wrong unit, winding or material is >= 1e-3.

@@ -48,7 +48,9 @@ TEST(MeshingGltf, ReadsNodesMaterialsAndLights) {
   s.unit = "mm";
   s.meters_per_unit = 0.001;
   load_gltf(path, s, nullptr);
-  ASSERT_EQ(s.polygons.size(), 2u);
+  // The square's two triangles are joined back into the square (merge_coplanar_triangles).
+  ASSERT_EQ(s.polygons.size(), 1u);
+  ASSERT_EQ(s.polygons[0].vertices.size(), 4u);
   ASSERT_EQ(s.surfaces.size(), 1u);
   EXPECT_EQ(s.surfaces[0].name, "square");  // node 1 has no name: the mesh's
   // (0,0,1) m scaled by 2, raised by 2 m, in mm.
@@ -107,16 +109,20 @@ TEST(MeshingGltf, GlbMatrixMirrorAndDefaultMaterial) {
   json.replace(json.find(R"(,"material":0)"), 13, "");
   const fs::path path = dir.write("m.GLB", test::make_glb(json, test::gltf_bin()));
   const Scene s = load_scene(path);  // a bare .glb (extension in capitals), metres
-  ASSERT_EQ(s.polygons.size(), 2u);
+  ASSERT_EQ(s.polygons.size(), 1u);  // the square, its triangles joined
+  ASSERT_EQ(s.polygons[0].vertices.size(), 4u);
   EXPECT_EQ(s.surfaces[0].name, "mirrored");
   EXPECT_EQ(s.materials[0].name, "gltf_default");
   EXPECT_DOUBLE_EQ(s.materials[0].rho.r, 0.8);
   ASSERT_FALSE(s.warnings.empty());
   EXPECT_NE(s.warnings[0].find("no material"), std::string::npos) << s.warnings[0];
-  // Triangle (0,1,2) = (0,0,0),(0,0,1),(1,0,1) -> mirrored (5,0,0),(5,0,1),(4,0,1), reversed.
+  // The square (0,0,0),(0,0,1),(1,0,1),(1,0,0) -> mirrored (5,0,0),(5,0,1),(4,0,1),(4,0,0),
+  // its winding reversed.
   const auto& v = s.polygons[0].vertices;
-  expect_vec(v[0], {4, 0, 1});
-  expect_vec(v[2], {5, 0, 0});
+  expect_vec(v[0], {4, 0, 0});
+  expect_vec(v[1], {4, 0, 1});
+  expect_vec(v[2], {5, 0, 1});
+  expect_vec(v[3], {5, 0, 0});
   const Vec3 n = cross(v[1] - v[0], v[2] - v[0]);
   EXPECT_GT(n.y, 0);
 }
@@ -153,12 +159,17 @@ TEST(MeshingGltf, StripsAndFans) {
     load_gltf(path, s, nullptr);
     // Index list 0 1 2 0 2 3: strip triangles (0,1,2) (2,1,0)->reversed pair... each
     // non-degenerate one has area 0.5; degenerate ones are dropped with a warning.
+    // Coplanar neighbours facing the same way are joined, which keeps the area.
     double area = 0;
-    for (const Polygon& p : s.polygons)
-      area += 0.5 * length(cross(p.vertices[1] - p.vertices[0], p.vertices[2] - p.vertices[0]));
+    for (const Polygon& p : s.polygons) {
+      Vec3 newell{};
+      for (size_t k = 0; k < p.vertices.size(); ++k)
+        newell += cross(p.vertices[k], p.vertices[(k + 1) % p.vertices.size()]);
+      area += 0.5 * length(newell);
+    }
     EXPECT_GT(s.polygons.size(), 0u) << mode;
-    EXPECT_EQ(s.polygons.size() + s.warnings.size(), 4u) << mode;
-    EXPECT_NEAR(area, 0.5 * double(s.polygons.size()), 1e-12) << mode;
+    EXPECT_LE(s.polygons.size() + s.warnings.size(), 4u) << mode;
+    EXPECT_NEAR(area, 0.5 * double(4 - s.warnings.size()), 1e-12) << mode;  // each kept triangle: 0.5
   }
 }
 
@@ -463,7 +474,7 @@ TEST(MeshingMixed, TomlMixesFormatsWithUnitsMaterialsAndSurfaces) {
                                    "[[mesh]]\nfile = \"tri.ply\"\nunit = \"m\"\nscale = 2\n"
                                    "material = { reflectance = [0.4, 0.4, 0.4] }\n");
   const Scene s = load_scene(scene);
-  ASSERT_EQ(s.polygons.size(), 1u + 2u + 1u + 1u);
+  ASSERT_EQ(s.polygons.size(), 1u + 1u + 1u + 1u);  // the glTF square's two triangles joined
   ASSERT_EQ(s.surfaces.size(), 4u);
   EXPECT_EQ(s.surfaces[0].name, "floor");
   EXPECT_EQ(s.surfaces[1].name, "square/floor");  // the glTF node "floor" after the OBJ's: stem prefix
@@ -472,13 +483,13 @@ TEST(MeshingMixed, TomlMixesFormatsWithUnitsMaterialsAndSurfaces) {
   expect_vec(s.polygons[0].vertices[2], {10, 0, 10});
   expect_vec(s.polygons[1].vertices[2], {1000, 5, 1000}, 1e-9);  // unit before translate
   // STL material: emission is exitance as given (no pi).
-  const Material& lamp = s.materials[s.polygons[3].material];
+  const Material& lamp = s.materials[s.polygons[2].material];
   EXPECT_EQ(lamp.name, "lamp");
   EXPECT_DOUBLE_EQ(lamp.rho.b, 0.3);
   EXPECT_DOUBLE_EQ(lamp.emission.g, 5);
   // PLY in metres, scaled by 2, in a mm scene: (1,0,0) m -> (2000,0,0) mm.
-  expect_vec(s.polygons[4].vertices[1], {2000, 0, 0}, 1e-9);
-  EXPECT_DOUBLE_EQ(s.materials[s.polygons[4].material].rho.r, 0.4);
+  expect_vec(s.polygons[3].vertices[1], {2000, 0, 0}, 1e-9);
+  EXPECT_DOUBLE_EQ(s.materials[s.polygons[3].material].rho.r, 0.4);
 }
 
 // Regression: an OBJ whose mtllib names a device read it until memory ran out (/dev/zero)
