@@ -2,6 +2,7 @@
 // a line (ascii) or byte offset (binary) and a truncated file is refused. Facet normals
 // are ignored: the winding (counter-clockwise seen from outside, as STL requires) decides
 // the lit side, as for every other format.
+#include <array>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -43,6 +44,7 @@ class StlReader {
       std::memcpy(&n, data_.data() + 80, 4);  // little-endian host, as the format
       if (84 + 50 * static_cast<uint64_t>(n) == data_.size()) {
         read_binary(n);
+        finish();
         return;
       }
     }
@@ -50,6 +52,7 @@ class StlReader {
     while (i < data_.size() && std::isspace(static_cast<unsigned char>(data_[i]))) ++i;
     if (data_.compare(i, 5, "solid") == 0) {
       read_ascii();
+      finish();
       return;
     }
     if (data_.size() < 84) {
@@ -74,9 +77,30 @@ class StlReader {
         throw InputError(file_, line, where + "vertex coordinate is not finite after the mesh's transform");
       }
     }
-    detail::add_face(scene_, std::move(v), material_index_, surface_index_,
-                     detail::FaceSource{file_, line, where}, mirrored_);
+    if (v.size() != 3) {  // (facets are triangles; kept general)
+      detail::add_face(scene_, std::move(v), material_index_, surface_index_,
+                       detail::FaceSource{file_, line, where}, mirrored_);
+      return;
+    }
+    triangles_.push_back({v[0], v[1], v[2]});
+    sources_.push_back({file_, line, where});
   }
+
+  // STL holds triangles only: coplanar neighbours are joined back into the polygons they
+  // were cut from (mesh_common.h), so a face meshes as it did in its source.
+  void finish() {
+    for (detail::MergedFace& face : detail::merge_coplanar_triangles(triangles_)) {
+      detail::FaceSource src = sources_[face.triangles.front()];
+      if (face.triangles.size() > 1)
+        src.where += "(with " + std::to_string(face.triangles.size() - 1) + " coplanar neighbours) ";
+      detail::add_face(scene_, std::move(face.vertices), material_index_, surface_index_, src, mirrored_);
+    }
+    triangles_.clear();
+    sources_.clear();
+  }
+
+  std::vector<std::array<Vec3, 3>> triangles_;
+  std::vector<detail::FaceSource> sources_;
 
   void read_binary(uint32_t n) {
     for (uint32_t t = 0; t < n; ++t) {

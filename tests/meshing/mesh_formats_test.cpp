@@ -406,14 +406,17 @@ TEST(MeshingStl, AsciiAndBinaryIncludingASolidHeader) {
     Scene s;
     const double shift[12] = {1, 0, 0, 10, 0, 1, 0, 0, 0, 0, 1, 0};
     load_stl(path, s, shift, grey(), "part");
-    ASSERT_EQ(s.polygons.size(), 2u) << name;
-    expect_vec(s.polygons[1].vertices[1], {11, 1, 0});
+    // The two facets are one square cut in two: joined back into it (merge_coplanar_triangles).
+    ASSERT_EQ(s.polygons.size(), 1u) << name;
+    ASSERT_EQ(s.polygons[0].vertices.size(), 4u) << name;
+    expect_vec(s.polygons[0].vertices[0], {10, 0, 0});
+    expect_vec(s.polygons[0].vertices[2], {11, 1, 0});
     // The winding is kept (the facet normal, 0 0 0 in the first, is ignored): +z.
     const auto& v = s.polygons[0].vertices;
     EXPECT_GT(cross(v[1] - v[0], v[2] - v[0]).z, 0) << name;
     EXPECT_EQ(s.surfaces[0].name, "part");
     if (name == "a.stl") {
-      EXPECT_EQ(s.polygons[1].line, 9);
+      EXPECT_EQ(s.polygons[0].line, 2);  // the first facet's line
     }
   }
 }
