@@ -32,6 +32,7 @@
 #include "rad/meshing/scene.h"
 #include "rad/render/trace.h"
 #include "rad/solver/solve.h"
+#include "render_support.h"
 #include "trace_test_util.h"
 
 using namespace rad;
@@ -71,6 +72,7 @@ LIGHTMAP_GLTF_TEST(LightmappedRoomGltfRendersLikeTheSolution) {
   // texture (the glTF's colour space: the PNG's sRGB values shown as they are, like an
   // unlit material on a display).
   vtkNew<vtkRenderWindow> window;
+  window->SetDisplayId(viewer::detail::x_display());  // the viewer's one X connection, as every render
   window->SetOffScreenRendering(1);
   window->SetMultiSamples(0);
   window->SetSize(W, H);
@@ -120,6 +122,7 @@ LIGHTMAP_GLTF_TEST(LightmappedRoomGltfRendersLikeTheSolution) {
   vtkUnsignedCharArray* px = vtkUnsignedCharArray::SafeDownCast(grab->GetOutput()->GetPointData()->GetScalars());
   ASSERT_TRUE(px);
   ASSERT_EQ(px->GetNumberOfTuples(), W * H);
+  window->Finalize();  // GL resources go now, on the shared connection
 
   // `radiosity render`: the trace at pixel centres (as the rasteriser samples), to 8 bits.
   io::RenderOptions ro;
