@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
     return rad::app::kExitInput;
   }
   try {
+    rad::io::preload_image_module();  // before GL opens (screenshots): io/image.h
     const rad::io::BakedSolution s = rad::io::read_solution(solution);
     const rad::meshing::Camera cam =
         rad::app::pick_camera(camera, s, double(options.width) / options.height);

@@ -89,6 +89,8 @@ void write_pixels(const std::filesystem::path& tmp, const std::filesystem::path&
 
 }  // namespace
 
+void preload_image_module() { oiio(); }
+
 void write_png8(const std::vector<std::uint8_t>& rgb, int width, int height,
                      const std::filesystem::path& path, const std::string& description) {
   if (width < 1 || height < 1 ||

@@ -37,6 +37,8 @@ class RenderCase : public ::testing::Test {
 
 bool register_render_test(const char* name, void (*body)(), const char* file, int line) {
   if (!test::has_display()) return false;
+  // Before any GL: see io::preload_image_module.
+  [[maybe_unused]] static const bool preloaded = (io::preload_image_module(), true);
   ::testing::RegisterTest("ViewerRender", name, nullptr, nullptr, file, line,
                           [body]() -> RenderCase* { return new RenderCase(body); });
   return true;

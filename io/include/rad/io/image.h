@@ -35,6 +35,13 @@ void write_image(const Image& image, const std::filesystem::path& path, double s
 void write_image(const Image& image, const std::filesystem::path& path, double scale, double ev,
                  const std::string& description);
 
+/// Opens the image module now instead of at the first image written (a no-op once it is
+/// open; throws what write_image would). For programs that also open GL through X (the
+/// window, the VTK render tests): opened after Mesa's GLX driver, the module's
+/// initialisation leaves allocations of X and the driver unreachable -- harmless, but
+/// LeakSanitizer reports them; opened first, it does not.
+void preload_image_module();
+
 /// 8-bit sRGB RGB (row 0 at the top, width*height*3 bytes) as a PNG, atomically.
 /// A non-empty `description` is stored as the PNG's ImageDescription text.
 void write_png8(const std::vector<std::uint8_t>& rgb, int width, int height,
