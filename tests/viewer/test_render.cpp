@@ -453,8 +453,9 @@ BakedSolution cornell_160(solver::SolverKind kind, BakedSolution* flat = nullptr
   settings.solver = kind;
   settings.tolerance = kind == solver::SolverKind::hierarchical ? 1.5e-3 : 1e-4;  // hierarchical: a link bound of 3e-2 (kLinkBoundScale 20)
   solver::Solution sol = solver::solve(scene, h, settings);
-  if (kind == solver::SolverKind::hierarchical)
+  if (kind == solver::SolverKind::hierarchical) {
     EXPECT_GT(sol.report.links_coarse + sol.report.links_fine, sol.report.links_element);
+  }
   if (flat) {
     solver::Solution means = sol;
     for (const meshing::Patch& p : h.patches) {
