@@ -67,17 +67,20 @@ void add_camera_flags(CLI::App& c, CameraFlags& f) {
   c.add_option("--fov", f.fov, "Vertical field of view, degrees")->check(CLI::Range(0.01, 179.0));
 }
 
+std::optional<meshing::Camera> command_line_camera(const CameraFlags& a) {
+  if (a.eye.empty() && a.look_at.empty()) return std::nullopt;
+  if (a.eye.empty() || a.look_at.empty()) throw CLI::ValidationError("--eye/--look-at", "give both --eye and --look-at");
+  meshing::Camera c;
+  c.name = "command line";
+  c.eye = parse_vec3("--eye", a.eye);
+  c.look_at = parse_vec3("--look-at", a.look_at);
+  c.up = parse_vec3("--up", a.up);
+  c.fov_deg = a.fov > 0 ? a.fov : 45.0;
+  return c;
+}
+
 meshing::Camera pick_camera(const CameraFlags& a, const io::BakedSolution& s, double aspect) {
-  if (!a.eye.empty() || !a.look_at.empty()) {
-    if (a.eye.empty() || a.look_at.empty()) throw CLI::ValidationError("--eye/--look-at", "give both --eye and --look-at");
-    meshing::Camera c;
-    c.name = "command line";
-    c.eye = parse_vec3("--eye", a.eye);
-    c.look_at = parse_vec3("--look-at", a.look_at);
-    c.up = parse_vec3("--up", a.up);
-    c.fov_deg = a.fov > 0 ? a.fov : 45.0;
-    return c;
-  }
+  if (std::optional<meshing::Camera> given = command_line_camera(a)) return *given;
   meshing::Camera c;
   if (!a.camera.empty()) {
     try {
@@ -115,11 +118,6 @@ io::Exposure exposure_from_flags(const ExposureFlags& f) {
   return {Mode::automatic, f.relative_ev};
 }
 
-std::string lower_extension(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& ch : e) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return e;
-}
 
 std::atomic<bool>& cancel_flag() { return g_cancel; }
 

@@ -2,6 +2,7 @@
 // What several subcommands share: vector flags, CSV quoting, and the Ctrl-C flag that
 // stops a long run early (its result written, marked as stopped).
 #include <atomic>
+#include <optional>
 #include <string>
 
 #include "rad/core/csv.h"
@@ -45,6 +46,10 @@ struct CameraFlags {
 };
 void add_camera_flags(CLI::App& command, CameraFlags& flags);
 
+/// The camera --eye/--look-at (with --up, --fov; default fov 45) describe, named "command
+/// line"; nullopt when neither is given; CLI::ValidationError when only one is.
+std::optional<meshing::Camera> command_line_camera(const CameraFlags& flags);
+
 /// The camera the flags ask for: --eye/--look-at (both, else CLI::ValidationError), else
 /// --camera by name (unknown: CLI::ValidationError listing the names: bad input), else the
 /// solution's first camera, else io::default_camera(aspect); --fov overrides the angle.
@@ -59,9 +64,6 @@ struct ExposureFlags {
 };
 void add_exposure_flags(CLI::App& command, ExposureFlags& flags);
 io::Exposure exposure_from_flags(const ExposureFlags& flags);
-
-/// Lower-case extension of `path` (".PNG" -> ".png").
-std::string lower_extension(const std::string& path);
 
 /// Set by the first Ctrl-C once install_cancel_handler() ran; a second Ctrl-C kills the
 /// process as usual.

@@ -38,8 +38,7 @@ namespace {
 struct Args {
   std::string scene, unit = "m";
   std::string surfaces_csv, points_csv, values_csv, image;
-  std::string camera, eye, look_at, up = "0,1,0";
-  double fov = 0;
+  CameraFlags view;  // --camera, --eye/--look-at/--up/--fov (options added below, for --image)
   int width = 256, height = 256;
   bool no_antialias = false;
   std::string samples, rel_error, max_seconds;  // parsed here: exit 2 with a clear message
@@ -85,31 +84,22 @@ void write_text(const fs::path& path, const std::string& text) {
 void triple(std::ostream& o, const meshing::Rgb& c) { o << ',' << g10(c.r) << ',' << g10(c.g) << ',' << g10(c.b); }
 
 meshing::Camera pick_camera(const Args& a, const meshing::Scene& scene) {
-  if (!a.eye.empty() || !a.look_at.empty()) {
-    if (a.eye.empty() || a.look_at.empty()) throw CLI::ValidationError("--eye/--look-at", "give both --eye and --look-at");
-    meshing::Camera c;
-    c.name = "command line";
-    c.eye = parse_vec3("--eye", a.eye);
-    c.look_at = parse_vec3("--look-at", a.look_at);
-    c.up = parse_vec3("--up", a.up);
-    c.fov_deg = a.fov > 0 ? a.fov : 45.0;
-    return c;
-  }
+  if (std::optional<meshing::Camera> given = command_line_camera(a.view)) return *given;
   if (scene.cameras.empty())
     throw meshing::InputError(a.scene, 0, "has no cameras: give --camera NAME or --eye X,Y,Z --look-at X,Y,Z");
   meshing::Camera c = scene.cameras.front();
-  if (!a.camera.empty()) {
+  if (!a.view.camera.empty()) {
     bool found = false;
     for (const auto& k : scene.cameras)
-      if (k.name == a.camera) c = k, found = true;
+      if (k.name == a.view.camera) c = k, found = true;
     if (!found) {
       std::string names;
       for (const auto& k : scene.cameras) names += (names.empty() ? "'" : ", '") + k.name + "'";
-      throw CLI::ValidationError("--camera", "no camera named '" + a.camera + "' in " + a.scene + " (cameras: " +
+      throw CLI::ValidationError("--camera", "no camera named '" + a.view.camera + "' in " + a.scene + " (cameras: " +
                                                  names + ")");
     }
   }
-  if (a.fov > 0) c.fov_deg = a.fov;
+  if (a.view.fov > 0) c.fov_deg = a.view.fov;
   return c;
 }
 
@@ -283,12 +273,12 @@ ReferenceCommand add_reference_command(CLI::App& app) {
   c->add_option("--points", a.points_csv, "Points to evaluate: CSV x,y,z,nx,ny,nz (scene units)");
   c->add_option("--out", a.values_csv, "Values at --points: irradiance H, radiosity B and their standard errors");
   c->add_option("--image", a.image, "Image of radiance L = B/pi to write (.exr, linear float)");
-  auto* cam = c->add_option("--camera", a.camera, "--image: a camera of the scene, by name (default: its first)");
-  auto* eye = c->add_option("--eye", a.eye, "--image: camera position X,Y,Z (scene units)");
-  auto* look = c->add_option("--look-at", a.look_at, "--image: point looked at X,Y,Z");
+  auto* cam = c->add_option("--camera", a.view.camera, "--image: a camera of the scene, by name (default: its first)");
+  auto* eye = c->add_option("--eye", a.view.eye, "--image: camera position X,Y,Z (scene units)");
+  auto* look = c->add_option("--look-at", a.view.look_at, "--image: point looked at X,Y,Z");
   cam->excludes(eye)->excludes(look);
-  c->add_option("--up", a.up, "--image: up vector X,Y,Z")->capture_default_str();
-  c->add_option("--fov", a.fov, "--image: vertical field of view, degrees")->check(CLI::Range(0.01, 179.0));
+  c->add_option("--up", a.view.up, "--image: up vector X,Y,Z")->capture_default_str();
+  c->add_option("--fov", a.view.fov, "--image: vertical field of view, degrees")->check(CLI::Range(0.01, 179.0));
   c->add_option("--width", a.width, "--image: width in pixels")->check(CLI::Range(1, 16384))->capture_default_str();
   c->add_option("--height", a.height, "--image: height in pixels")->check(CLI::Range(1, 16384))->capture_default_str();
   c->add_flag("--pixel-centers", a.no_antialias,

@@ -18,6 +18,7 @@
 #include "rad/core/atomic_file.h"
 #include "rad/meshing/polygon_triangulation.h"
 #include "rad/meshing/scene.h"
+#include "rad/core/path.h"
 #include "rad/io/export.h"
 #include "rad/io/lightmap.h"
 
@@ -27,11 +28,6 @@ namespace {
 
 constexpr double kCreaseCos = 0.86602540378443865;  // cos(30 deg), the display mesh's crease angle
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  return s;
-}
 
 Vec3 newell(const std::vector<Vec3>& v) {
   Vec3 n{0, 0, 0};
@@ -397,7 +393,7 @@ Vec3 ExportFrame::rotate(const Vec3& v) const {
 Vec3 ExportFrame::apply(const Vec3& p) const { return rotate(p) * length_scale; }
 
 ExportFormat export_format(const std::filesystem::path& path) {
-  const std::string ext = lower(path.extension().string());
+  const std::string ext = core::lower_extension(path);
   if (ext == ".ply") return ExportFormat::ply;
   if (ext == ".obj") return ExportFormat::obj;
   if (ext == ".gltf") return ExportFormat::gltf;

@@ -14,6 +14,7 @@
 
 #include "rad/core/atomic_file.h"
 #include "rad/core/format.h"
+#include "rad/core/path.h"
 #include "rad/io/image.h"
 #include "rad/io/tone_map.h"
 
@@ -24,12 +25,7 @@
 namespace rad::io {
 namespace {
 
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  return ext;
-}
+using core::lower_extension;
 
 using WriteFn = const char* (*)(const char*, int, int, int, const void*, const char*);
 using EncodeFn = const char* (*)(int, int, const void*, const char*, void (*)(void*, const void*, std::size_t), void*);

@@ -105,9 +105,7 @@ class GltfReader {
   GltfReader(const fs::path& path, Scene& scene, const double transform[12])
       : path_(path), file_(path.string()), scene_(scene), names_(scene, path.stem().string()) {
     const Affine user = Affine::from(transform);
-    if (!(std::isfinite(user.determinant()) && user.determinant() != 0)) {
-      throw InputError(file_, 0, "the transform applied to this mesh is singular or not finite");
-    }
+    user.mirrors(file_);  // refuses a singular map (the nodes' mirrors are decided per node)
     // Metres -> scene units first, then the scene file's placement.
     Affine to_units;
     const double s = 1.0 / scene.meters_per_unit;

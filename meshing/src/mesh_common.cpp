@@ -125,6 +125,13 @@ Vec3 Affine::apply(const Vec3& p) const {
           m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]};
 }
 
+bool Affine::mirrors(const std::string& file) const {
+  const double det = determinant();
+  if (!(std::isfinite(det) && det != 0))
+    throw InputError(file, 0, "the transform applied to this mesh is singular or not finite");
+  return det < 0;
+}
+
 double Affine::determinant() const {
   return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[1] * (m[4] * m[10] - m[6] * m[8]) +
          m[2] * (m[4] * m[9] - m[5] * m[8]);
@@ -238,11 +245,5 @@ int add_material(Scene& scene, Material m, const std::string& stem) {
   return static_cast<int>(scene.materials.size()) - 1;
 }
 
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
 
 }  // namespace rad::meshing::detail

@@ -9,6 +9,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "rad/core/path.h"
 #include "rad/meshing/scene.h"
 
 namespace rad::meshing::detail {
@@ -19,6 +20,10 @@ struct Affine {
   static Affine from(const double transform[12]);
   Vec3 apply(const Vec3& p) const;
   double determinant() const;
+  /// Whether the map mirrors (negative determinant: faces' windings must be reversed);
+  /// throws InputError(file, 0, ...) for a singular or non-finite map, which no mesh
+  /// can be placed with.
+  bool mirrors(const std::string& file) const;
   /// this * other (other applied first).
   Affine then_after(const Affine& other) const;
 };
@@ -73,7 +78,6 @@ class SurfaceNamer {
 /// a different one with a taken name is renamed "stem/name" (then "#2", ...).
 int add_material(Scene& scene, Material m, const std::string& stem);
 
-/// Lower-case extension of `path` (".glb" for "BOX.GLB").
-std::string lower_extension(const std::filesystem::path& path);
+using core::lower_extension;  // rad/core/path.h
 
 }  // namespace rad::meshing::detail

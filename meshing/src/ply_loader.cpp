@@ -61,13 +61,8 @@ class PlyReader {
   PlyReader(const fs::path& path, Scene& scene, const double transform[12],
             const Material& material, const std::string& surface)
       : path_(path), file_(path.string()), scene_(scene), transform_(Affine::from(transform)),
-        material_(material), surface_(surface.empty() ? path.stem().string() : surface) {
-    const double det = transform_.determinant();
-    if (!(std::isfinite(det) && det != 0)) {
-      throw InputError(file_, 0, "the transform applied to this mesh is singular or not finite");
-    }
-    mirrored_ = det < 0;
-  }
+        material_(material), surface_(surface.empty() ? path.stem().string() : surface),
+        mirrored_(transform_.mirrors(file_)) {}
 
   void run() {
     data_ = detail::read_text_file(path_, file_, 0, "file");
@@ -386,9 +381,9 @@ class PlyReader {
   std::string file_;
   Scene& scene_;
   Affine transform_;
-  bool mirrored_ = false;
   Material material_;
   std::string surface_;
+  bool mirrored_ = false;  // after transform_: initialised from it
 
   std::string data_;
   size_t pos_ = 0;

@@ -1,5 +1,7 @@
 #include "rad/meshing/scene.h"
 
+#include "rad/core/path.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -99,9 +101,7 @@ void drop_duplicate_faces(Scene& scene) {
 }
 
 Scene load_scene(const std::filesystem::path& path, const std::string& default_unit) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = core::lower_extension(path);
   if (ext == ".toml") {
     Scene scene = detail::load_toml_scene(path);
     drop_duplicate_faces(scene);

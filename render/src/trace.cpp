@@ -31,17 +31,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxImageSide = 16384;  // as io::render
 constexpr int kMaxSamplesPerAxis = 16;
 
-// The checks of io::detail::check_camera (viewer/src/render.cpp), word for word, so
-// that both renderers refuse a camera alike (test: TraceRender.DegenerateCameraIsRefused).
-void check_camera(const meshing::Camera& c) {
-  const Vec3 dir = c.look_at - c.eye;
-  if (!is_finite(c.eye) || !is_finite(c.look_at) || !is_finite(c.up) || !(length(dir) > 0))
-    throw std::runtime_error("camera '" + c.name + "': eye and look_at must be distinct points");
-  if (!(length(cross(dir, c.up)) > 1e-12 * length(dir) * length(c.up)))
-    throw std::runtime_error("camera '" + c.name + "': up must not be parallel to the view");
-  if (!(c.fov_deg > 0 && c.fov_deg < 180))
-    throw std::runtime_error("camera '" + c.name + "': fov_deg must be in (0, 180)");
-}
 
 void check_inputs(const io::BakedSolution& s, const io::RenderOptions& o, int samples,
                   int threads) {
@@ -55,7 +44,7 @@ void check_inputs(const io::BakedSolution& s, const io::RenderOptions& o, int sa
   if (threads < 0)
     throw std::runtime_error("trace_render: threads " + std::to_string(threads) +
                              " must be 0 (all cores) or more");
-  check_camera(o.camera);
+  io::check_camera(o.camera);  // the same refusals as the VTK render
   if (s.point_radiosity.size() != s.points.size())
     throw std::runtime_error("trace_render: point_radiosity does not match points");
   for (std::size_t c = 0; c < s.cells.size(); ++c)

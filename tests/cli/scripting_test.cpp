@@ -30,8 +30,9 @@ class Scripting : public rad::test::TempDirTest {
     return vtp;
   }
   // Runs with an empty environment: no DISPLAY, no PATH (so no xvfb-run either).
-  CliResult run_bare(const std::string& args) { return run_radiosity(dir_, "", "env -i " + args); }
-  static CliResult run_radiosity(const fs::path& dir, const std::string&, const std::string& args) {
+  CliResult run_bare(const std::string& args) { return run_shell(dir_, "env -i " + args); }
+  // A shell command line (not only radiosity's arguments), its output captured in `dir`.
+  static CliResult run_shell(const fs::path& dir, const std::string& args) {
     const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
     const std::string cmd = args + " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
     const int status = std::system(cmd.c_str());
@@ -96,7 +97,7 @@ TEST_F(Scripting, StoppedEarlyExitsOneInterruptedExits130) {
        << "for i in $(seq 300); do sleep 0.2; grep -q 'shot ' '" << progress.string() << "' && break; done\n"
        << "kill -INT $pid\nwait $pid\n";
   }
-  r = run_radiosity(dir_, "", "bash '" + script.string() + "'");
+  r = run_shell(dir_, "bash '" + script.string() + "'");
   EXPECT_EQ(r.exit_code, 130) << slurp(progress) << r.err;
   ASSERT_TRUE(fs::exists(office)) << slurp(progress);
   const auto meta = rad::io::read_solution(office).metadata;
