@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace rad::io {
 
@@ -42,6 +43,41 @@ std::array<std::uint8_t, 3> to_srgb8(const core::Rgb& linear, double scale, doub
     // Round to nearest so that 8-bit values are unbiased (truncation would darken).
     out[static_cast<std::size_t>(c)] =
         static_cast<std::uint8_t>(std::lround(srgb_encode(linear[c] * k) * 255.0));
+  }
+  return out;
+}
+
+ToneCurve parse_tone_curve(const std::string& name) {
+  if (name == "clamp") return ToneCurve::clamp;
+  if (name == "filmic") return ToneCurve::filmic;
+  throw std::invalid_argument("unknown tone curve '" + name + "' (use clamp or filmic)");
+}
+
+std::string tone_curve_name(ToneCurve curve) { return curve == ToneCurve::filmic ? "filmic" : "clamp"; }
+
+double filmic_curve(double x) {
+  if (!(x > 0)) return 0.0;  // also NaN
+  if (std::isinf(x)) return 1.0;
+  const double f = x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14);
+  return std::clamp(f, 0.0, 1.0);
+}
+
+std::array<std::uint8_t, 3> to_srgb8(const core::Rgb& linear, double scale, double ev, ToneCurve curve) {
+  if (curve == ToneCurve::clamp) return to_srgb8(linear, scale, ev);
+  const double k = scale * std::exp2(ev);
+  std::array<std::uint8_t, 3> out{};
+  for (int c = 0; c < 3; ++c)
+    out[static_cast<std::size_t>(c)] =
+        static_cast<std::uint8_t>(std::lround(srgb_encode(filmic_curve(linear[c] * k)) * 255.0));
+  return out;
+}
+
+std::vector<std::uint8_t> tone_map_pixels(const std::vector<float>& rgb, double scale, double ev,
+                                          ToneCurve curve) {
+  std::vector<std::uint8_t> out(rgb.size() / 3 * 3);
+  for (std::size_t p = 0; p + 2 < rgb.size(); p += 3) {
+    const auto c = to_srgb8({rgb[p], rgb[p + 1], rgb[p + 2]}, scale, ev, curve);
+    std::copy(c.begin(), c.end(), out.begin() + static_cast<std::ptrdiff_t>(p));
   }
   return out;
 }

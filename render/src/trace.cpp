@@ -83,6 +83,7 @@ struct PinholeCamera {
 struct Triangle {
   int cell;
   std::array<Rgb, 3> radiance;  // L = B / pi at its corners
+  std::array<int, 3> corners;   // indices into the solution's points
 };
 
 class Tracer {
@@ -102,7 +103,7 @@ class Tracer {
     for (std::size_t c = 0; c < s.cells.size(); ++c)
       for (const auto& t : io::cell_triangles(s, c)) {
         corners.push_back(t);
-        Triangle tri{static_cast<int>(c), {}};
+        Triangle tri{static_cast<int>(c), {}, t};
         for (int k = 0; k < 3; ++k)
           tri.radiance[static_cast<std::size_t>(k)] =
               s.point_radiosity[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])] / kPi;
@@ -327,6 +328,83 @@ std::vector<int> trace_cell_ids(const io::BakedSolution& solution,
     });
   });
   return ids;
+}
+
+io::Picture8 trace_false_colour(const io::BakedSolution& solution, const io::RenderOptions& options,
+                                const FalseColourOptions& colour, const TraceOptions& trace) {
+  const int n = trace.samples_per_axis;
+  check_inputs(solution, options, n, trace.threads);
+  io::check_false_colour_scale(colour.scale);
+  const int w = options.width, h = options.height;
+  io::Picture8 picture(w, h, colour.background);
+  if (solution.cells.empty()) return picture;
+  // Flat: one value (and colour) per cell, computed once. Smooth: per hit, from the
+  // interpolated B and the hit cell's own E and rho (io::quantity_at).
+  const std::vector<double> cell_values = io::cell_quantity(solution, colour.quantity);
+  std::vector<io::Colour8> cell_colours(cell_values.size());
+  for (std::size_t c = 0; c < cell_values.size(); ++c) cell_colours[c] = io::false_colour(cell_values[c], colour.scale);
+
+  with_threads(trace.threads, [&] {
+    const Tracer tracer(solution);
+    const PinholeCamera camera(options.camera, w, h, tracer.origin());
+    const double inv_samples = 1.0 / (static_cast<double>(n) * n);
+    const std::size_t per_pixel = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+    for_rows(h, [&](int row_begin, int row_end) {
+      RowHits hits;
+      for (int y = row_begin; y < row_end; ++y)
+        for (int x0 = 0; x0 < w; x0 += kSpan) {
+          const int x1 = std::min(w, x0 + kSpan);
+          trace_span(tracer, camera, y, x0, x1, n, hits);
+          for (int x = x0; x < x1; ++x) {
+            double sum[3] = {0, 0, 0};
+            const std::size_t first = static_cast<std::size_t>(x - x0) * per_pixel;
+            for (std::size_t k = first; k < first + per_pixel; ++k) {
+              io::Colour8 c = colour.background;
+              if (hits.tri[k] >= 0) {
+                const Triangle& t = tracer.triangle(hits.tri[k]);
+                const auto cell = static_cast<std::size_t>(t.cell);
+                if (colour.flat) {
+                  c = cell_colours[cell];
+                } else {
+                  const double bu = hits.u[k], bv = hits.v[k];
+                  const Rgb b = (t.radiance[0] * (1 - bu - bv) + t.radiance[1] * bu + t.radiance[2] * bv) * kPi;
+                  c = io::false_colour(io::quantity_at(solution, colour.quantity, cell, b), colour.scale);
+                }
+              }
+              for (int ch = 0; ch < 3; ++ch) sum[ch] += c[static_cast<std::size_t>(ch)];
+            }
+            std::uint8_t* out = picture.at(x, y);
+            for (int ch = 0; ch < 3; ++ch)
+              out[ch] = static_cast<std::uint8_t>(std::lround(sum[ch] * inv_samples));
+          }
+        }
+    });
+  });
+  return picture;
+}
+
+SurfaceHit trace_point(const io::BakedSolution& solution, const io::RenderOptions& options, double px,
+                       double py) {
+  check_inputs(solution, options, 1, 0);
+  if (!std::isfinite(px) || !std::isfinite(py))
+    throw std::runtime_error("trace_point: the image position is not finite");
+  SurfaceHit hit;
+  if (solution.cells.empty()) return hit;
+  const Tracer tracer(solution);
+  const PinholeCamera camera(options.camera, options.width, options.height, tracer.origin());
+  const Vec3 dir = camera.direction(px, py);
+  int tri = -1;
+  float u = 0, v = 0;
+  tracer.intersect8(camera.eye, &dir, 1, &tri, &u, &v);
+  if (tri < 0) return hit;
+  const Triangle& t = tracer.triangle(tri);
+  hit.cell = t.cell;
+  const double bu = u, bv = v;
+  hit.point = solution.points[static_cast<std::size_t>(t.corners[0])] * (1 - bu - bv) +
+              solution.points[static_cast<std::size_t>(t.corners[1])] * bu +
+              solution.points[static_cast<std::size_t>(t.corners[2])] * bv;
+  hit.radiosity = (t.radiance[0] * (1 - bu - bv) + t.radiance[1] * bu + t.radiance[2] * bv) * kPi;
+  return hit;
 }
 
 }  // namespace rad::render

@@ -3,6 +3,7 @@
 // window so that all three show the same colours.
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "rad/meshing/vec3.h"
@@ -21,5 +22,25 @@ double srgb_encode(double linear);
 
 /// 8-bit sRGB of `linear * scale * 2^ev`.
 std::array<std::uint8_t, 3> to_srgb8(const core::Rgb& linear, double scale, double ev);
+
+/// How exposed linear values become display values before the sRGB encoding: `clamp` cuts
+/// at 1 (to_srgb8 above), `filmic` rolls highlights off with filmic_curve.
+enum class ToneCurve { clamp, filmic };
+
+/// "clamp" or "filmic"; throws std::invalid_argument naming the text and the choices.
+ToneCurve parse_tone_curve(const std::string& name);
+std::string tone_curve_name(ToneCurve curve);
+
+/// Narkowicz's fit of the ACES filmic curve (2015), on exposed linear x >= 0:
+/// f(x) = x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), clamped to [0, 1]; 0 for x <= 0
+/// or NaN (docs/conventions.md, "Tone curves").
+double filmic_curve(double x);
+
+/// 8-bit sRGB of curve(linear * scale * 2^ev) per channel (the exposure applied first).
+std::array<std::uint8_t, 3> to_srgb8(const core::Rgb& linear, double scale, double ev, ToneCurve curve);
+
+/// 8-bit sRGB of a linear float RGB buffer (width*height*3, io::Image::rgb) with `curve`.
+std::vector<std::uint8_t> tone_map_pixels(const std::vector<float>& rgb, double scale, double ev,
+                                          ToneCurve curve);
 
 }  // namespace rad::io
