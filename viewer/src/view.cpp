@@ -2,6 +2,7 @@
 // render a frame of it offscreen (render_view_frame) without an event loop.
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -9,8 +10,15 @@
 #include <system_error>
 
 #include <vtkActor.h>
-#include <vtkCommand.h>
 #include <vtkCamera.h>
+#include <vtkCellData.h>
+#include <vtkCellPicker.h>
+#include <vtkCommand.h>
+#include <vtkDoubleArray.h>
+#include <vtkLookupTable.h>
+#include <vtkScalarBarActor.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
 #include <vtkImageData.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkNew.h>
@@ -27,6 +35,7 @@
 
 #include "rad/viewer/render.h"
 #include "rad/core/format.h"
+#include "rad/io/camera_path.h"
 #include "rad/io/tone_map.h"
 #include "render_support.h"
 #include "view_controls.h"
@@ -101,6 +110,13 @@ std::string view_help() {
          "  r                 back to the starting camera\n"
          "  k                 save radiosity_screenshot_<N>.png in the current folder\n"
          "  c                 print the current camera as `radiosity render` flags\n"
+         "  S (shift+s)       save the current camera as radiosity_camera_<N>.toml\n"
+         "  1 2 3 4 5         false colour of radiosity, irradiance, illuminance,\n"
+         "                    luminance, reflectance (with a legend)\n"
+         "  f                 false colour on / off\n"
+         "  l                 log scale on / off\n"
+         "  i                 flat (cell values) / smooth\n"
+         "  p, left click     pick the surface under the mouse: its values with units\n"
          "  h                 this help\n"
          "  Esc               close the window\n";
 }
@@ -182,17 +198,28 @@ class ViewPipeline {
     colors_->SetNumberOfComponents(3);
     colors_->SetNumberOfTuples(static_cast<vtkIdType>(solution.points.size()));
     poly_->GetPointData()->AddArray(colors_);
+    triangle_cells_ = triangle_cells(solution);
+    cell_colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    cell_colors_->SetName("display_srgb_cells");
+    cell_colors_->SetNumberOfComponents(3);
+    cell_colors_->SetNumberOfTuples(static_cast<vtkIdType>(triangle_cells_.size()));
+    poly_->GetCellData()->AddArray(cell_colors_);
+    point_values_ = vtkSmartPointer<vtkDoubleArray>::New();
+    point_values_->SetName("quantity");
+    point_values_->SetNumberOfTuples(static_cast<vtkIdType>(solution.points.size()));
+    poly_->GetPointData()->AddArray(point_values_);
+    cell_values_ = vtkSmartPointer<vtkDoubleArray>::New();
+    cell_values_->SetName("quantity_cells");
+    cell_values_->SetNumberOfTuples(static_cast<vtkIdType>(triangle_cells_.size()));
+    poly_->GetCellData()->AddArray(cell_values_);
     update_colors();
 
-    vtkNew<vtkPolyDataMapper> mapper;
-    mapper->SetInputData(poly_);
-    mapper->ScalarVisibilityOn();
-    mapper->SetScalarModeToUsePointFieldData();
-    mapper->SelectColorArray("display_srgb");
-    // The bytes are already display colours: no lookup table in between.
-    mapper->SetColorModeToDirectScalars();
+    mapper_ = vtkSmartPointer<vtkPolyDataMapper>::New();
+    mapper_->SetInputData(poly_);
+    mapper_->ScalarVisibilityOn();
+    lut_ = vtkSmartPointer<vtkLookupTable>::New();
     actor_ = vtkSmartPointer<vtkActor>::New();
-    actor_->SetMapper(mapper);
+    actor_->SetMapper(mapper_);
     // Radiosity already is the light leaving the surface; VTK's headlight would shade
     // it a second time.
     actor_->GetProperty()->LightingOff();
@@ -201,6 +228,29 @@ class ViewPipeline {
 
     renderer_ = vtkSmartPointer<vtkRenderer>::New();
     renderer_->AddActor(actor_);
+    // The legend: a scalar bar of the same lookup table, the quantity and unit as title.
+    bar_ = vtkSmartPointer<vtkScalarBarActor>::New();
+    bar_->SetLookupTable(lut_);
+    bar_->SetMaximumNumberOfColors(kLookupColours);
+    bar_->SetNumberOfLabels(5);
+    bar_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    bar_->GetPositionCoordinate()->SetValue(0.86, 0.08);
+    bar_->SetWidth(0.12);
+    bar_->SetHeight(0.84);
+    bar_->SetVisibility(0);
+    renderer_->AddViewProp(bar_);
+    pick_actor_ = vtkSmartPointer<vtkTextActor>::New();
+    pick_actor_->GetTextProperty()->SetFontSize(12);
+    pick_actor_->GetTextProperty()->SetVerticalJustificationToTop();
+    pick_actor_->GetTextProperty()->SetColor(1, 1, 1);
+    pick_actor_->GetTextProperty()->SetBackgroundColor(0, 0, 0);
+    pick_actor_->GetTextProperty()->SetBackgroundOpacity(0.7);
+    // Top left, clear of the legend on the right.
+    pick_actor_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    pick_actor_->GetPositionCoordinate()->SetValue(0.01, 0.99);
+    pick_actor_->SetVisibility(0);
+    renderer_->AddViewProp(pick_actor_);
+    update_display();
     renderer_->SetBackground(0.0, 0.0, 0.0);
     window_ = vtkSmartPointer<vtkRenderWindow>::New();
     window_->SetDisplayId(display);
@@ -247,6 +297,50 @@ class ViewPipeline {
     window_->Render();
   }
 
+  // A display key (1-5, f, l, i): the state, then the arrays and the legend.
+  bool show_key(char key) {
+    if (!apply_show_key(state_.show, key, solution_)) return false;
+    update_display();
+    const ShowState& sh = state_.show;
+    std::cout << (sh.false_colour ? "false colour " + io::quantity_title(sh.quantity) +
+                                        (sh.log ? ", log" : "") + " " + core::format_g(state_.scale.min, 6) +
+                                        " .. " + core::format_g(state_.scale.max, 6)
+                                  : std::string("radiance"))
+              << (sh.flat ? ", flat" : ", smooth") << "\n"
+              << std::flush;
+    window_->Render();
+    return true;
+  }
+
+  // Picks what is under display position (x, y) (VTK's: y from the bottom).
+  void pick(int x, int y) {
+    vtkNew<vtkCellPicker> picker;
+    picker->SetTolerance(0.0);
+    io::PointReport report;
+    if (picker->Pick(x, y, 0, renderer_) && picker->GetCellId() >= 0 &&
+        static_cast<std::size_t>(picker->GetCellId()) < triangle_cells_.size()) {
+      const auto cell = static_cast<std::size_t>(triangle_cells_[static_cast<std::size_t>(picker->GetCellId())]);
+      double p[3];
+      picker->GetPickPosition(p);
+      const Vec3 point{p[0], p[1], p[2]};
+      report = io::point_report(solution_, cell, point, io::displayed_radiosity(solution_, cell, point));
+    }
+    state_.pick = report;
+    state_.pick_text = io::point_report_text(report, solution_.unit);
+    std::cout << "pick: " << state_.pick_text << std::flush;
+    pick_actor_->SetInput(state_.pick_text.c_str());
+    pick_actor_->SetVisibility(1);
+    window_->Render();
+  }
+
+  void save_camera() {
+    const std::filesystem::path path = next_camera_path(std::filesystem::current_path());
+    io::write_camera_file(camera(), path);
+    std::cout << "saved camera " << path.string() << "\n" << std::flush;
+  }
+
+  const ViewState& state() const { return state_; }
+
   void screenshot() {
     const std::filesystem::path path = next_screenshot_path(std::filesystem::current_path());
     window_->Render();
@@ -260,13 +354,83 @@ class ViewPipeline {
     const std::vector<std::uint8_t> rgb = point_colors(solution_, scale_, ev_);
     std::copy(rgb.begin(), rgb.end(), colors_->GetPointer(0));
     colors_->Modified();
+    // Flat: each triangle its cell's B, through the same tone map.
+    for (std::size_t t = 0; t < triangle_cells_.size(); ++t) {
+      const auto c = to_srgb8(solution_.cell_radiosity[static_cast<std::size_t>(triangle_cells_[t])] / kPi, scale_, ev_);
+      std::copy(c.begin(), c.end(), cell_colors_->GetPointer(static_cast<vtkIdType>(t * 3)));
+    }
+    cell_colors_->Modified();
   }
+
+  // The mapper's array, colour mode and lookup table for state_.show; the legend with it.
+  void update_display() {
+    const ShowState& sh = state_.show;
+    if (!sh.false_colour) {
+      // The bytes are already display colours: no lookup table in between.
+      mapper_->SetColorModeToDirectScalars();
+      mapper_->InterpolateScalarsBeforeMappingOff();
+      if (sh.flat) {
+        mapper_->SetScalarModeToUseCellFieldData();
+        mapper_->SelectColorArray("display_srgb_cells");
+      } else {
+        mapper_->SetScalarModeToUsePointFieldData();
+        mapper_->SelectColorArray("display_srgb");
+      }
+      bar_->SetVisibility(0);
+      state_.legend_visible = false;
+      return;
+    }
+    state_.scale = show_scale(solution_, sh);
+    const std::vector<io::Colour8> colours = lookup_colours(kLookupColours);
+    lut_->SetNumberOfTableValues(kLookupColours);
+    for (int i = 0; i < kLookupColours; ++i) {
+      const io::Colour8& c = colours[static_cast<std::size_t>(i)];
+      lut_->SetTableValue(i, c[0] / 255.0, c[1] / 255.0, c[2] / 255.0, 1.0);
+    }
+    lut_->SetNanColor(0.5, 0.5, 0.5, 1.0);
+    if (sh.log) lut_->SetScaleToLog10();
+    else lut_->SetScaleToLinear();
+    lut_->SetRange(state_.scale.min, state_.scale.max);
+    lut_->Modified();
+    if (sh.flat) {
+      const std::vector<double> v = io::cell_quantity(solution_, sh.quantity);
+      for (std::size_t t = 0; t < triangle_cells_.size(); ++t)
+        cell_values_->SetValue(static_cast<vtkIdType>(t), v[static_cast<std::size_t>(triangle_cells_[t])]);
+      cell_values_->Modified();
+      mapper_->SetScalarModeToUseCellFieldData();
+      mapper_->SelectColorArray("quantity_cells");
+    } else {
+      const std::vector<double> v = point_quantity(solution_, sh.quantity);
+      for (std::size_t p = 0; p < v.size(); ++p) point_values_->SetValue(static_cast<vtkIdType>(p), v[p]);
+      point_values_->Modified();
+      mapper_->SetScalarModeToUsePointFieldData();
+      mapper_->SelectColorArray("quantity");
+    }
+    mapper_->SetColorModeToMapScalars();
+    // Values interpolated, then mapped per fragment (a texture of the table): colours
+    // are never blended between two values.
+    mapper_->InterpolateScalarsBeforeMappingOn();
+    mapper_->SetLookupTable(lut_);
+    mapper_->UseLookupTableScalarRangeOn();
+    bar_->SetTitle(state_.scale.title.c_str());
+    bar_->SetVisibility(1);
+    state_.legend_visible = true;
+  }
+
+  static constexpr int kLookupColours = 256;
 
   const BakedSolution& solution_;
   double scale_, ev_, step_;
   meshing::Camera start_;
   vtkSmartPointer<vtkPolyData> poly_;
-  vtkSmartPointer<vtkUnsignedCharArray> colors_;
+  vtkSmartPointer<vtkUnsignedCharArray> colors_, cell_colors_;
+  vtkSmartPointer<vtkDoubleArray> point_values_, cell_values_;
+  std::vector<int> triangle_cells_;
+  ViewState state_;
+  vtkSmartPointer<vtkPolyDataMapper> mapper_;
+  vtkSmartPointer<vtkLookupTable> lut_;
+  vtkSmartPointer<vtkScalarBarActor> bar_;
+  vtkSmartPointer<vtkTextActor> pick_actor_;
   vtkSmartPointer<vtkActor> actor_;
   vtkSmartPointer<vtkRenderer> renderer_;
   vtkSmartPointer<vtkRenderWindow> window_;
@@ -287,9 +451,18 @@ class WalkThroughStyle : public vtkInteractorStyleTrackballCamera {
     vtkRenderWindowInteractor* rwi = this->Interactor;
     if (rwi == nullptr || pipeline == nullptr) return;
     const std::string sym = rwi->GetKeySym() ? rwi->GetKeySym() : "";
-    const char key = static_cast<char>(std::tolower(static_cast<unsigned char>(rwi->GetKeyCode())));
+    const char raw = rwi->GetKeyCode();
+    const char key = static_cast<char>(std::tolower(static_cast<unsigned char>(raw)));
     try {
-      if (key == '+' || key == '=' || sym == "KP_Add" || sym == "plus") {
+      if (raw == 'S') {
+        pipeline->save_camera();
+      } else if (key == 'p') {
+        int pos[2];
+        rwi->GetEventPosition(pos);
+        pipeline->pick(pos[0], pos[1]);
+      } else if (pipeline->show_key(key)) {
+        // handled: the shown array, scale or shading changed
+      } else if (key == '+' || key == '=' || sym == "KP_Add" || sym == "plus") {
         pipeline->change_exposure(+kExposureStep);
       } else if (key == '-' || sym == "KP_Subtract" || sym == "minus") {
         pipeline->change_exposure(-kExposureStep);
@@ -315,6 +488,27 @@ class WalkThroughStyle : public vtkInteractorStyleTrackballCamera {
       std::cerr << "radiosity view: " << e.what() << "\n";
     }
   }
+
+  // A left click that does not drag picks (orbiting stays a drag).
+  void OnLeftButtonDown() override {
+    if (this->Interactor) this->Interactor->GetEventPosition(down_);
+    vtkInteractorStyleTrackballCamera::OnLeftButtonDown();
+  }
+  void OnLeftButtonUp() override {
+    vtkInteractorStyleTrackballCamera::OnLeftButtonUp();
+    if (this->Interactor == nullptr || pipeline == nullptr) return;
+    int up[2];
+    this->Interactor->GetEventPosition(up);
+    if (std::abs(up[0] - down_[0]) + std::abs(up[1] - down_[1]) > 2) return;
+    try {
+      pipeline->pick(up[0], up[1]);
+    } catch (const std::exception& e) {
+      std::cerr << "radiosity view: " << e.what() << "\n";
+    }
+  }
+
+ private:
+  int down_[2] = {0, 0};
 };
 vtkStandardNewMacro(WalkThroughStyle);
 
@@ -343,6 +537,11 @@ void view(const BakedSolution& solution, const std::optional<meshing::Camera>& c
 Srgb8Image render_view_frame(const BakedSolution& solution,
                              const std::optional<meshing::Camera>& camera,
                              const ViewOptions& options, const std::string& keys) {
+  return render_view_frame_state(solution, camera, options, keys).image;
+}
+
+ViewFrame render_view_frame_state(const BakedSolution& solution, const std::optional<meshing::Camera>& camera,
+                                  const ViewOptions& options, const std::string& keys, int mouse_x, int mouse_y) {
   detail::ViewPipeline pipeline(solution, camera, options, /*offscreen=*/true);
   pipeline.render();
   if (!keys.empty()) {
@@ -352,6 +551,8 @@ Srgb8Image render_view_frame(const BakedSolution& solution,
     vtkNew<detail::WalkThroughStyle> style;
     style->pipeline = &pipeline;
     interactor->SetInteractorStyle(style);
+    // The mouse in VTK's display coordinates (y from the bottom).
+    interactor->SetEventPosition(mouse_x, options.height - 1 - mouse_y);
     for (const char key : keys) {
       std::string sym(1, key);
       if (key == '+') sym = "plus";
@@ -360,7 +561,8 @@ Srgb8Image render_view_frame(const BakedSolution& solution,
       interactor->InvokeEvent(vtkCommand::CharEvent, nullptr);
     }
   }
-  return detail::grab(pipeline.window());
+  pipeline.render();
+  return {detail::grab(pipeline.window()), pipeline.state()};
 }
 
 }  // namespace rad::viewer

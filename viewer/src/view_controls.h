@@ -6,7 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "rad/io/false_colour.h"
+#include "rad/io/quantity.h"
 #include "rad/viewer/baked_solution.h"
+#include "rad/viewer/render.h"
 
 namespace rad::viewer::detail {
 
@@ -34,5 +37,33 @@ std::string camera_flags(const meshing::Camera& camera);
 
 /// The key and mouse help that 'h' prints.
 std::string view_help();
+
+// --- measuring (view_measure.cpp) -------------------------------------------------------
+
+/// Applies a display key to `state` (ShowState, render.h): '1'..'5' show radiosity,
+/// irradiance, illuminance, luminance, reflectance in false colour; 'f' false colour
+/// on/off; 'l' log scale on/off; 'i' flat (cell values) / smooth. Returns whether the key
+/// was one of these. A quantity the solution lacks (irradiance, illuminance without
+/// cell_irradiance) is refused: std::runtime_error, the state unchanged.
+bool apply_show_key(ShowState& state, char key, const BakedSolution& solution);
+
+/// The legend's scale for `state`: io::auto_false_colour_scale over every cell's value of
+/// the quantity (the default range of `radiosity render --false-colour`), titled
+/// io::quantity_title.
+io::FalseColourScale show_scale(const BakedSolution& solution, const ShowState& state);
+
+/// Per point, the quantity at the point's B (point_radiosity) on the first cell that uses
+/// it (io::quantity_at; the cells sharing a point share its shading class: one material).
+/// Points no cell uses get 0.
+std::vector<double> point_quantity(const BakedSolution& solution, io::Quantity quantity);
+
+/// The solution cell of each triangle the window draws (make_geometry's triangles order).
+std::vector<int> triangle_cells(const BakedSolution& solution);
+
+/// The window's lookup table: n colours io::colour_map((i + 0.5) / n), i = 0..n-1.
+std::vector<io::Colour8> lookup_colours(int n);
+
+/// `folder`/radiosity_camera_<N>.toml with the smallest N >= 1 not taken (key 'S').
+std::filesystem::path next_camera_path(const std::filesystem::path& folder);
 
 }  // namespace rad::viewer::detail
