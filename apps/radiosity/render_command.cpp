@@ -160,7 +160,12 @@ int run_render(const RenderArgs& a) {
                          {"log", a.log}, {"bands", a.bands}, {"flat", a.flat}, {"legend", ps.legend}};
   }
   if (pick) {
-    const io::PointReport r = render::pick_pixel(s, ro, pick->first, pick->second);
+    io::PointReport r;
+    try {
+      r = render::pick_pixel(s, ro, pick->first, pick->second);
+    } catch (const std::invalid_argument& e) {
+      bad_flag("--pick", e.what());
+    }
     j["pick"] = report_json(r, pick->first, pick->second);
     if (!a.json)
       std::cout << "pick " << pick->first << "," << pick->second << ": " << io::point_report_text(r, s.unit);
