@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "rad/core/input_error.h"
 #include "rad/core/path.h"
 #include "commands.h"
 #include "rad/io/baked_solution.h"
@@ -132,6 +133,11 @@ int run_render(const RenderArgs& a) {
   const double scale = io::exposure_scale(s, exposure);
   ps.exposure_scale = scale;
   ps.legend = !a.no_legend;
+  if (quantity && (*quantity == io::Quantity::irradiance || *quantity == io::Quantity::illuminance) &&
+      s.cell_irradiance.size() != s.cells.size())
+    throw core::InputError(a.solution, 0,
+                           "has no irradiance per cell (written before it was stored): --false-colour " +
+                               io::quantity_name(*quantity) + " needs it; bake the scene again");
   if (quantity) {
     render::FalseColourOptions fc;
     fc.quantity = *quantity;

@@ -166,6 +166,16 @@ TEST_F(RenderMeasure, BadValuesExitTwoNamingTheFlag) {
     EXPECT_NE(r.err.find(c.want), std::string::npos) << c.flags << "\n" << r.err;
   }
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+  // A solution without irradiance per cell cannot show irradiance or illuminance: bad input.
+  io::BakedSolution old = measure_test::two_squares();
+  old.cell_irradiance.clear();
+  const std::string old_vtp = (dir_ / "old.vtp").string();
+  io::write_solution(old, old_vtp);
+  CliResult r = run("render '" + old_vtp + "' --false-colour illuminance" + o);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("has no irradiance per cell"), std::string::npos) << r.err;
+  r = run("render '" + old_vtp + "' --false-colour luminance --width 64 --height 64" + o);  // B is enough
+  EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
 }  // namespace
