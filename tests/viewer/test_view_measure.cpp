@@ -124,12 +124,12 @@ VIEW_MEASURE_TEST(FalseColourFrameWithScalarBarAndPick) {
       << int(px(130, 150)[0]) << "," << int(px(130, 150)[1]) << "," << int(px(130, 150)[2]);
   EXPECT_TRUE(near(px(240, 100), io::colour_map(t_right), 3))
       << int(px(240, 100)[0]) << "," << int(px(240, 100)[1]) << "," << int(px(240, 100)[2]);
-  // The scalar bar, right of x = 0.86 w: its topmost map-coloured row near the last colour
+  // The scalar bar, right of x = 0.79 w (the right square ends at 0.78 w, in cyan): its topmost map-coloured row near the last colour
   // and its lowest near the first (256 swatches: 1/256 of t, 4 levels; 8 allowed for the
   // rasteriser's sampling of the swatches), the top above the bottom.
   int top_y = -1, bottom_y = -1;
   for (int y = 0; y < 300; ++y)
-    for (int x = 340; x < 400; ++x) {
+    for (int x = 316; x < 400; ++x) {
       if (near(px(x, y), io::colour_map(1), 8) && top_y < 0) top_y = y;
       if (near(px(x, y), io::colour_map(0), 8)) bottom_y = y;
     }

@@ -234,9 +234,13 @@ class ViewPipeline {
     bar_->SetMaximumNumberOfColors(kLookupColours);
     bar_->SetNumberOfLabels(5);
     bar_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    bar_->GetPositionCoordinate()->SetValue(0.86, 0.08);
-    bar_->SetWidth(0.12);
+    bar_->GetPositionCoordinate()->SetValue(0.79, 0.08);
+    bar_->SetWidth(0.2);
     bar_->SetHeight(0.84);
+    // Readable at any window size: VTK would otherwise shrink the text to the bar's width.
+    bar_->UnconstrainedFontSizeOn();
+    bar_->GetTitleTextProperty()->SetFontSize(13);
+    bar_->GetLabelTextProperty()->SetFontSize(12);
     bar_->SetVisibility(0);
     renderer_->AddViewProp(bar_);
     pick_actor_ = vtkSmartPointer<vtkTextActor>::New();
