@@ -40,7 +40,8 @@ struct RenderArgs {
   bool json = false;
   // Measuring (issue 15): false colour, picking, tone curve, camera path.
   std::string false_colour, range, tone = "clamp", pick, path;
-  bool log = false, flat = false, no_legend = false;
+  bool log = false, flat = false, legend = true;
+  CLI::Option* legend_flag = nullptr;
   int bands = 0;
 };
 
@@ -110,7 +111,7 @@ int run_render(const RenderArgs& a) {
     if (exr) bad_flag("--false-colour", "a false-colour picture is 8-bit: write it as .png, not .exr");
   } else {
     for (const auto& [set, flag] : {std::pair{!a.range.empty(), "--range"}, {a.log, "--log"},
-                                    {a.bands != 0, "--bands"}, {a.flat, "--flat"}, {a.no_legend, "--no-legend"}})
+                                    {a.bands != 0, "--bands"}, {a.flat, "--flat"}, {a.legend_flag && a.legend_flag->count() > 0, "--legend/--no-legend"}})
       if (set) bad_flag(flag, std::string(flag) + " needs --false-colour QUANTITY");
   }
   if (exr && ps.tone != io::ToneCurve::clamp) bad_flag("--tone", ".exr is linear (no tone curve): use .png");
@@ -132,7 +133,7 @@ int run_render(const RenderArgs& a) {
   const io::Exposure exposure = exposure_from_flags(a.exposure);
   const double scale = io::exposure_scale(s, exposure);
   ps.exposure_scale = scale;
-  ps.legend = !a.no_legend;
+  ps.legend = a.legend;
   if (quantity && (*quantity == io::Quantity::irradiance || *quantity == io::Quantity::illuminance) &&
       s.cell_irradiance.size() != s.cells.size())
     throw core::InputError(a.solution, 0,
@@ -245,7 +246,8 @@ Command add_render_command(CLI::App& app) {
   c->add_option("--bands", a->bands, "False colour in N flat bands (iso-lines at their edges; 0: continuous)")
       ->check(CLI::Range(0, 64));
   c->add_flag("--flat", a->flat, "False colour of each cell's own value (default smooth: interpolated within the cell)");
-  c->add_flag("--no-legend", a->no_legend, "False colour without the legend panel");
+  a->legend_flag = c->add_flag("--legend,!--no-legend", a->legend,
+              "With --false-colour: the legend panel (quantity, unit, range) on the right (default on)");
   c->add_option("--tone", a->tone, "Tone curve of the normal picture: clamp or filmic (ACES fit)")->capture_default_str();
   c->add_option("--pick", a->pick, "Print the surface, cell, point and every quantity under pixel X,Y");
   c->add_option("--path", a->path, "Camera path (TOML [[camera]] keyframes): writes a numbered image sequence");

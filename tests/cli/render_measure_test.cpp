@@ -65,7 +65,7 @@ TEST_F(RenderMeasure, FalseColourPngHasTheColourOfTheCellsValue) {
   const io::Colour8 want = io::colour_map(kLeftLux / 2500);
   for (int c = 0; c < 3; ++c) EXPECT_EQ(p.at(16, 32)[c], want[static_cast<size_t>(c)]);
   // With the legend (the default): a panel on the right, the picture's pixels unchanged.
-  r = render("--false-colour illuminance --flat --range 0:2500 -o '" + png.string() + "' --json");
+  r = render("--false-colour illuminance --flat --range 0:2500 --legend -o '" + png.string() + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["false_colour"]["quantity"], "illuminance");
@@ -151,6 +151,7 @@ TEST_F(RenderMeasure, BadValuesExitTwoNamingTheFlag) {
       {"--false-colour illuminance --range 0:10 --log" + o, "--range"},
       {"--false-colour illuminance --bands 100" + o, "--bands"},
       {"--log" + o, "--log needs --false-colour"},
+      {"--no-legend" + o, "--legend/--no-legend needs --false-colour"},
       {"--tone aces" + o, "unknown tone curve 'aces'"},
       {"--tone filmic -o '" + (dir_ / "x.exr").string() + "'", "--tone"},
       {"--false-colour luminance -o '" + (dir_ / "x.exr").string() + "'", ".png"},

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "measure_scene.h"
+#include "rad/io/tone_map.h"
 #include "trace_test_util.h"
 #include "view_controls.h"
 
@@ -159,4 +160,23 @@ VIEW_MEASURE_TEST(LogFalseColourUsesTheLogScale) {
   const double t = std::log10(683.0 / want.min) / std::log10(want.max / want.min);
   const std::uint8_t* p = &f.image.rgb[(static_cast<std::size_t>(100) * 400 + 240) * 3];
   EXPECT_TRUE(near(p, io::colour_map(t), 3)) << int(p[0]) << "," << int(p[1]) << "," << int(p[2]);
+}
+
+// Flat (i) without false colour: every pixel of a cell the tone-mapped colour of the cell's
+// own B (gradient_square: cell B = 1, corners 0..2), where smooth follows the corners.
+VIEW_MEASURE_TEST(FlatShadingShowsTheCellValue) {
+  const io::BakedSolution s = measure_test::gradient_square();
+  viewer::ViewOptions vo;
+  vo.width = 200;
+  vo.height = 200;
+  const meshing::Camera cam = measure_test::front_camera();
+  const viewer::ViewFrame flat = viewer::render_view_frame_state(s, cam, vo, "i");
+  const viewer::ViewFrame smooth = viewer::render_view_frame_state(s, cam, vo, "");
+  ASSERT_TRUE(flat.state.show.flat);
+  const auto want = io::to_srgb8(s.cell_radiosity[0] / 3.14159265358979323846, io::solution_exposure_scale(s), 0);
+  auto px = [](const viewer::Srgb8Image& im, int x, int y) { return &im.rgb[(static_cast<std::size_t>(y) * im.width + x) * 3]; };
+  for (int x : {50, 100, 150}) {
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(px(flat.image, x, 100)[c], want[static_cast<std::size_t>(c)]) << x;
+  }
+  EXPECT_LT(px(smooth.image, 50, 100)[0], px(smooth.image, 150, 100)[0]);  // smooth: brighter at +x
 }
