@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "rad/core/format.h"
@@ -166,7 +167,8 @@ std::vector<double> legend_ticks(const FalseColourScale& s) {
 void draw_text(Picture8& p, int x, int y, const std::string& text, Colour8 colour, int scale) {
   if (text.empty() || scale < 1) return;
   std::string buf = text;  // stb_easy_font wants a mutable char*
-  std::vector<char> quads(std::max<size_t>(270 * text.size(), 1024));
+  // 64 bytes a quad; a glyph has at most ~20 strokes: room for 32 a character.
+  std::vector<char> quads(64 * 32 * (text.size() + 1));
   const int n = stb_easy_font_print(0, 0, buf.data(), nullptr, quads.data(), static_cast<int>(quads.size()));
   for (int q = 0; q < n; ++q) {
     // 4 vertices of 16 bytes (x, y, z floats and a colour); the quads are axis-aligned.
@@ -203,7 +205,23 @@ void fill_rect(Picture8& p, int x0, int y0, int x1, int y1, Colour8 c) {
     }
 }
 
-std::string tick_label(double v) { return core::format_g(v, 4); }
+// Plain digits where they read better than an exponent (35000, 0.0125), 4 significant.
+std::string tick_label(double v) {
+  if (v == 0) return "0";
+  const double a = std::abs(v);
+  if (!(a >= 1e-3 && a < 1e7)) return core::format_g(v, 3);
+  const int e = static_cast<int>(std::floor(std::log10(a)));
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", std::max(0, 3 - e), v);
+  std::string t = buf;
+  if (t.find('.') != std::string::npos) {
+    while (t.back() == '0') t.pop_back();
+    if (t.back() == '.') t.pop_back();
+  }
+  return t;
+}
+
+int text_scale_for(int height) { return std::max(1, std::min(3, height / 160)); }
 
 }  // namespace
 
@@ -211,7 +229,7 @@ void draw_legend(Picture8& p, const FalseColourScale& s, int x, int y, int width
   check_false_colour_scale(s);
   const Colour8 white{255, 255, 255}, black{0, 0, 0};
   fill_rect(p, x, y, x + width, y + height, white);
-  const int ts = std::max(1, std::min(3, height / 160));  // text scale
+  const int ts = text_scale_for(height);
   const int pad = 6 * ts;
   int top = y + pad;
   if (!s.title.empty()) {
@@ -244,8 +262,12 @@ void draw_legend(Picture8& p, const FalseColourScale& s, int x, int y, int width
 Picture8 with_legend(const Picture8& picture, const FalseColourScale& s) {
   check_false_colour_scale(s);
   const int h = std::max(picture.height, 120);
-  const int ts = std::max(1, std::min(3, h / 160));
+  const int ts = text_scale_for(h);
+  int labels = 0;
+  for (double v : legend_ticks(s)) labels = std::max(labels, text_width(tick_label(v), ts));
+  // pad, bar, tick mark and gap, the widest label, pad (draw_legend's layout)
   int w = std::max(150, h / 4);
+  w = std::max(w, 6 * ts + (10 * ts + 8) + 6 * ts + labels + 6 * ts);
   w = std::max(w, text_width(s.title, ts) + 12 * ts);
   Picture8 out(picture.width + w, h);
   for (int y = 0; y < picture.height; ++y)

@@ -110,3 +110,18 @@ TEST(Photometry, WhiteLightOfOneWattPerChannelIs683Lumens) {
   EXPECT_DOUBLE_EQ(rad::core::photometric({1, 1, 1}), 683.0);
   EXPECT_NEAR(rad::core::photometric({0, 1, 0}), 683 * 0.7152, 1e-9);
 }
+
+TEST(FalseColour, LongLabelsAreDrawnWhole) {
+  // stb_easy_font's quads for "88888888" (every stroke of every glyph) must all be drawn:
+  // the ink reaches the text's measured width (a too-small vertex buffer cut it short).
+  for (int scale : {1, 2, 3}) {
+    const std::string text = "88888888";
+    Picture8 pic(text_width(text, scale) + 10, text_height(scale) + 10);
+    draw_text(pic, 0, 0, text, {0, 0, 0}, scale);
+    int right = -1;
+    for (int y = 0; y < pic.height; ++y)
+      for (int x = 0; x < pic.width; ++x)
+        if (pic.at(x, y)[0] == 0) right = std::max(right, x);
+    EXPECT_GE(right, text_width(text, scale) - 3 * scale) << "scale " << scale;
+  }
+}
