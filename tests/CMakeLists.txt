@@ -18,6 +18,9 @@ add_subdirectory(solver)
 add_subdirectory(viewer)
 add_subdirectory(integration)
 add_subdirectory(cli)
+if(RAD_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # scripts/compare-viewfactors (a Python script): where python3 is installed.
 find_program(RAD_PYTHON3 python3)

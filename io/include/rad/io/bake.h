@@ -1,0 +1,64 @@
+#pragma once
+// The whole bake as one call: validate -> resolve the request -> build the hierarchy ->
+// solve (a default matrix solver over its budget falls back to progressive) -> the
+// settings metadata. What `radiosity bake` does between loading the scene and writing
+// the outputs, for the CLI, the Python module and tests alike.
+#include <atomic>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "rad/io/baked_solution.h"
+#include "rad/meshing/hierarchy.h"
+#include "rad/meshing/scene.h"
+#include "rad/solver/bake_settings.h"
+#include "rad/solver/solve.h"
+
+namespace rad::io {
+
+/// What a bake needs beside the scene and the request. All optional.
+struct BakeOptions {
+  /// Recorded as the metadata's "scene" (bake_settings_metadata). Empty: scene.source made
+  /// absolute and normal (what the CLI records for the path it was given).
+  std::string scene_path;
+  /// Set from another thread to stop the solve early (SolverSettings::cancel): the bake
+  /// returns the current iterate, report.stop_reason "cancelled".
+  const std::atomic<bool>* cancel = nullptr;
+  /// The solver's progress (solver::solve), called from the solving thread.
+  solver::ProgressCallback progress;
+  /// Called once the hierarchy is built and the settings resolved, before the solve
+  /// (the CLI's "meshed N polygons into ..." line).
+  std::function<void(const meshing::Hierarchy&, const solver::SolverSettings&)> meshed;
+  /// Called for each warning as it happens (the fallback to progressive); they are also
+  /// kept in BakeResult::warnings.
+  std::function<void(const std::string&)> warning;
+};
+
+struct BakeResult {
+  meshing::Hierarchy hierarchy;
+  /// The settings the solve ran with (solver = progressive after a fallback; cancel as given).
+  solver::SolverSettings settings;
+  solver::Solution solution;
+  /// bake_settings_metadata of the run: the input of make_baked_solution.
+  std::map<std::string, std::string> metadata;
+  /// Warnings of the bake itself (not the scene's, which stay in Scene::warnings).
+  std::vector<std::string> warnings;
+  bool fell_back_to_progressive = false;
+  double mesh_seconds = 0;   ///< resolve + build_hierarchy + resolve_solver
+  double total_seconds = 0;  ///< the whole call
+};
+
+/// Bakes `scene` as `radiosity bake` does with the same flags: validate_scene (InputError
+/// naming the file and line), resolve_meshing, build_hierarchy, resolve_solver, solve;
+/// when the request names no solver and a matrix solver throws MatrixBudgetExceeded, the
+/// solve is run again with progressive refinement (a warning says so). Exceptions of the
+/// stages propagate unchanged: core::InputError for bad input, std::invalid_argument for
+/// a bad request value, std::runtime_error for failures while working.
+BakeResult bake(const meshing::Scene& scene, const solver::BakeRequest& request,
+                const BakeOptions& options = {});
+
+/// make_baked_solution of a bake: the display mesh, values and metadata a .vtp holds.
+BakedSolution baked_solution(const meshing::Scene& scene, const BakeResult& result);
+
+}  // namespace rad::io

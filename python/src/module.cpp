@@ -1,0 +1,579 @@
+// The `_radiosity` extension module (pybind11): scenes, bakes, their arrays and outputs.
+// python/radiosity/__init__.py is the package around it; docs/architecture.md, "Python".
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "rad/core/input_error.h"
+#include "rad/io/bake.h"
+#include "rad/io/baked_solution.h"
+#include "rad/io/export.h"
+#include "rad/io/image.h"
+#include "rad/meshing/scene.h"
+#include "rad/render/trace.h"
+#include "rad/solver/bake_settings.h"
+#include "rad/solver/solve.h"
+
+namespace py = pybind11;
+namespace fs = std::filesystem;
+
+namespace {
+
+using rad::core::Rgb;
+using rad::core::Vec3;
+using rad::meshing::Scene;
+
+// Three finite numbers from a sequence (or one number, for all three channels).
+std::array<double, 3> triple(const py::handle& value, const char* what) {
+  std::array<double, 3> out{};
+  if (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) {
+    out.fill(value.cast<double>());
+  } else {
+    const auto seq = value.cast<std::vector<double>>();
+    if (seq.size() != 3) {
+      throw py::value_error(std::string(what) + ": expected 3 values, got " + std::to_string(seq.size()));
+    }
+    out = {seq[0], seq[1], seq[2]};
+  }
+  for (double v : out) {
+    if (!std::isfinite(v)) throw py::value_error(std::string(what) + ": values must be finite");
+  }
+  return out;
+}
+Rgb to_rgb(const py::handle& value, const char* what) {
+  const auto t = triple(value, what);
+  return {t[0], t[1], t[2]};
+}
+Vec3 to_vec3(const py::handle& value, const char* what) {
+  const auto t = triple(value, what);
+  return {t[0], t[1], t[2]};
+}
+py::tuple rgb_tuple(const Rgb& c) { return py::make_tuple(c.r, c.g, c.b); }
+py::tuple vec_tuple(const Vec3& v) { return py::make_tuple(v.x, v.y, v.z); }
+
+// A material or light of a scene, by index: reads and writes go to the scene itself.
+struct MaterialRef {
+  std::shared_ptr<Scene> scene;
+  std::size_t index;
+  rad::meshing::Material& get() const {
+    if (index >= scene->materials.size()) throw py::index_error("material no longer exists");
+    return scene->materials[index];
+  }
+};
+struct LightRef {
+  std::shared_ptr<Scene> scene;
+  std::size_t index;
+  rad::meshing::PointLight& get() const {
+    if (index >= scene->lights.size()) throw py::index_error("light no longer exists");
+    return scene->lights[index];
+  }
+};
+
+// N x 3 float64 array of per-element colours.
+py::array_t<double> rgb_array(const std::vector<Rgb>& values) {
+  py::array_t<double> a({static_cast<py::ssize_t>(values.size()), py::ssize_t{3}});
+  auto m = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    m(i, 0) = values[i].r;
+    m(i, 1) = values[i].g;
+    m(i, 2) = values[i].b;
+  }
+  return a;
+}
+
+// A finished bake: the scene as it was baked (a copy: later edits do not change it), the
+// result, and the display mesh built on first use (exports, .vtp, pictures).
+struct Bake {
+  std::shared_ptr<const Scene> scene;
+  rad::io::BakeResult result;
+  std::shared_ptr<rad::io::BakedSolution> baked_cache;
+
+  const rad::io::BakedSolution& baked() {
+    if (!baked_cache) {
+      py::gil_scoped_release release;
+      baked_cache = std::make_shared<rad::io::BakedSolution>(rad::io::baked_solution(*scene, result));
+    }
+    return *baked_cache;
+  }
+};
+
+std::shared_ptr<Bake> bake_scene(const std::shared_ptr<Scene>& scene, std::optional<double> element_size,
+                                 std::optional<double> patch_size, std::optional<double> tolerance,
+                                 std::optional<std::string> solver, std::optional<int> visibility_rays,
+                                 std::uint64_t seed, int threads, std::optional<int> max_iterations,
+                                 std::optional<double> max_seconds, std::string visibility,
+                                 std::string form_factors, std::optional<int> hemicube_resolution,
+                                 bool hemicube_jitter, std::optional<double> ff_tolerance, bool overshoot,
+                                 std::optional<double> max_matrix_MiB, py::object progress) {
+  rad::solver::BakeRequest q;
+  // The CLI's checks of the same flags (bake_command.cpp), as ValueError.
+  auto positive = [](std::optional<double> v, const char* name) {
+    if (v && !(*v > 0 && std::isfinite(*v))) {
+      throw py::value_error(std::string(name) + " must be a positive number, got " + std::to_string(*v));
+    }
+    return v.value_or(0.0);
+  };
+  q.element_size = positive(element_size, "element_size");
+  q.patch_size = positive(patch_size, "patch_size");
+  if (tolerance && !(*tolerance >= 1e-12 && *tolerance <= 1.0)) {
+    throw py::value_error("tolerance must be in [1e-12, 1], got " + std::to_string(*tolerance));
+  }
+  q.tolerance = tolerance.value_or(0.0);
+  if (visibility_rays && (*visibility_rays < 1 || *visibility_rays > 4096)) {
+    throw py::value_error("visibility_rays must be in [1, 4096], got " + std::to_string(*visibility_rays));
+  }
+  q.visibility_rays = visibility_rays.value_or(0);
+  if (max_iterations && *max_iterations < 1) throw py::value_error("max_iterations must be positive");
+  q.max_iterations = max_iterations.value_or(0);
+  if (max_seconds && !(*max_seconds >= 0)) throw py::value_error("max_seconds must be >= 0");
+  q.max_seconds = max_seconds.value_or(0.0);
+  if (threads < 0) throw py::value_error("threads must be >= 0 (0: all cores)");
+  q.threads = threads;
+  q.seed = seed;
+  q.solver = solver.value_or("");
+  q.visibility = visibility;
+  q.form_factors = form_factors;
+  q.hemicube_resolution = hemicube_resolution.value_or(0);
+  q.hemicube_jitter = hemicube_jitter;
+  q.ff_tolerance = ff_tolerance.value_or(0.0);
+  q.overshoot = overshoot;
+  if (max_matrix_MiB && !(*max_matrix_MiB >= 0)) throw py::value_error("max_matrix_MiB must be >= 0");
+  q.max_matrix_MiB = max_matrix_MiB.value_or(0.0);
+  if (q.visibility != "auto" && q.visibility != "exact" && q.visibility != "rays") {
+    throw py::value_error("visibility must be 'auto', 'exact' or 'rays', got '" + q.visibility + "'");
+  }
+  if (q.form_factors != "raycast" && q.form_factors != "hemicube") {
+    throw py::value_error("form_factors must be 'raycast' or 'hemicube', got '" + q.form_factors + "'");
+  }
+
+  auto out = std::make_shared<Bake>();
+  out->scene = std::make_shared<const Scene>(*scene);
+  const std::shared_ptr<const Scene> baked_scene = out->scene;
+
+  // Ctrl-C: the progress callback (about every 0.25 s) checks Python's signals with the GIL
+  // held and stops the solve; KeyboardInterrupt is raised once it has returned.
+  std::atomic<bool> cancel{false};
+  bool interrupted = false;
+  rad::io::BakeOptions options;
+  options.cancel = &cancel;
+  options.progress = [&](const rad::solver::Progress& p) {
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) {
+      if (PyErr_ExceptionMatches(PyExc_KeyboardInterrupt)) {
+        PyErr_Clear();
+        interrupted = true;
+        cancel = true;
+        return;
+      }
+      throw py::error_already_set();
+    }
+    if (!progress.is_none()) {
+      py::dict d;
+      d["iteration"] = p.iteration;
+      d["unshot_fraction"] = p.unshot_fraction;
+      d["rays_cast"] = p.rays_cast;
+      d["elapsed_seconds"] = p.elapsed_seconds;
+      d["rows_done"] = p.rows_done;
+      d["rows_total"] = p.rows_total;
+      progress(d);
+    }
+  };
+  {
+    py::gil_scoped_release release;
+    out->result = rad::io::bake(*baked_scene, q, options);
+  }
+  out->result.settings.cancel = nullptr;  // the flag dies with this call
+  if (interrupted) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+  return out;
+}
+
+py::dict report_dict(const Bake& b) {
+  const auto& r = b.result.solution.report;
+  py::dict d;
+  d["solver"] = rad::solver::to_string(r.solver);
+  d["converged"] = r.converged;
+  d["stop_reason"] = r.stop_reason;
+  d["iterations"] = r.iterations;
+  d["tolerance"] = r.tolerance;
+  d["error_estimate"] = r.error_estimate;
+  d["unshot_fraction"] = r.unshot_fraction;
+  d["residual"] = r.residual;
+  d["input_polygons"] = r.input_polygons;
+  d["patches"] = r.patches;
+  d["elements"] = r.elements;
+  d["rays_cast"] = r.rays_cast;
+  d["form_factors_stored"] = r.form_factors_stored;
+  d["matrix_bytes"] = r.matrix_bytes;
+  d["quadrature_tolerance"] = r.quadrature_tolerance;
+  d["patch_size"] = b.result.hierarchy.options.patch_size;
+  d["element_size"] = b.result.hierarchy.options.element_size;
+  d["links"] = py::dict(py::arg("coarse") = r.links_coarse, py::arg("fine") = r.links_fine,
+                        py::arg("element") = r.links_element, py::arg("refined") = r.links_refined,
+                        py::arg("nodes") = r.nodes, py::arg("capped") = r.links_capped);
+  const double unshot_power = r.unshot_fraction * r.injected_power;
+  d["energy_W_summed_over_channels"] =
+      py::dict(py::arg("emitted") = r.emitted_power, py::arg("absorbed") = r.absorbed_power,
+               py::arg("escaped") = r.escaped_power, py::arg("unshot") = unshot_power,
+               py::arg("injected") = r.injected_power);
+  d["seconds"] = py::dict(py::arg("mesh") = b.result.mesh_seconds, py::arg("form_factors") = r.form_factor_seconds,
+                          py::arg("solve") = r.solve_seconds, py::arg("residual") = r.residual_seconds,
+                          py::arg("total") = b.result.total_seconds);
+  py::list history;
+  for (const auto& h : r.history) {
+    history.append(py::dict(py::arg("iteration") = h.iteration, py::arg("unshot_fraction") = h.unshot_fraction,
+                            py::arg("residual") = h.residual, py::arg("error_estimate") = h.error_estimate,
+                            py::arg("elapsed_seconds") = h.elapsed_seconds));
+  }
+  d["history"] = history;
+  d["settings"] = b.result.metadata;
+  std::vector<std::string> warnings = b.scene->warnings;
+  warnings.insert(warnings.end(), b.result.warnings.begin(), b.result.warnings.end());
+  d["warnings"] = warnings;
+  d["fell_back_to_progressive"] = b.result.fell_back_to_progressive;
+  return d;
+}
+
+rad::io::Exposure exposure_from(double exposure, std::optional<double> exposure_ev, std::optional<double> white,
+                                std::optional<double> exposure_scale) {
+  const int fixed = int(exposure_ev.has_value()) + int(white.has_value()) + int(exposure_scale.has_value());
+  if (fixed > 1) throw py::value_error("give at most one of exposure_ev, white and exposure_scale");
+  if (fixed == 1 && exposure != 0) {
+    throw py::value_error("exposure (EV on top of the automatic exposure) cannot be combined with a fixed one");
+  }
+  rad::io::Exposure e;
+  if (exposure_ev) {
+    e = {rad::io::Exposure::Mode::ev, *exposure_ev};
+  } else if (white) {
+    e = {rad::io::Exposure::Mode::white, *white};
+  } else if (exposure_scale) {
+    e = {rad::io::Exposure::Mode::scale, *exposure_scale};
+  } else {
+    e = {rad::io::Exposure::Mode::automatic, exposure};
+  }
+  return e;
+}
+
+char axis(const std::string& s, const char* what, bool allow_keep) {
+  if (s == "y" || s == "Y") return 'y';
+  if (s == "z" || s == "Z") return 'z';
+  if (allow_keep && s.empty()) return 0;
+  throw py::value_error(std::string(what) + " must be 'y' or 'z', got '" + s + "'");
+}
+
+rad::meshing::Camera pick_camera(const rad::io::BakedSolution& s, const py::object& camera) {
+  if (camera.is_none()) {
+    if (s.cameras.empty()) throw py::value_error("the scene has no camera: pass camera={'eye':..., 'look_at':...}");
+    return s.cameras.front();
+  }
+  if (py::isinstance<py::int_>(camera)) {
+    const auto i = camera.cast<long>();
+    if (i < 0 || static_cast<std::size_t>(i) >= s.cameras.size()) {
+      throw py::index_error("camera " + std::to_string(i) + ": the scene has " + std::to_string(s.cameras.size()));
+    }
+    return s.cameras[static_cast<std::size_t>(i)];
+  }
+  if (py::isinstance<py::str>(camera)) {
+    const auto name = camera.cast<std::string>();
+    std::string names;
+    for (const auto& c : s.cameras) {
+      if (c.name == name) return c;
+      names += (names.empty() ? "" : ", ") + c.name;
+    }
+    throw py::value_error("no camera named '" + name + "' (the scene has: " + (names.empty() ? "none" : names) + ")");
+  }
+  const auto d = camera.cast<py::dict>();
+  rad::meshing::Camera c;
+  c.name = "python";
+  if (!d.contains("eye") || !d.contains("look_at")) throw py::value_error("camera dict needs 'eye' and 'look_at'");
+  c.eye = to_vec3(d["eye"], "camera eye");
+  c.look_at = to_vec3(d["look_at"], "camera look_at");
+  if (d.contains("up")) c.up = to_vec3(d["up"], "camera up");
+  if (d.contains("fov_deg")) c.fov_deg = d["fov_deg"].cast<double>();
+  return c;
+}
+
+py::dict camera_dict(const rad::meshing::Camera& c) {
+  return py::dict(py::arg("name") = c.name, py::arg("eye") = vec_tuple(c.eye), py::arg("look_at") = vec_tuple(c.look_at),
+                  py::arg("up") = vec_tuple(c.up), py::arg("fov_deg") = c.fov_deg);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_radiosity, m) {
+  m.doc() = "The radiosity solver's C++ core (pybind11). Use the `radiosity` package around it.";
+
+  // Bad input names the file and line: a ValueError with the C++ message as it is.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const rad::core::InputError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  m.def(
+      "_load_scene",
+      [](const std::string& path, const std::string& unit) {
+        if (!rad::meshing::meters_per_unit(unit)) {
+          throw py::value_error("unit '" + unit + "' is not one of m, cm, mm, km, in, ft");
+        }
+        py::gil_scoped_release release;
+        return std::make_shared<Scene>(rad::meshing::load_scene(path, unit));
+      },
+      py::arg("path"), py::arg("unit") = "m", "meshing::load_scene (use radiosity.load_scene).");
+
+  py::class_<MaterialRef>(m, "Material", "A diffuse material of a Scene (edits change the scene).")
+      .def_property(
+          "name", [](const MaterialRef& r) { return r.get().name; },
+          [](const MaterialRef& r, const std::string& n) { r.get().name = n; })
+      .def_property(
+          "rho", [](const MaterialRef& r) { return rgb_tuple(r.get().rho); },
+          [](const MaterialRef& r, const py::object& v) { r.get().rho = to_rgb(v, "rho"); },
+          "Diffuse reflectance (r, g, b), each in [0, 1); a single number sets all three.")
+      .def_property(
+          "emission", [](const MaterialRef& r) { return rgb_tuple(r.get().emission); },
+          [](const MaterialRef& r, const py::object& v) { r.get().emission = to_rgb(v, "emission"); },
+          "Emitted exitance E (r, g, b) in W/m^2 per channel; a single number sets all three.")
+      .def_property_readonly("index", [](const MaterialRef& r) { return r.index; })
+      .def("__repr__", [](const MaterialRef& r) {
+        const auto& mat = r.get();
+        return "Material('" + mat.name + "', rho=" + py::repr(rgb_tuple(mat.rho)).cast<std::string>() +
+               ", emission=" + py::repr(rgb_tuple(mat.emission)).cast<std::string>() + ")";
+      });
+
+  py::class_<LightRef>(m, "Light", "A point light of a Scene (edits change the scene).")
+      .def_property(
+          "position", [](const LightRef& r) { return vec_tuple(r.get().position); },
+          [](const LightRef& r, const py::object& v) { r.get().position = to_vec3(v, "position"); },
+          "Position (x, y, z) in scene units.")
+      .def_property(
+          "power", [](const LightRef& r) { return r.get().power_W; },
+          [](const LightRef& r, double w) {
+            if (!(w >= 0 && std::isfinite(w))) throw py::value_error("power must be finite and >= 0");
+            r.get().power_W = w;
+          },
+          "Radiant power per channel, W: channel c carries power x colour[c].")
+      .def_property(
+          "colour", [](const LightRef& r) { return rgb_tuple(r.get().color); },
+          [](const LightRef& r, const py::object& v) { r.get().color = to_rgb(v, "colour"); },
+          "Colour (r, g, b), the factor on power per channel.")
+      .def_property_readonly("index", [](const LightRef& r) { return r.index; })
+      .def("__repr__", [](const LightRef& r) {
+        const auto& l = r.get();
+        return "Light(position=" + py::repr(vec_tuple(l.position)).cast<std::string>() +
+               ", power=" + py::repr(py::float_(l.power_W)).cast<std::string>() +
+               ", colour=" + py::repr(rgb_tuple(l.color)).cast<std::string>() + ")";
+      });
+
+  py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene", "A scene as read from disk (load_scene).")
+      .def_property_readonly("materials",
+                             [](const std::shared_ptr<Scene>& s) {
+                               std::vector<MaterialRef> out;
+                               for (std::size_t i = 0; i < s->materials.size(); ++i) out.push_back({s, i});
+                               return out;
+                             })
+      .def_property_readonly("lights",
+                             [](const std::shared_ptr<Scene>& s) {
+                               std::vector<LightRef> out;
+                               for (std::size_t i = 0; i < s->lights.size(); ++i) out.push_back({s, i});
+                               return out;
+                             })
+      .def_property_readonly("surfaces",
+                             [](const Scene& s) {
+                               std::vector<std::string> out;
+                               for (const auto& x : s.surfaces) out.push_back(x.name);
+                               return out;
+                             })
+      .def_property_readonly("cameras",
+                             [](const Scene& s) {
+                               py::list out;
+                               for (const auto& c : s.cameras) out.append(camera_dict(c));
+                               return out;
+                             })
+      .def_property_readonly("unit", [](const Scene& s) { return s.unit; })
+      .def_property_readonly("meters_per_unit", [](const Scene& s) { return s.meters_per_unit; })
+      .def_property_readonly("source", [](const Scene& s) { return s.source; })
+      .def_property_readonly("warnings", [](const Scene& s) { return s.warnings; })
+      .def_property_readonly("polygon_count", [](const Scene& s) { return s.polygons.size(); })
+      .def("add_light",
+           [](const std::shared_ptr<Scene>& s, const py::object& position, double power, const py::object& colour) {
+             rad::meshing::PointLight l;
+             l.position = to_vec3(position, "position");
+             if (!(power >= 0 && std::isfinite(power))) throw py::value_error("power must be finite and >= 0");
+             l.power_W = power;
+             l.color = to_rgb(colour, "colour");
+             s->lights.push_back(l);
+             return LightRef{s, s->lights.size() - 1};
+           },
+           py::arg("position"), py::arg("power"), py::arg("colour") = py::make_tuple(1.0, 1.0, 1.0),
+           "Adds an isotropic point light; returns it.")
+      .def("validate", [](const Scene& s) { rad::meshing::validate_scene(s); },
+           "Checks the scene as a bake would (ValueError naming the file and line).")
+      .def("copy", [](const Scene& s) { return std::make_shared<Scene>(s); }, "An independent copy.")
+      .def("bake", &bake_scene, py::arg("element_size") = py::none(), py::arg("patch_size") = py::none(),
+           py::arg("tolerance") = py::none(), py::arg("solver") = py::none(), py::arg("visibility_rays") = py::none(),
+           py::arg("seed") = 1, py::arg("threads") = 0, py::arg("max_iterations") = py::none(),
+           py::arg("max_seconds") = py::none(), py::arg("visibility") = "auto", py::arg("form_factors") = "raycast",
+           py::arg("hemicube_resolution") = py::none(), py::arg("hemicube_jitter") = false,
+           py::arg("ff_tolerance") = py::none(), py::arg("overshoot") = false, py::arg("max_matrix_MiB") = py::none(),
+           py::arg("progress") = py::none(),
+           "Bakes the scene as `radiosity bake` with the same flags would (None: the scene "
+           "file's value, else the default). Returns a Bake. The GIL is released while it runs.");
+
+  py::class_<Bake, std::shared_ptr<Bake>>(m, "Bake", "A finished bake (Scene.bake).")
+      .def_property_readonly("radiosity", [](const Bake& b) { return rgb_array(b.result.solution.radiosity); })
+      .def_property_readonly("irradiance", [](const Bake& b) { return rgb_array(b.result.solution.irradiance); })
+      .def_property_readonly("unshot", [](const Bake& b) { return rgb_array(b.result.solution.unshot); })
+      .def_property_readonly("element_area",
+                             [](const Bake& b) {
+                               const auto& el = b.result.hierarchy.elements;
+                               const double k = b.scene->meters_per_unit * b.scene->meters_per_unit;
+                               py::array_t<double> a(static_cast<py::ssize_t>(el.size()));
+                               auto m2 = a.mutable_unchecked<1>();
+                               for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].area * k;
+                               return a;
+                             })
+      .def_property_readonly("element_surface",
+                             [](const Bake& b) {
+                               const auto& el = b.result.hierarchy.elements;
+                               py::array_t<std::int32_t> a(static_cast<py::ssize_t>(el.size()));
+                               auto m2 = a.mutable_unchecked<1>();
+                               for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].surface;
+                               return a;
+                             })
+      .def_property_readonly("element_material",
+                             [](const Bake& b) {
+                               const auto& el = b.result.hierarchy.elements;
+                               py::array_t<std::int32_t> a(static_cast<py::ssize_t>(el.size()));
+                               auto m2 = a.mutable_unchecked<1>();
+                               for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].material;
+                               return a;
+                             })
+      .def_property_readonly("element_centroid",
+                             [](const Bake& b) {
+                               const auto& el = b.result.hierarchy.elements;
+                               py::array_t<double> a({static_cast<py::ssize_t>(el.size()), py::ssize_t{3}});
+                               auto m2 = a.mutable_unchecked<2>();
+                               for (std::size_t i = 0; i < el.size(); ++i) {
+                                 m2(i, 0) = el[i].centroid.x;
+                                 m2(i, 1) = el[i].centroid.y;
+                                 m2(i, 2) = el[i].centroid.z;
+                               }
+                               return a;
+                             })
+      .def_property_readonly("element_normal",
+                             [](const Bake& b) {
+                               const auto& el = b.result.hierarchy.elements;
+                               py::array_t<double> a({static_cast<py::ssize_t>(el.size()), py::ssize_t{3}});
+                               auto m2 = a.mutable_unchecked<2>();
+                               for (std::size_t i = 0; i < el.size(); ++i) {
+                                 m2(i, 0) = el[i].normal.x;
+                                 m2(i, 1) = el[i].normal.y;
+                                 m2(i, 2) = el[i].normal.z;
+                               }
+                               return a;
+                             })
+      .def_property_readonly("surface_names",
+                             [](const Bake& b) {
+                               std::vector<std::string> out;
+                               for (const auto& x : b.scene->surfaces) out.push_back(x.name);
+                               return out;
+                             })
+      .def("surface_summaries",
+           [](const Bake& b) {
+             py::list out;
+             for (const auto& s :
+                  rad::solver::summarize_surfaces(*b.scene, b.result.hierarchy, b.result.solution)) {
+               out.append(py::dict(py::arg("name") = s.name, py::arg("area") = s.area_m2,
+                                   py::arg("rho") = rgb_tuple(s.rho), py::arg("emission") = rgb_tuple(s.emission),
+                                   py::arg("radiosity") = rgb_tuple(s.radiosity)));
+             }
+             return out;
+           },
+           "Per-surface area (m^2) and area-weighted means (solver::summarize_surfaces: surfaces.csv).")
+      .def_property_readonly("report", &report_dict)
+      .def(
+          "write",
+          [](Bake& b, const fs::path& path) {
+            const auto& s = b.baked();
+            py::gil_scoped_release release;
+            if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
+            rad::io::write_solution(s, path);
+          },
+          py::arg("path"), "Writes the solution as .vtp (what `radiosity bake -o` writes), atomically.")
+      .def(
+          "export",
+          [](Bake& b, const fs::path& path, double exposure, std::optional<double> exposure_ev,
+             std::optional<double> white, std::optional<double> exposure_scale, const std::string& onto,
+             const std::string& unit, const std::string& up, const std::string& output_up, bool triangulate) {
+            rad::io::ExportOptions o;
+            o.exposure = exposure_from(exposure, exposure_ev, white, exposure_scale);
+            if (onto == "solution") {
+              o.onto = rad::io::ExportOptions::Onto::solution;
+            } else if (onto == "input") {
+              o.onto = rad::io::ExportOptions::Onto::input;
+            } else {
+              throw py::value_error("onto must be 'solution' or 'input', got '" + onto + "'");
+            }
+            o.to_unit = unit;
+            o.up = axis(up, "up", false);
+            o.output_up = axis(output_up, "output_up", true);
+            o.triangulate = triangulate;
+            rad::io::check_export(path, o);
+            const auto& s = b.baked();
+            py::gil_scoped_release release;
+            if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
+            rad::io::export_mesh(s, path, o);
+          },
+          py::arg("path"), py::kw_only(), py::arg("exposure") = 0.0, py::arg("exposure_ev") = py::none(),
+          py::arg("white") = py::none(), py::arg("exposure_scale") = py::none(), py::arg("onto") = "solution",
+          py::arg("unit") = "", py::arg("up") = "y", py::arg("output_up") = "", py::arg("triangulate") = false,
+          "Exports a mesh (.glb, .gltf, .obj, .ply by extension), as `radiosity export`.")
+      .def(
+          "render",
+          [](Bake& b, const std::optional<fs::path>& path, const py::object& camera, int width, int height,
+             int samples, int threads, double exposure, std::optional<double> exposure_ev,
+             std::optional<double> white, std::optional<double> exposure_scale) {
+            const auto& s = b.baked();
+            rad::io::RenderOptions ro;
+            ro.camera = pick_camera(s, camera);
+            ro.width = width;
+            ro.height = height;
+            rad::render::TraceOptions to;
+            to.samples_per_axis = samples;
+            to.threads = threads;
+            const rad::io::Exposure e = exposure_from(exposure, exposure_ev, white, exposure_scale);
+            const double scale = rad::io::exposure_scale(s, e);
+            rad::io::Image img;
+            {
+              py::gil_scoped_release release;
+              img = rad::render::trace_render(s, ro, to);
+              if (path) {
+                if (!path->parent_path().empty()) fs::create_directories(path->parent_path());
+                rad::io::write_image(img, *path, scale, 0, rad::io::exposure_record(e, scale));
+              }
+            }
+            py::array_t<float> a({static_cast<py::ssize_t>(img.height), static_cast<py::ssize_t>(img.width),
+                                  py::ssize_t{3}});
+            std::copy(img.rgb.begin(), img.rgb.end(), a.mutable_data());
+            return a;
+          },
+          py::arg("path") = py::none(), py::kw_only(), py::arg("camera") = py::none(), py::arg("width") = 512,
+          py::arg("height") = 512, py::arg("samples") = 3, py::arg("threads") = 0, py::arg("exposure") = 0.0,
+          py::arg("exposure_ev") = py::none(), py::arg("white") = py::none(), py::arg("exposure_scale") = py::none(),
+          "Renders the solution headless (`radiosity render`); writes `path` (.png / .exr) when given and "
+          "returns the linear radiance L = B/pi as a height x width x 3 float32 array.");
+}

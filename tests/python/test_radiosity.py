@@ -1,0 +1,192 @@
+"""The Python module against the CLI and against physics (issue 15, item 5).
+
+Run from the repository root with the build's package on the path:
+    PYTHONPATH=build/release/python python3 -m pytest -q tests/python
+(CTest does that: Python.Pytest). RAD_BINARY names the `radiosity` binary to compare
+with; without it the build tree's is used.
+"""
+
+import csv
+import os
+import struct
+import subprocess
+
+import numpy as np
+import pytest
+
+import radiosity
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CORNELL = os.path.join(ROOT, "data", "cornell_box", "cornell_box.toml")
+ROOM = os.path.join(ROOT, "data", "room", "room.toml")
+# Coarse sizes: each bake well under a second.
+CORNELL_SIZES = dict(patch_size=140, element_size=70)
+ROOM_SIZES = dict(patch_size=1.0, element_size=0.5)
+
+
+def radiosity_binary():
+    exe = os.environ.get("RAD_BINARY") or os.path.join(ROOT, "build", "release", "apps", "radiosity", "radiosity")
+    if not os.path.exists(exe):
+        pytest.skip("no radiosity binary at %s" % exe)
+    return exe
+
+
+def g10(v):
+    """A number as the CLI's surfaces CSV prints it (%.10g)."""
+    return "%.10g" % v
+
+
+@pytest.fixture(scope="module")
+def cornell_bake():
+    return radiosity.load_scene(CORNELL).bake(threads=2, seed=3, **CORNELL_SIZES)
+
+
+def test_cornell_box_matches_the_cli_digit_for_digit(tmp_path, cornell_bake):
+    out = tmp_path / "cli.vtp"
+    table = tmp_path / "surfaces.csv"
+    subprocess.run([radiosity_binary(), "bake", CORNELL, "-o", str(out), "--surfaces", str(table), "-q",
+                    "--patch-size", "140", "--element-size", "70", "--threads", "2", "--seed", "3"],
+                   check=True, capture_output=True)
+    with open(table, newline="") as f:
+        rows = list(csv.DictReader(f))
+    surfaces = cornell_bake.surfaces()
+    assert [r["surface"] for r in rows] == list(surfaces)
+    assert len(rows) >= 8
+    for r in rows:
+        s = surfaces[r["surface"]]
+        assert g10(s["area"]) == r["area"], r["surface"]
+        for i, c in enumerate("rgb"):
+            assert g10(s["rho"][i]) == r["rho_" + c], r["surface"]
+            assert g10(s["emission"][i]) == r["E_" + c], r["surface"]
+            assert g10(s["radiosity"][i]) == r["B_" + c], r["surface"]
+    # The per-surface means are the area-weighted means of the per-element arrays.
+    b, area, surf = cornell_bake.radiosity, cornell_bake.element_area, cornell_bake.element_surface
+    for k, name in enumerate(cornell_bake.surface_names):
+        sel = surf == k
+        if sel.any():
+            mean = (b[sel] * area[sel, None]).sum(axis=0) / area[sel].sum()
+            # Same sums in another order: rounding only (1e-12 relative).
+            np.testing.assert_allclose(mean, surfaces[name]["radiosity"], rtol=1e-12)
+
+
+def test_arrays_have_the_right_shapes_and_dtypes(cornell_bake):
+    n = cornell_bake.report["elements"]
+    assert n > 0
+    for name in ("radiosity", "irradiance", "unshot", "element_centroid", "element_normal"):
+        a = getattr(cornell_bake, name)
+        assert a.shape == (n, 3), name
+        assert a.dtype == np.float64, name
+    assert cornell_bake.element_area.shape == (n,)
+    assert cornell_bake.element_area.dtype == np.float64
+    assert cornell_bake.element_surface.dtype == np.int32
+    assert cornell_bake.element_surface.shape == (n,)
+    # The box's floor is 556 x 559 mm: the area is in m^2 whatever the scene unit.
+    total = cornell_bake.element_area.sum()
+    assert 1.5 < total < 2.5
+    np.testing.assert_allclose(np.linalg.norm(cornell_bake.element_normal, axis=1), 1.0, atol=1e-12)
+    r = cornell_bake.report
+    assert r["converged"] and r["stop_reason"] == "tolerance"
+    assert r["iterations"] > 0 and r["residual"] < 1e-2
+    e = r["energy_W_summed_over_channels"]
+    # Balance: emitted = absorbed + escaped + unshot, exact up to rounding (docs/conventions.md).
+    assert abs(e["emitted"] - e["absorbed"] - e["escaped"] - e["unshot"]) < 1e-9 * e["emitted"]
+    assert r["seconds"]["total"] > 0
+    assert r["settings"]["settings.patch_size"] == "140"
+
+
+def test_twice_the_light_power_gives_twice_the_radiosity():
+    scene = radiosity.load_scene(ROOM)
+    assert len(scene.lights) == 1
+    assert not any(any(m.emission) for m in scene.materials)  # the point light is the only source
+    one = scene.bake(threads=2, **ROOM_SIZES)
+    scene.lights[0].power = 2 * scene.lights[0].power
+    assert scene.lights[0].power == 200.0
+    two = scene.bake(threads=2, **ROOM_SIZES)
+    # Transport is linear in the source: every step scales by 2 exactly in binary, and the
+    # stopping rules are relative; 1e-9 leaves room for summation order only.
+    np.testing.assert_allclose(two.radiosity, 2 * one.radiosity, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(two.irradiance, 2 * one.irradiance, rtol=1e-9, atol=0)
+    assert one.radiosity.max() > 0
+
+
+def test_zero_reflectance_leaves_only_the_emission(cornell_bake):
+    scene = radiosity.load_scene(CORNELL)
+    for m in scene.materials:
+        m.rho = 0.0
+    assert all(m.rho == (0.0, 0.0, 0.0) for m in scene.materials)
+    b = scene.bake(threads=2, **CORNELL_SIZES)
+    emission = np.array([scene.materials[k].emission for k in b.element_material])
+    # B = E + rho H with rho = 0: exactly E, although light still arrives (H > 0).
+    np.testing.assert_array_equal(b.radiosity, emission)
+    assert emission.max() > 0 and b.irradiance.max() > 0
+    # The light's surface keeps its emission, the rest is black.
+    assert (b.radiosity[emission.sum(axis=1) == 0] == 0).all()
+
+
+def test_editing_a_material_changes_only_the_new_bake(cornell_bake):
+    scene = radiosity.load_scene(CORNELL)
+    before = scene.bake(threads=2, seed=3, **CORNELL_SIZES)
+    white = [m for m in scene.materials if m.emission == (0.0, 0.0, 0.0)][0]
+    white.rho = (0.1, 0.1, 0.1)
+    after = scene.bake(threads=2, seed=3, **CORNELL_SIZES)
+    # Less reflection: less light everywhere; the first bake kept its own copy of the scene.
+    assert after.radiosity.sum() < before.radiosity.sum()
+    np.testing.assert_array_equal(before.radiosity, cornell_bake.radiosity)
+
+
+def test_bad_scene_file_raises_with_file_and_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('unit = "m"\n\n[[mesh]]\nfile = 3\n')
+    with pytest.raises(ValueError) as e:
+        radiosity.load_scene(bad)
+    assert str(bad) + ":" in str(e.value)
+    assert ":4" in str(e.value) or ":3" in str(e.value)
+    with pytest.raises(ValueError, match="nope.toml"):
+        radiosity.load_scene(tmp_path / "nope.toml")
+
+
+def test_unphysical_edits_are_refused_at_the_bake():
+    scene = radiosity.load_scene(CORNELL)
+    scene.materials[0].rho = 1.0
+    with pytest.raises(ValueError, match="cornell_box.*reflectance 1 is outside"):
+        scene.bake(**CORNELL_SIZES)
+    with pytest.raises(ValueError, match="3 values"):
+        scene.materials[0].rho = (0.5, 0.5)
+    with pytest.raises(ValueError, match="element_size"):
+        radiosity.load_scene(CORNELL).bake(element_size=-1)
+    with pytest.raises(ValueError, match="solver"):
+        radiosity.load_scene(CORNELL).bake(solver="magic", **CORNELL_SIZES)
+
+
+def test_exports_write_readable_files(tmp_path, cornell_bake):
+    glb = tmp_path / "box.glb"
+    cornell_bake.export(glb, exposure=1.0)
+    data = glb.read_bytes()
+    magic, version, length = struct.unpack("<4sII", data[:12])
+    assert magic == b"glTF" and version == 2 and length == len(data)
+    ply = tmp_path / "box.ply"
+    cornell_bake.export(ply, triangulate=True)
+    header = ply.read_bytes().split(b"end_header")[0].decode()
+    assert "format binary_little_endian" in header
+    assert "element face" in header
+    obj = tmp_path / "box.obj"
+    cornell_bake.export(obj, onto="input")
+    assert obj.read_text().count("\nf ") > 10 and (tmp_path / "box.mtl").exists()
+    vtp = tmp_path / "box.vtp"
+    cornell_bake.write(vtp)
+    assert b"<VTKFile" in vtp.read_bytes()[:200]
+    with pytest.raises(RuntimeError, match="extension"):
+        cornell_bake.export(tmp_path / "box.xyz")
+    with pytest.raises(ValueError, match="at most one"):
+        cornell_bake.export(glb, exposure_ev=0, white=10)
+
+
+def test_render_returns_the_radiance_and_writes_a_png(tmp_path, cornell_bake):
+    png = tmp_path / "front.png"
+    img = cornell_bake.render(png, camera="front", width=40, height=30, samples=1)
+    assert img.shape == (30, 40, 3) and img.dtype == np.float32
+    # L = B / pi: the picture's brightest pixel is no brighter than the brightest element.
+    assert 0 < img.max() <= cornell_bake.radiosity.max() / np.pi * (1 + 1e-6)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match="no camera named"):
+        cornell_bake.render(camera="side", width=8, height=8)
