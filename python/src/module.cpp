@@ -441,7 +441,7 @@ PYBIND11_MODULE(_radiosity, m) {
                              [](const Bake& b) {
                                const auto& el = b.result.hierarchy.elements;
                                const double k = b.scene->meters_per_unit * b.scene->meters_per_unit;
-                               py::array_t<double> a(static_cast<py::ssize_t>(el.size()));
+                               py::array_t<double> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(el.size())});
                                auto m2 = a.mutable_unchecked<1>();
                                for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].area * k;
                                return a;
@@ -449,7 +449,7 @@ PYBIND11_MODULE(_radiosity, m) {
       .def_property_readonly("element_surface",
                              [](const Bake& b) {
                                const auto& el = b.result.hierarchy.elements;
-                               py::array_t<std::int32_t> a(static_cast<py::ssize_t>(el.size()));
+                               py::array_t<std::int32_t> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(el.size())});
                                auto m2 = a.mutable_unchecked<1>();
                                for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].surface;
                                return a;
@@ -457,7 +457,7 @@ PYBIND11_MODULE(_radiosity, m) {
       .def_property_readonly("element_material",
                              [](const Bake& b) {
                                const auto& el = b.result.hierarchy.elements;
-                               py::array_t<std::int32_t> a(static_cast<py::ssize_t>(el.size()));
+                               py::array_t<std::int32_t> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(el.size())});
                                auto m2 = a.mutable_unchecked<1>();
                                for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].material;
                                return a;
@@ -492,6 +492,20 @@ PYBIND11_MODULE(_radiosity, m) {
                                for (const auto& x : b.scene->surfaces) out.push_back(x.name);
                                return out;
                              })
+      .def_property_readonly(
+          "surface_hidden_area",
+          [](const Bake& b) {
+            // Parts facing into a solid: no elements, counted in the surface means with B = 0.
+            const std::size_t n = b.scene->surfaces.size();
+            const double k = b.scene->meters_per_unit * b.scene->meters_per_unit;
+            py::array_t<double> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(n)});
+            auto m2 = a.mutable_unchecked<1>();
+            for (std::size_t s = 0; s < n; ++s) {
+              m2(s) = s < b.result.hierarchy.hidden_area.size() ? b.result.hierarchy.hidden_area[s] * k : 0.0;
+            }
+            return a;
+          },
+          "Per surface, the area (m^2) of its hidden parts (docs/conventions.md, \"Contacts and hidden parts\").")
       .def("surface_summaries",
            [](const Bake& b) {
              py::list out;

@@ -59,14 +59,19 @@ def test_cornell_box_matches_the_cli_digit_for_digit(tmp_path, cornell_bake):
             assert g10(s["rho"][i]) == r["rho_" + c], r["surface"]
             assert g10(s["emission"][i]) == r["E_" + c], r["surface"]
             assert g10(s["radiosity"][i]) == r["B_" + c], r["surface"]
-    # The per-surface means are the area-weighted means of the per-element arrays.
+    # The per-surface means are the area-weighted means of the per-element arrays, hidden
+    # parts (under the blocks) counted with B = 0.
     b, area, surf = cornell_bake.radiosity, cornell_bake.element_area, cornell_bake.element_surface
+    hidden = cornell_bake.surface_hidden_area
+    assert hidden.sum() > 0  # the blocks stand on the floor
     for k, name in enumerate(cornell_bake.surface_names):
         sel = surf == k
-        if sel.any():
-            mean = (b[sel] * area[sel, None]).sum(axis=0) / area[sel].sum()
-            # Same sums in another order: rounding only (1e-12 relative).
-            np.testing.assert_allclose(mean, surfaces[name]["radiosity"], rtol=1e-12)
+        assert sel.any(), name
+        whole = area[sel].sum() + hidden[k]
+        mean = (b[sel] * area[sel, None]).sum(axis=0) / whole
+        # The same sums in another order and unit: rounding only (1e-12 relative).
+        np.testing.assert_allclose(mean, surfaces[name]["radiosity"], rtol=1e-12)
+        np.testing.assert_allclose(whole, surfaces[name]["area"], rtol=1e-12)
 
 
 def test_arrays_have_the_right_shapes_and_dtypes(cornell_bake):
@@ -80,6 +85,11 @@ def test_arrays_have_the_right_shapes_and_dtypes(cornell_bake):
     assert cornell_bake.element_area.dtype == np.float64
     assert cornell_bake.element_surface.dtype == np.int32
     assert cornell_bake.element_surface.shape == (n,)
+    for name in ("radiosity", "element_area", "element_surface", "element_material", "element_centroid"):
+        assert getattr(cornell_bake, name).flags.c_contiguous, name
+    # Every surface has elements and the element values differ: not one value broadcast.
+    assert set(cornell_bake.element_surface) == set(range(len(cornell_bake.surface_names)))
+    assert len(set(cornell_bake.element_area)) > 1
     # The box's floor is 556 x 559 mm: the area is in m^2 whatever the scene unit.
     total = cornell_bake.element_area.sum()
     assert 1.5 < total < 2.5
@@ -175,7 +185,7 @@ def test_exports_write_readable_files(tmp_path, cornell_bake):
     vtp = tmp_path / "box.vtp"
     cornell_bake.write(vtp)
     assert b"<VTKFile" in vtp.read_bytes()[:200]
-    with pytest.raises(RuntimeError, match="extension"):
+    with pytest.raises(RuntimeError, match="unsupported export format"):
         cornell_bake.export(tmp_path / "box.xyz")
     with pytest.raises(ValueError, match="at most one"):
         cornell_bake.export(glb, exposure_ev=0, white=10)
