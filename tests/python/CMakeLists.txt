@@ -1,8 +1,8 @@
 # The Python module's tests (pytest), run from the repository root against the build's
-# package (build/<preset>/python) and `radiosity` binary.
-find_program(RAD_PYTEST_PYTHON NAMES python3)
+# package (build/<preset>/python) and `radiosity` binary, by the Python the module was
+# built for (FindPython in the top CMakeLists.txt).
 add_test(NAME Python.Pytest
-  COMMAND ${RAD_PYTEST_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}
+  COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(Python.Pytest PROPERTIES TIMEOUT 600
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;RAD_BINARY=$<TARGET_FILE:radiosity>")
