@@ -13,10 +13,11 @@ endif()
 option(RAD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RAD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 set(RAD_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
-# The Python module (python/): on by default where Python's headers and pybind11 are found.
+# The Python module (python/): on by default where Python's headers and pybind11 are found,
+# off under sanitizers (an instrumented extension cannot be loaded into python3).
 find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 CONFIG QUIET)
-if(Python_FOUND AND pybind11_FOUND)
+if(Python_FOUND AND pybind11_FOUND AND NOT RAD_SANITIZE)
   set(RAD_PYTHON_DEFAULT ON)
 else()
   set(RAD_PYTHON_DEFAULT OFF)
