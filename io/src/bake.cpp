@@ -3,6 +3,12 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "rad/core/atomic_file.h"
+#include "rad/core/csv.h"
+#include "rad/core/format.h"
 
 namespace rad::io {
 
@@ -48,6 +54,23 @@ BakeResult bake(const meshing::Scene& scene, const solver::BakeRequest& request,
 
 BakedSolution baked_solution(const meshing::Scene& scene, const BakeResult& result) {
   return make_baked_solution(scene, result.hierarchy, result.solution, result.metadata);
+}
+
+void write_surfaces_csv(const std::filesystem::path& path, const std::vector<solver::SurfaceSummary>& rows) {
+  core::write_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
+    out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b\n";
+    for (const auto& r : rows) {
+      out << core::csv_field(r.name) << ',' << core::format_g(r.area_m2, 10);
+      for (const auto* c : {&r.rho, &r.emission, &r.radiosity}) {
+        out << ',' << core::format_g(c->r, 10) << ',' << core::format_g(c->g, 10) << ',' << core::format_g(c->b, 10);
+      }
+      out << '\n';
+    }
+    out.close();
+    if (!out) throw std::runtime_error(path.string() + ": write failed");
+  });
 }
 
 }  // namespace rad::io

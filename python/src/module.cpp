@@ -518,6 +518,14 @@ PYBIND11_MODULE(_radiosity, m) {
              return out;
            },
            "Per-surface area (m^2) and area-weighted means (solver::summarize_surfaces: surfaces.csv).")
+      .def(
+          "write_surfaces_csv",
+          [](const Bake& b, const fs::path& path) {
+            if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
+            rad::io::write_surfaces_csv(
+                path, rad::solver::summarize_surfaces(*b.scene, b.result.hierarchy, b.result.solution));
+          },
+          py::arg("path"), "Writes the per-surface CSV of `radiosity bake --surfaces`, byte for byte.")
       .def_property_readonly("report", &report_dict)
       .def(
           "write",

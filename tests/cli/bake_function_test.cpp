@@ -62,6 +62,9 @@ TEST_F(BakeFunction, GivesTheCliSurfaceCsvDigitForDigit) {
     const auto rows = rad::solver::summarize_surfaces(scene, b.hierarchy, b.solution);
     ASSERT_GE(rows.size(), 8u);  // the box's walls, blocks and light
     EXPECT_EQ(csv_rows(rows), cli);
+    // io::write_surfaces_csv (the CLI's format for the integrator to switch to) too.
+    rad::io::write_surfaces_csv(dir_ / "function.csv", rows);
+    EXPECT_EQ(rad::test::slurp(dir_ / "function.csv"), cli);
     EXPECT_TRUE(b.solution.report.converged);
     EXPECT_FALSE(b.fell_back_to_progressive);
     EXPECT_EQ(b.hierarchy.options.patch_size, 140);

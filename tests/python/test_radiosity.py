@@ -59,6 +59,10 @@ def test_cornell_box_matches_the_cli_digit_for_digit(tmp_path, cornell_bake):
             assert g10(s["rho"][i]) == r["rho_" + c], r["surface"]
             assert g10(s["emission"][i]) == r["E_" + c], r["surface"]
             assert g10(s["radiosity"][i]) == r["B_" + c], r["surface"]
+    # And the CSV written from Python is the CLI's, byte for byte.
+    mine = tmp_path / "mine.csv"
+    cornell_bake.write_surfaces_csv(mine)
+    assert mine.read_bytes() == table.read_bytes()
     # The per-surface means are the area-weighted means of the per-element arrays, hidden
     # parts (under the blocks) counted with B = 0.
     b, area, surf = cornell_bake.radiosity, cornell_bake.element_area, cornell_bake.element_surface
@@ -142,6 +146,22 @@ def test_editing_a_material_changes_only_the_new_bake(cornell_bake):
     # Less reflection: less light everywhere; the first bake kept its own copy of the scene.
     assert after.radiosity.sum() < before.radiosity.sum()
     np.testing.assert_array_equal(before.radiosity, cornell_bake.radiosity)
+
+
+def test_progress_is_reported_and_its_exceptions_abort_the_bake():
+    scene = radiosity.load_scene(CORNELL)
+    seen = []
+    scene.bake(threads=2, progress=seen.append, **CORNELL_SIZES)
+    assert seen and {"iteration", "unshot_fraction", "elapsed_seconds"} <= set(seen[-1])
+
+    class Stop(Exception):
+        pass
+
+    def stop(p):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        scene.bake(threads=2, progress=stop, **CORNELL_SIZES)
 
 
 def test_bad_scene_file_raises_with_file_and_line(tmp_path):

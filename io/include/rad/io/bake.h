@@ -4,6 +4,7 @@
 // settings metadata. What `radiosity bake` does between loading the scene and writing
 // the outputs, for the CLI, the Python module and tests alike.
 #include <atomic>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <string>
@@ -60,5 +61,11 @@ BakeResult bake(const meshing::Scene& scene, const solver::BakeRequest& request,
 
 /// make_baked_solution of a bake: the display mesh, values and metadata a .vtp holds.
 BakedSolution baked_solution(const meshing::Scene& scene, const BakeResult& result);
+
+/// The per-surface CSV of `radiosity bake --surfaces`, byte for byte: the header
+/// "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b", then one row per summary, the
+/// name as an RFC 4180 field, numbers %.10g (area m^2, the rest W/m^2 or 1). Written
+/// atomically; throws std::runtime_error when the file cannot be written.
+void write_surfaces_csv(const std::filesystem::path& path, const std::vector<solver::SurfaceSummary>& rows);
 
 }  // namespace rad::io
