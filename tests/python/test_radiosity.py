@@ -164,6 +164,33 @@ def test_progress_is_reported_and_its_exceptions_abort_the_bake():
         scene.bake(threads=2, progress=stop, **CORNELL_SIZES)
 
 
+def test_a_bake_releases_the_gil():
+    import threading
+    import time
+
+    scene = radiosity.load_scene(CORNELL)
+    done = {}
+
+    def work():
+        t0 = time.perf_counter()
+        done["bake"] = scene.bake(threads=2)  # the default sizes: about a second
+        done["seconds"] = time.perf_counter() - t0
+
+    worker = threading.Thread(target=work)
+    ticks = 0
+    worker.start()
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.005)
+    worker.join()
+    assert "bake" in done
+    # With the GIL held through the bake this thread would wake about once (a progress
+    # callback takes the GIL only on the bake's own thread); released, it ticks every
+    # 5 ms or so -- a quarter of that leaves room for a loaded machine.
+    assert done["seconds"] > 0.2
+    assert ticks > done["seconds"] / 0.005 / 4
+
+
 def test_bad_scene_file_raises_with_file_and_line(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('unit = "m"\n\n[[mesh]]\nfile = 3\n')
