@@ -191,6 +191,20 @@ def test_a_bake_releases_the_gil():
     assert ticks > done["seconds"] / 0.005 / 4
 
 
+def test_ctrl_c_stops_a_bake():
+    import _thread
+    import threading
+    import time
+
+    scene = radiosity.load_scene(CORNELL)
+    threading.Timer(0.3, _thread.interrupt_main).start()  # SIGINT's effect, as Ctrl-C
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        scene.bake(threads=2, element_size=10)  # ~6 s uninterrupted (30k elements)
+    # Stopped at the next progress check (about every 0.25 s), not at the end.
+    assert time.perf_counter() - t0 < 3
+
+
 def test_bad_scene_file_raises_with_file_and_line(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('unit = "m"\n\n[[mesh]]\nfile = 3\n')
