@@ -384,26 +384,30 @@ PYBIND11_MODULE(_radiosity, m) {
                                std::vector<MaterialRef> out;
                                for (std::size_t i = 0; i < s->materials.size(); ++i) out.push_back({s, i});
                                return out;
-                             })
+                             },
+                             "The materials, as views: setting name/rho/emission edits the scene.")
       .def_property_readonly("lights",
                              [](const std::shared_ptr<Scene>& s) {
                                std::vector<LightRef> out;
                                for (std::size_t i = 0; i < s->lights.size(); ++i) out.push_back({s, i});
                                return out;
-                             })
+                             },
+                             "The point lights, as views: setting position/power/colour edits the scene.")
       .def_property_readonly("surfaces",
                              [](const Scene& s) {
                                std::vector<std::string> out;
                                for (const auto& x : s.surfaces) out.push_back(x.name);
                                return out;
-                             })
+                             },
+                             "The surface names (an OBJ's o/g groups), in report order.")
       .def_property_readonly("cameras",
                              [](const Scene& s) {
                                py::list out;
                                for (const auto& c : s.cameras) out.append(camera_dict(c));
                                return out;
-                             })
-      .def_property_readonly("unit", [](const Scene& s) { return s.unit; })
+                             },
+                             "The scene's cameras: dicts of name, eye, look_at, up, fov_deg.")
+      .def_property_readonly("unit", [](const Scene& s) { return s.unit; }, "The length unit of every coordinate.")
       .def_property_readonly("meters_per_unit", [](const Scene& s) { return s.meters_per_unit; })
       .def_property_readonly("source", [](const Scene& s) { return s.source; })
       .def_property_readonly("warnings", [](const Scene& s) { return s.warnings; })
@@ -434,9 +438,12 @@ PYBIND11_MODULE(_radiosity, m) {
            "file's value, else the default). Returns a Bake. The GIL is released while it runs.");
 
   py::class_<Bake, std::shared_ptr<Bake>>(m, "Bake", "A finished bake (Scene.bake).")
-      .def_property_readonly("radiosity", [](const Bake& b) { return rgb_array(b.result.solution.radiosity); })
-      .def_property_readonly("irradiance", [](const Bake& b) { return rgb_array(b.result.solution.irradiance); })
-      .def_property_readonly("unshot", [](const Bake& b) { return rgb_array(b.result.solution.unshot); })
+      .def_property_readonly("radiosity", [](const Bake& b) { return rgb_array(b.result.solution.radiosity); },
+                             "B per element: (elements, 3) float64, W/m^2 per channel.")
+      .def_property_readonly("irradiance", [](const Bake& b) { return rgb_array(b.result.solution.irradiance); },
+                             "H (incident) per element: (elements, 3) float64, W/m^2; B = E + rho H.")
+      .def_property_readonly("unshot", [](const Bake& b) { return rgb_array(b.result.solution.unshot); },
+                             "Radiosity not yet distributed per element (progressive), W/m^2.")
       .def_property_readonly("element_area",
                              [](const Bake& b) {
                                const auto& el = b.result.hierarchy.elements;
@@ -445,7 +452,8 @@ PYBIND11_MODULE(_radiosity, m) {
                                auto m2 = a.mutable_unchecked<1>();
                                for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].area * k;
                                return a;
-                             })
+                             },
+                             "Element areas, (elements,) float64, m^2.")
       .def_property_readonly("element_surface",
                              [](const Bake& b) {
                                const auto& el = b.result.hierarchy.elements;
@@ -453,7 +461,8 @@ PYBIND11_MODULE(_radiosity, m) {
                                auto m2 = a.mutable_unchecked<1>();
                                for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].surface;
                                return a;
-                             })
+                             },
+                             "Element surface indices (into surface_names), (elements,) int32.")
       .def_property_readonly("element_material",
                              [](const Bake& b) {
                                const auto& el = b.result.hierarchy.elements;
@@ -461,7 +470,8 @@ PYBIND11_MODULE(_radiosity, m) {
                                auto m2 = a.mutable_unchecked<1>();
                                for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].material;
                                return a;
-                             })
+                             },
+                             "Element material indices (into Scene.materials), (elements,) int32.")
       .def_property_readonly("element_centroid",
                              [](const Bake& b) {
                                const auto& el = b.result.hierarchy.elements;
@@ -473,7 +483,8 @@ PYBIND11_MODULE(_radiosity, m) {
                                  m2(i, 2) = el[i].centroid.z;
                                }
                                return a;
-                             })
+                             },
+                             "Element centroids, (elements, 3) float64, scene units.")
       .def_property_readonly("element_normal",
                              [](const Bake& b) {
                                const auto& el = b.result.hierarchy.elements;
@@ -485,13 +496,15 @@ PYBIND11_MODULE(_radiosity, m) {
                                  m2(i, 2) = el[i].normal.z;
                                }
                                return a;
-                             })
+                             },
+                             "Element unit normals (the lit side), (elements, 3) float64.")
       .def_property_readonly("surface_names",
                              [](const Bake& b) {
                                std::vector<std::string> out;
                                for (const auto& x : b.scene->surfaces) out.push_back(x.name);
                                return out;
-                             })
+                             },
+                             "Surface names, indexed by element_surface.")
       .def_property_readonly(
           "surface_hidden_area",
           [](const Bake& b) {
@@ -526,7 +539,11 @@ PYBIND11_MODULE(_radiosity, m) {
                 path, rad::solver::summarize_surfaces(*b.scene, b.result.hierarchy, b.result.solution));
           },
           py::arg("path"), "Writes the per-surface CSV of `radiosity bake --surfaces`, byte for byte.")
-      .def_property_readonly("report", &report_dict)
+      .def_property_readonly("report", &report_dict,
+                             "The solve report as a dict: solver, converged, stop_reason, iterations, "
+                             "residual, error_estimate, unshot_fraction, elements, rays_cast, links, "
+                             "energy_W_summed_over_channels, seconds, history, settings (the .vtp's "
+                             "settings metadata), warnings.")
       .def(
           "write",
           [](Bake& b, const fs::path& path) {
