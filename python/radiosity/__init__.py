@@ -10,6 +10,7 @@ solving and writing as the ``radiosity`` command line, with NumPy arrays out.
     bake = scene.bake(patch_size=140, element_size=70)
     bake.radiosity          # (elements, 3) float64, B in W/m^2 per channel
     bake.irradiance         # (elements, 3) float64, H (incident) in W/m^2
+    bake.illuminance        # (elements,) lx; luminous_exitance lm/m^2, luminance cd/m^2
     bake.surfaces()         # {name: {"area", "rho", "emission", "radiosity"}}: surfaces.csv
     bake.report             # iterations, residual, energy, times, settings, warnings
     bake.write("out.vtp"); bake.export("out.glb"); bake.render("out.png")
@@ -30,10 +31,11 @@ _oiio = _os.path.join(_here, "librad_oiio.so")
 if "RAD_OIIO_MODULE" not in _os.environ and _os.path.exists(_oiio):
     _os.environ["RAD_OIIO_MODULE"] = _oiio
 
-from ._radiosity import Bake, Light, Material, Scene  # noqa: E402
+from ._radiosity import Bake, Light, Material, Scene, photometric  # noqa: E402
 from . import _radiosity  # noqa: E402
 
-__all__ = ["load_scene", "Scene", "Bake", "Material", "Light"]
+__version__ = "0.1.0"
+__all__ = ["load_scene", "photometric", "Scene", "Bake", "Material", "Light"]
 
 
 def load_scene(path, unit="m"):

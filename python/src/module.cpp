@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "rad/core/input_error.h"
+#include "rad/core/photometry.h"
 #include "rad/io/bake.h"
 #include "rad/io/baked_solution.h"
 #include "rad/io/export.h"
@@ -88,6 +89,14 @@ py::array_t<double> rgb_array(const std::vector<Rgb>& values) {
     m(i, 1) = values[i].g;
     m(i, 2) = values[i].b;
   }
+  return a;
+}
+
+// (elements,) float64: core::photometric of each value (683 lm/W x CIE Y), times `scale`.
+py::array_t<double> photometric_array(const std::vector<Rgb>& values, double scale) {
+  py::array_t<double> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(values.size())});
+  auto m = a.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < values.size(); ++i) m(i) = rad::core::photometric(values[i]) * scale;
   return a;
 }
 
@@ -335,6 +344,23 @@ PYBIND11_MODULE(_radiosity, m) {
       },
       py::arg("path"), py::arg("unit") = "m", "meshing::load_scene (use radiosity.load_scene).");
 
+  m.def(
+      "photometric",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& values) {
+        if (values.ndim() < 1 || values.shape(values.ndim() - 1) != 3) {
+          throw py::value_error("photometric: expected an array of shape (..., 3) (r, g, b last)");
+        }
+        std::vector<py::ssize_t> shape(values.shape(), values.shape() + values.ndim() - 1);
+        py::array_t<double> out(shape);
+        const double* in = values.data();
+        double* o = out.mutable_data();
+        for (py::ssize_t i = 0; i < out.size(); ++i) o[i] = rad::core::photometric({in[3 * i], in[3 * i + 1], in[3 * i + 2]});
+        return out;
+      },
+      py::arg("values"),
+      "683 lm/W x CIE Y (Rec.709 weights 0.2126, 0.7152, 0.0722) of per-channel radiometric values, "
+      "last axis r, g, b: W -> lm, W/m^2 -> lx or lm/m^2, W/m^2/sr -> cd/m^2 (core/photometry.h).");
+
   py::class_<MaterialRef>(m, "Material", "A diffuse material of a Scene (edits change the scene).")
       .def_property(
           "name", [](const MaterialRef& r) { return r.get().name; },
@@ -442,6 +468,15 @@ PYBIND11_MODULE(_radiosity, m) {
                              "B per element: (elements, 3) float64, W/m^2 per channel.")
       .def_property_readonly("irradiance", [](const Bake& b) { return rgb_array(b.result.solution.irradiance); },
                              "H (incident) per element: (elements, 3) float64, W/m^2; B = E + rho H.")
+      .def_property_readonly(
+          "illuminance", [](const Bake& b) { return photometric_array(b.result.solution.irradiance, 1.0); },
+          "Illuminance per element, (elements,) float64, lx: 683 lm/W x CIE Y of H (core/photometry.h).")
+      .def_property_readonly(
+          "luminous_exitance", [](const Bake& b) { return photometric_array(b.result.solution.radiosity, 1.0); },
+          "Luminous exitance per element, (elements,) float64, lm/m^2: 683 lm/W x CIE Y of B.")
+      .def_property_readonly(
+          "luminance", [](const Bake& b) { return photometric_array(b.result.solution.radiosity, 1.0 / M_PI); },
+          "Luminance per element (diffuse: L = B / pi), (elements,) float64, cd/m^2.")
       .def_property_readonly("unshot", [](const Bake& b) { return rgb_array(b.result.solution.unshot); },
                              "Radiosity not yet distributed per element (progressive), W/m^2.")
       .def_property_readonly("element_area",

@@ -108,6 +108,20 @@ def test_arrays_have_the_right_shapes_and_dtypes(cornell_bake):
     assert r["settings"]["settings.patch_size"] == "140"
 
 
+def test_photometric_arrays_are_683_lm_per_W_times_cie_y(cornell_bake):
+    # Rec.709 luminance weights (ITU-R BT.709) and K_m = 683 lm/W, written out here by hand.
+    y = np.array([0.2126, 0.7152, 0.0722])
+    np.testing.assert_allclose(cornell_bake.illuminance, 683 * cornell_bake.irradiance @ y, rtol=1e-14)
+    np.testing.assert_allclose(cornell_bake.luminous_exitance, 683 * cornell_bake.radiosity @ y, rtol=1e-14)
+    np.testing.assert_allclose(cornell_bake.luminance, 683 * cornell_bake.radiosity @ y / np.pi, rtol=1e-14)
+    assert cornell_bake.illuminance.shape == (cornell_bake.report["elements"],)
+    # White (1, 1, 1) W per channel is 683 lm; any leading shape.
+    np.testing.assert_allclose(radiosity.photometric([1.0, 1.0, 1.0]), 683.0, rtol=1e-15)
+    assert radiosity.photometric(np.ones((2, 4, 3))).shape == (2, 4)
+    with pytest.raises(ValueError, match="shape"):
+        radiosity.photometric(np.ones((3, 2)))
+
+
 def test_twice_the_light_power_gives_twice_the_radiosity():
     scene = radiosity.load_scene(ROOM)
     assert len(scene.lights) == 1
