@@ -107,10 +107,16 @@ struct Bake {
   rad::io::BakeResult result;
   std::shared_ptr<rad::io::BakedSolution> baked_cache;
 
+  // Called with the GIL held; built without it, kept by the first thread to finish (the
+  // GIL orders the assignment), never replaced afterwards.
   const rad::io::BakedSolution& baked() {
     if (!baked_cache) {
-      py::gil_scoped_release release;
-      baked_cache = std::make_shared<rad::io::BakedSolution>(rad::io::baked_solution(*scene, result));
+      std::shared_ptr<rad::io::BakedSolution> made;
+      {
+        py::gil_scoped_release release;
+        made = std::make_shared<rad::io::BakedSolution>(rad::io::baked_solution(*scene, result));
+      }
+      if (!baked_cache) baked_cache = std::move(made);
     }
     return *baked_cache;
   }
