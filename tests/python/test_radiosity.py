@@ -224,8 +224,12 @@ def test_bad_scene_file_raises_with_file_and_line(tmp_path):
     bad.write_text('unit = "m"\n\n[[mesh]]\nfile = 3\n')
     with pytest.raises(ValueError) as e:
         radiosity.load_scene(bad)
-    assert str(bad) + ":" in str(e.value)
-    assert ":4" in str(e.value) or ":3" in str(e.value)
+    # The C++ message as it is: the file, the line of `file = 3`, what is wrong.
+    assert str(e.value) == str(bad) + ":4: 'file' must be a string, not an integer"
+    obj = tmp_path / "bad.obj"
+    obj.write_text("v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(ValueError, match="^" + str(obj) + ":2: 'v' needs 3 coordinates"):
+        radiosity.load_scene(obj)
     with pytest.raises(ValueError, match="nope.toml"):
         radiosity.load_scene(tmp_path / "nope.toml")
 
