@@ -8,6 +8,7 @@ with; without it the build tree's is used.
 
 import csv
 import os
+import re
 import struct
 import subprocess
 
@@ -228,7 +229,7 @@ def test_bad_scene_file_raises_with_file_and_line(tmp_path):
     assert str(e.value) == str(bad) + ":4: 'file' must be a string, not an integer"
     obj = tmp_path / "bad.obj"
     obj.write_text("v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n")
-    with pytest.raises(ValueError, match="^" + str(obj) + ":2: 'v' needs 3 coordinates"):
+    with pytest.raises(ValueError, match="^" + re.escape(str(obj)) + ":2: 'v' needs 3 coordinates"):
         radiosity.load_scene(obj)
     with pytest.raises(ValueError, match="nope.toml"):
         radiosity.load_scene(tmp_path / "nope.toml")
