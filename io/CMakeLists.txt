@@ -16,8 +16,7 @@ rad_module(io
   src/lightmap.cpp
   src/plot_svg.cpp
   src/vtk_support.cpp
-  src/false_colour.cpp
-  src/bake.cpp)
+  src/false_colour.cpp)
 target_link_libraries(rad_io PUBLIC rad::solver rad::meshing rad::core
   PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonMisc VTK::CommonCore ${CMAKE_DL_LIBS})
 # The lightmap atlas packer: stb_rect_pack from Debian's libstb-dev (pkg-config stb).
@@ -36,3 +35,6 @@ set_target_properties(rad_oiio PROPERTIES PREFIX "lib" OUTPUT_NAME "rad_oiio"
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps/radiosity)
 target_compile_definitions(rad_io PRIVATE RAD_OIIO_MODULE_PATH="$<TARGET_FILE:rad_oiio>")
 add_dependencies(rad_io rad_oiio)
+
+# The bake as one call (rad/io/bake.h): the CLI's and the Python module's pipeline.
+target_sources(rad_io PRIVATE src/bake.cpp)
