@@ -37,8 +37,8 @@ using rad::meshing::Scene;
 // Three finite numbers from a sequence (or one number, for all three channels).
 std::array<double, 3> triple(const py::handle& value, const char* what) {
   std::array<double, 3> out{};
-  if (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) {
-    out.fill(value.cast<double>());
+  if (!py::isinstance<py::sequence>(value) && !py::isinstance<py::array>(value)) {
+    out.fill(value.cast<double>());  // a number (Python's or NumPy's): every channel
   } else {
     const auto seq = value.cast<std::vector<double>>();
     if (seq.size() != 3) {

@@ -242,6 +242,12 @@ def test_unphysical_edits_are_refused_at_the_bake():
         scene.bake(**CORNELL_SIZES)
     with pytest.raises(ValueError, match="3 values"):
         scene.materials[0].rho = (0.5, 0.5)
+    scene.materials[0].rho = np.float32(0.25)  # NumPy numbers and arrays are taken too
+    assert scene.materials[0].rho == (0.25, 0.25, 0.25)
+    scene.materials[0].emission = np.array([1.0, 2.0, 3.0])
+    assert scene.materials[0].emission == (1.0, 2.0, 3.0)
+    with pytest.raises(ValueError, match="finite"):
+        scene.materials[0].rho = float("nan")
     with pytest.raises(ValueError, match="element_size"):
         radiosity.load_scene(CORNELL).bake(element_size=-1)
     with pytest.raises(ValueError, match="solver"):
