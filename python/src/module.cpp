@@ -23,6 +23,7 @@
 #include "rad/meshing/scene.h"
 #include "rad/render/trace.h"
 #include "rad/solver/bake_settings.h"
+#include "rad/solver/reference.h"
 #include "rad/solver/solve.h"
 
 namespace py = pybind11;
@@ -212,6 +213,139 @@ std::shared_ptr<Bake> bake_scene(const std::shared_ptr<Scene>& scene, std::optio
     PyErr_SetNone(PyExc_KeyboardInterrupt);
     throw py::error_already_set();
   }
+  return out;
+}
+
+
+// The reference path tracer's stopping rule from keywords, as `radiosity reference` reads
+// its flags: neither samples nor rel_error -> rel_error 0.01.
+rad::solver::ReferenceStop reference_stop(std::optional<std::uint64_t> samples, std::optional<double> rel_error,
+                                          double max_seconds) {
+  rad::solver::ReferenceStop stop;
+  if (samples) {
+    if (*samples < 1) throw py::value_error("samples must be >= 1");
+    stop.samples = *samples;
+  }
+  if (rel_error) {
+    if (!(*rel_error > 0 && *rel_error < 1)) throw py::value_error("rel_error must be in (0, 1)");
+    stop.rel_error = *rel_error;
+  }
+  if (stop.samples == 0 && stop.rel_error == 0) stop.rel_error = 0.01;
+  if (!(max_seconds >= 0)) throw py::value_error("max_seconds must be >= 0");
+  stop.max_seconds = max_seconds;
+  return stop;
+}
+
+// Runs `trace` (a reference stage) without the GIL; Ctrl-C through its progress callback.
+template <class Fn>
+void run_reference(Fn&& trace, std::atomic<bool>& cancel) {
+  bool interrupted = false;
+  rad::solver::ReferenceProgressFn progress = [&](const rad::solver::ReferenceProgress&) {
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) {
+      if (!PyErr_ExceptionMatches(PyExc_KeyboardInterrupt)) throw py::error_already_set();
+      PyErr_Clear();
+      interrupted = true;
+      cancel = true;
+    }
+  };
+  {
+    py::gil_scoped_release release;
+    trace(progress);
+  }
+  if (interrupted) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+}
+
+py::dict run_dict(const rad::solver::ReferenceRun& run) {
+  return py::dict(py::arg("paths") = run.paths, py::arg("rays") = run.rays, py::arg("seconds") = run.seconds,
+                  py::arg("worst_rel_error") = run.worst_rel_error, py::arg("stop_reason") = run.stop_reason);
+}
+
+py::dict reference_surfaces(const Scene& scene, std::optional<std::uint64_t> samples, std::optional<double> rel_error,
+                            std::uint64_t seed, int threads, double max_seconds) {
+  const rad::solver::ReferenceStop stop = reference_stop(samples, rel_error, max_seconds);
+  if (threads < 0) throw py::value_error("threads must be >= 0 (0: all cores)");
+  const Scene copy = scene;
+  std::atomic<bool> cancel{false};
+  rad::solver::ReferenceSettings settings{seed, threads, &cancel};
+  std::vector<rad::solver::SurfaceReference> rows;
+  rad::solver::ReferenceRun run;
+  run_reference(
+      [&](const rad::solver::ReferenceProgressFn& progress) {
+        rad::meshing::validate_scene(copy);
+        const rad::meshing::Hierarchy triangles = rad::meshing::build_input_triangulation(copy);
+        const rad::solver::ReferenceTracer tracer(copy, triangles);
+        rows = tracer.surfaces(stop, settings, progress, &run);
+      },
+      cancel);
+  py::dict surfaces;
+  for (const auto& r : rows) {
+    surfaces[py::str(r.name)] = py::dict(
+        py::arg("area") = r.area_m2, py::arg("rho") = rgb_tuple(r.rho), py::arg("emission") = rgb_tuple(r.emission),
+        py::arg("radiosity") = rgb_tuple(r.radiosity.mean), py::arg("radiosity_se") = rgb_tuple(r.radiosity.se),
+        py::arg("samples") = r.radiosity.samples);
+  }
+  py::dict out = run_dict(run);
+  out["surfaces"] = surfaces;
+  return out;
+}
+
+py::dict reference_points(const Scene& scene, const py::array_t<double, py::array::c_style | py::array::forcecast>& points,
+                          const py::array_t<double, py::array::c_style | py::array::forcecast>& normals,
+                          std::optional<std::uint64_t> samples, std::optional<double> rel_error, std::uint64_t seed,
+                          int threads, double max_seconds) {
+  if (points.ndim() != 2 || points.shape(1) != 3) throw py::value_error("points: expected shape (n, 3)");
+  if (normals.ndim() != 2 || normals.shape(1) != 3 || normals.shape(0) != points.shape(0)) {
+    throw py::value_error("normals: expected shape (n, 3), one per point");
+  }
+  const rad::solver::ReferenceStop stop = reference_stop(samples, rel_error, max_seconds);
+  if (threads < 0) throw py::value_error("threads must be >= 0 (0: all cores)");
+  std::vector<rad::solver::ProbePoint> probes(static_cast<std::size_t>(points.shape(0)));
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    const double* p = points.data() + 3 * i;
+    const double* n = normals.data() + 3 * i;
+    const Vec3 nn{n[0], n[1], n[2]};
+    const double len = std::sqrt(nn.x * nn.x + nn.y * nn.y + nn.z * nn.z);
+    if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) || !(len > 0 && std::isfinite(len))) {
+      throw py::value_error("point " + std::to_string(i) + ": position must be finite and the normal non-zero");
+    }
+    probes[i] = {{p[0], p[1], p[2]}, {nn.x / len, nn.y / len, nn.z / len}};
+  }
+  const Scene copy = scene;
+  std::atomic<bool> cancel{false};
+  rad::solver::ReferenceSettings settings{seed, threads, &cancel};
+  std::vector<rad::solver::PointReference> values;
+  rad::solver::ReferenceRun run;
+  run_reference(
+      [&](const rad::solver::ReferenceProgressFn& progress) {
+        rad::meshing::validate_scene(copy);
+        const rad::meshing::Hierarchy triangles = rad::meshing::build_input_triangulation(copy);
+        const rad::solver::ReferenceTracer tracer(copy, triangles);
+        values = tracer.points(probes, stop, settings, progress, &run);
+      },
+      cancel);
+  std::vector<Rgb> h, h_se, b, b_se;
+  py::array_t<std::int32_t> surface(std::vector<py::ssize_t>{static_cast<py::ssize_t>(values.size())});
+  py::array_t<std::int64_t> count(std::vector<py::ssize_t>{static_cast<py::ssize_t>(values.size())});
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    h.push_back(values[i].irradiance.mean);
+    h_se.push_back(values[i].irradiance.se);
+    b.push_back(values[i].radiosity.mean);
+    b_se.push_back(values[i].radiosity.se);
+    surface.mutable_data()[i] = values[i].surface;
+    count.mutable_data()[i] = static_cast<std::int64_t>(values[i].irradiance.samples);
+  }
+  py::dict out = run_dict(run);
+  out["irradiance"] = rgb_array(h);
+  out["irradiance_se"] = rgb_array(h_se);
+  out["illuminance"] = photometric_array(h, 1.0);
+  out["radiosity"] = rgb_array(b);
+  out["radiosity_se"] = rgb_array(b_se);
+  out["surface"] = surface;
+  out["samples"] = count;
   return out;
 }
 
@@ -459,6 +593,18 @@ PYBIND11_MODULE(_radiosity, m) {
       .def("validate", [](const Scene& s) { rad::meshing::validate_scene(s); },
            "Checks the scene as a bake would (ValueError naming the file and line).")
       .def("copy", [](const Scene& s) { return std::make_shared<Scene>(s); }, "An independent copy.")
+      .def("reference_surfaces", &reference_surfaces, py::kw_only(), py::arg("samples") = py::none(),
+           py::arg("rel_error") = py::none(), py::arg("seed") = 1, py::arg("threads") = 0, py::arg("max_seconds") = 0.0,
+           "The independent reference (`radiosity reference --surfaces`): a path tracer over the input "
+           "triangles, no mesh or form factors. Returns {paths, rays, seconds, worst_rel_error, stop_reason, "
+           "surfaces: {name: {area, rho, emission, radiosity, radiosity_se, samples}}}. Neither samples nor "
+           "rel_error: rel_error=0.01.")
+      .def("reference_points", &reference_points, py::arg("points"), py::arg("normals"), py::kw_only(),
+           py::arg("samples") = py::none(), py::arg("rel_error") = py::none(), py::arg("seed") = 1,
+           py::arg("threads") = 0, py::arg("max_seconds") = 0.0,
+           "The reference at points (n, 3) facing normals (n, 3) (`radiosity reference --points`): "
+           "irradiance, irradiance_se, radiosity, radiosity_se (n, 3) W/m^2, illuminance (n,) lx, surface "
+           "(n,) int32 (-1: on none), samples, and the run's paths/seconds/stop_reason.")
       .def("bake", &bake_scene, py::arg("element_size") = py::none(), py::arg("patch_size") = py::none(),
            py::arg("tolerance") = py::none(), py::arg("solver") = py::none(), py::arg("visibility_rays") = py::none(),
            py::arg("seed") = 1, py::arg("threads") = 0, py::arg("max_iterations") = py::none(),

@@ -220,6 +220,53 @@ def test_ctrl_c_stops_a_bake():
     assert time.perf_counter() - t0 < 3
 
 
+def test_reference_points_give_the_point_light_closed_form():
+    # rho = 0 everywhere: the irradiance is the point light's direct term alone,
+    # H = P / (4 pi) cos(theta) / d^2 per channel (white 100 W at (2, 2.2, 2.5), room in m).
+    scene = radiosity.load_scene(ROOM)
+    for m in scene.materials:
+        m.rho = 0.0
+    light = np.array(scene.lights[0].position)
+    pts = np.array([[0.8, 0.0, 1.0], [3.5, 0.0, 4.5], [0.0, 1.0, 1.0], [2.0, 0.0, 2.5]])
+    normals = np.array([[0, 1, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
+    r = scene.reference_points(pts, normals, samples=4, threads=2)
+    d = light - pts
+    d2 = (d * d).sum(axis=1)
+    hand = 100 / (4 * np.pi) * (d * normals).sum(axis=1) / d2 ** 1.5
+    hand[3] = 0  # under the table: in its shadow
+    # One shadow ray per light is exact (no variance): rounding only.
+    np.testing.assert_allclose(r["irradiance"], np.repeat(hand[:, None], 3, axis=1), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(r["illuminance"], 683 * hand, rtol=1e-9, atol=1e-9)
+    assert r["irradiance"].shape == (4, 3) and r["surface"].dtype == np.int32
+    assert (r["surface"] >= 0).all() and r["stop_reason"] == "samples"
+
+    # The bake's direct term at the element centroids is the same, shadows included: two
+    # independent codes (the solver's point-light shot, the tracer's next-event estimate).
+    b = scene.bake(threads=2, **ROOM_SIZES)
+    floor = b.element_surface == b.surface_names.index("floor")
+    c, n = b.element_centroid[floor], b.element_normal[floor]
+    at = scene.reference_points(c, n, samples=1, threads=2)
+    np.testing.assert_allclose(b.irradiance[floor], at["irradiance"], rtol=1e-9, atol=1e-12)
+    assert (b.irradiance[floor] == 0).any() and (b.irradiance[floor] > 0).any()  # shadow and light
+
+
+def test_reference_surfaces_without_reflection_are_the_emission():
+    scene = radiosity.load_scene(CORNELL)
+    for m in scene.materials:
+        m.rho = 0.0
+    ref = scene.reference_surfaces(samples=8, threads=2)
+    bake = scene.bake(threads=2, **CORNELL_SIZES).surfaces()
+    assert list(ref["surfaces"]) == list(bake)
+    for name, s in ref["surfaces"].items():
+        # B = E exactly in both, per surface (areas from the input polygons vs the elements).
+        assert s["radiosity"] == s["emission"], name
+        np.testing.assert_allclose(bake[name]["radiosity"], s["radiosity"], rtol=1e-12, atol=0)
+        np.testing.assert_allclose(bake[name]["area"], s["area"], rtol=1e-9)
+    assert max(ref["surfaces"]["light"]["radiosity"]) > 0
+    with pytest.raises(ValueError, match="rel_error"):
+        scene.reference_surfaces(rel_error=2)
+
+
 def test_bad_scene_file_raises_with_file_and_line(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('unit = "m"\n\n[[mesh]]\nfile = 3\n')
