@@ -14,6 +14,7 @@ solving and writing as the ``radiosity`` command line, with NumPy arrays out.
     bake.surfaces()         # {name: {"area", "rho", "emission", "radiosity"}}: surfaces.csv
     bake.report             # iterations, residual, energy, times, settings, warnings
     bake.write("out.vtp"); bake.export("out.glb"); bake.render("out.png")
+    radiosity.read_solution("out.vtp").export("out.ply")   # any .vtp, written by the CLI too
 
 Bad input raises ValueError with the C++ message, which names the file and line
 ("scene.toml:12: ..."); a bad argument value raises ValueError, a failure while working
@@ -31,11 +32,11 @@ _oiio = _os.path.join(_here, "librad_oiio.so")
 if "RAD_OIIO_MODULE" not in _os.environ and _os.path.exists(_oiio):
     _os.environ["RAD_OIIO_MODULE"] = _oiio
 
-from ._radiosity import Bake, Light, Material, Scene, photometric  # noqa: E402
+from ._radiosity import Bake, Light, Material, Scene, Solution, photometric  # noqa: E402
 from . import _radiosity  # noqa: E402
 
 __version__ = "0.1.0"
-__all__ = ["load_scene", "photometric", "Scene", "Bake", "Material", "Light"]
+__all__ = ["load_scene", "read_solution", "photometric", "Scene", "Bake", "Solution", "Material", "Light"]
 
 
 def load_scene(path, unit="m"):
@@ -46,6 +47,13 @@ def load_scene(path, unit="m"):
     .toml names its own. Raises ValueError naming the file and line for bad input.
     """
     return _radiosity._load_scene(_os.fspath(path), unit)
+
+
+def read_solution(path):
+    """Reads a .vtp written by ``radiosity bake`` or ``Bake.write``: a Solution with its cell
+    arrays, metadata and cameras, and write / export / render like a Bake's. Raises
+    ValueError naming the file for a missing or damaged one."""
+    return _radiosity._read_solution(_os.fspath(path))
 
 
 def _surfaces(self):

@@ -123,6 +123,11 @@ struct Bake {
   }
 };
 
+// A baked solution on its own: read from a .vtp, or a bake's display mesh (shared).
+struct SolutionFile {
+  std::shared_ptr<rad::io::BakedSolution> s;
+};
+
 std::shared_ptr<Bake> bake_scene(const std::shared_ptr<Scene>& scene, std::optional<double> element_size,
                                  std::optional<double> patch_size, std::optional<double> tolerance,
                                  std::optional<std::string> solver, std::optional<int> visibility_rays,
@@ -461,6 +466,83 @@ py::dict camera_dict(const rad::meshing::Camera& c) {
 
 }  // namespace
 
+
+// write / export / render, for a Bake and for a Solution read from a .vtp alike.
+template <class T, class Get>
+void add_outputs(py::class_<T, std::shared_ptr<T>>& cls, Get get) {
+  cls.def(
+          "write",
+          [get](T& b, const fs::path& path) {
+            const auto& s = get(b);
+            py::gil_scoped_release release;
+            if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
+            rad::io::write_solution(s, path);
+          },
+          py::arg("path"), "Writes the solution as .vtp (what `radiosity bake -o` writes), atomically.")
+      .def(
+          "export",
+          [get](T& b, const fs::path& path, double exposure, std::optional<double> exposure_ev,
+             std::optional<double> white, std::optional<double> exposure_scale, const std::string& onto,
+             const std::string& unit, const std::string& up, const std::string& output_up, bool triangulate) {
+            rad::io::ExportOptions o;
+            o.exposure = exposure_from(exposure, exposure_ev, white, exposure_scale);
+            if (onto == "solution") {
+              o.onto = rad::io::ExportOptions::Onto::solution;
+            } else if (onto == "input") {
+              o.onto = rad::io::ExportOptions::Onto::input;
+            } else {
+              throw py::value_error("onto must be 'solution' or 'input', got '" + onto + "'");
+            }
+            o.to_unit = unit;
+            o.up = axis(up, "up", false);
+            o.output_up = axis(output_up, "output_up", true);
+            o.triangulate = triangulate;
+            rad::io::check_export(path, o);
+            const auto& s = get(b);
+            py::gil_scoped_release release;
+            if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
+            rad::io::export_mesh(s, path, o);
+          },
+          py::arg("path"), py::kw_only(), py::arg("exposure") = 0.0, py::arg("exposure_ev") = py::none(),
+          py::arg("white") = py::none(), py::arg("exposure_scale") = py::none(), py::arg("onto") = "solution",
+          py::arg("unit") = "", py::arg("up") = "y", py::arg("output_up") = "", py::arg("triangulate") = false,
+          "Exports a mesh (.glb, .gltf, .obj, .ply by extension), as `radiosity export`.")
+      .def(
+          "render",
+          [get](T& b, const std::optional<fs::path>& path, const py::object& camera, int width, int height,
+             int samples, int threads, double exposure, std::optional<double> exposure_ev,
+             std::optional<double> white, std::optional<double> exposure_scale) {
+            const auto& s = get(b);
+            rad::io::RenderOptions ro;
+            ro.camera = pick_camera(s, camera);
+            ro.width = width;
+            ro.height = height;
+            rad::render::TraceOptions to;
+            to.samples_per_axis = samples;
+            to.threads = threads;
+            const rad::io::Exposure e = exposure_from(exposure, exposure_ev, white, exposure_scale);
+            const double scale = rad::io::exposure_scale(s, e);
+            rad::io::Image img;
+            {
+              py::gil_scoped_release release;
+              img = rad::render::trace_render(s, ro, to);
+              if (path) {
+                if (!path->parent_path().empty()) fs::create_directories(path->parent_path());
+                rad::io::write_image(img, *path, scale, 0, rad::io::exposure_record(e, scale));
+              }
+            }
+            py::array_t<float> a({static_cast<py::ssize_t>(img.height), static_cast<py::ssize_t>(img.width),
+                                  py::ssize_t{3}});
+            std::copy(img.rgb.begin(), img.rgb.end(), a.mutable_data());
+            return a;
+          },
+          py::arg("path") = py::none(), py::kw_only(), py::arg("camera") = py::none(), py::arg("width") = 512,
+          py::arg("height") = 512, py::arg("samples") = 3, py::arg("threads") = 0, py::arg("exposure") = 0.0,
+          py::arg("exposure_ev") = py::none(), py::arg("white") = py::none(), py::arg("exposure_scale") = py::none(),
+          "Renders the solution headless (`radiosity render`); writes `path` (.png / .exr) when given and "
+          "returns the linear radiance L = B/pi as a height x width x 3 float32 array.");
+}
+
 PYBIND11_MODULE(_radiosity, m) {
   m.doc() = "The radiosity solver's C++ core (pybind11). Use the `radiosity` package around it.";
 
@@ -500,6 +582,15 @@ PYBIND11_MODULE(_radiosity, m) {
       py::arg("values"),
       "683 lm/W x CIE Y (Rec.709 weights 0.2126, 0.7152, 0.0722) of per-channel radiometric values, "
       "last axis r, g, b: W -> lm, W/m^2 -> lx or lm/m^2, W/m^2/sr -> cd/m^2 (core/photometry.h).");
+
+  m.def(
+      "_read_solution",
+      [](const std::string& path) {
+        py::gil_scoped_release release;
+        return std::make_shared<SolutionFile>(
+            SolutionFile{std::make_shared<rad::io::BakedSolution>(rad::io::read_solution(path))});
+      },
+      py::arg("path"), "io::read_solution (use radiosity.read_solution).");
 
   py::class_<MaterialRef>(m, "Material", "A diffuse material of a Scene (edits change the scene).")
       .def_property(
@@ -615,7 +706,8 @@ PYBIND11_MODULE(_radiosity, m) {
            "Bakes the scene as `radiosity bake` with the same flags would (None: the scene "
            "file's value, else the default). Returns a Bake. The GIL is released while it runs.");
 
-  py::class_<Bake, std::shared_ptr<Bake>>(m, "Bake", "A finished bake (Scene.bake).")
+  py::class_<Bake, std::shared_ptr<Bake>> bake_class(m, "Bake", "A finished bake (Scene.bake).");
+  bake_class
       .def_property_readonly("radiosity", [](const Bake& b) { return rgb_array(b.result.solution.radiosity); },
                              "B per element: (elements, 3) float64, W/m^2 per channel.")
       .def_property_readonly("irradiance", [](const Bake& b) { return rgb_array(b.result.solution.irradiance); },
@@ -730,76 +822,48 @@ PYBIND11_MODULE(_radiosity, m) {
                              "The solve report as a dict: solver, converged, stop_reason, iterations, "
                              "residual, error_estimate, unshot_fraction, elements, rays_cast, links, "
                              "energy_W_summed_over_channels, seconds, history, settings (the .vtp's "
-                             "settings metadata), warnings.")
-      .def(
-          "write",
-          [](Bake& b, const fs::path& path) {
-            const auto& s = b.baked();
-            py::gil_scoped_release release;
-            if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
-            rad::io::write_solution(s, path);
+                             "settings metadata), warnings.");
+  add_outputs(bake_class, [](Bake& b) -> const rad::io::BakedSolution& { return b.baked(); });
+  bake_class.def_property_readonly(
+      "solution",
+      [](Bake& b) {
+        b.baked();
+        return std::make_shared<SolutionFile>(SolutionFile{b.baked_cache});
+      },
+      "The baked solution (display mesh, cell values, metadata): what write() puts in a .vtp.");
+
+  py::class_<SolutionFile, std::shared_ptr<SolutionFile>> solution_class(
+      m, "Solution", "A baked solution: a .vtp read back (read_solution) or Bake.solution.");
+  solution_class
+      .def_property_readonly("radiosity", [](const SolutionFile& f) { return rgb_array(f.s->cell_radiosity); },
+                             "B per cell (= element): (cells, 3) float64, W/m^2.")
+      .def_property_readonly(
+          "irradiance",
+          [](const SolutionFile& f) -> py::object {
+            if (f.s->cell_irradiance.empty()) return py::none();
+            return rgb_array(f.s->cell_irradiance);
           },
-          py::arg("path"), "Writes the solution as .vtp (what `radiosity bake -o` writes), atomically.")
-      .def(
-          "export",
-          [](Bake& b, const fs::path& path, double exposure, std::optional<double> exposure_ev,
-             std::optional<double> white, std::optional<double> exposure_scale, const std::string& onto,
-             const std::string& unit, const std::string& up, const std::string& output_up, bool triangulate) {
-            rad::io::ExportOptions o;
-            o.exposure = exposure_from(exposure, exposure_ev, white, exposure_scale);
-            if (onto == "solution") {
-              o.onto = rad::io::ExportOptions::Onto::solution;
-            } else if (onto == "input") {
-              o.onto = rad::io::ExportOptions::Onto::input;
-            } else {
-              throw py::value_error("onto must be 'solution' or 'input', got '" + onto + "'");
-            }
-            o.to_unit = unit;
-            o.up = axis(up, "up", false);
-            o.output_up = axis(output_up, "output_up", true);
-            o.triangulate = triangulate;
-            rad::io::check_export(path, o);
-            const auto& s = b.baked();
-            py::gil_scoped_release release;
-            if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
-            rad::io::export_mesh(s, path, o);
-          },
-          py::arg("path"), py::kw_only(), py::arg("exposure") = 0.0, py::arg("exposure_ev") = py::none(),
-          py::arg("white") = py::none(), py::arg("exposure_scale") = py::none(), py::arg("onto") = "solution",
-          py::arg("unit") = "", py::arg("up") = "y", py::arg("output_up") = "", py::arg("triangulate") = false,
-          "Exports a mesh (.glb, .gltf, .obj, .ply by extension), as `radiosity export`.")
-      .def(
-          "render",
-          [](Bake& b, const std::optional<fs::path>& path, const py::object& camera, int width, int height,
-             int samples, int threads, double exposure, std::optional<double> exposure_ev,
-             std::optional<double> white, std::optional<double> exposure_scale) {
-            const auto& s = b.baked();
-            rad::io::RenderOptions ro;
-            ro.camera = pick_camera(s, camera);
-            ro.width = width;
-            ro.height = height;
-            rad::render::TraceOptions to;
-            to.samples_per_axis = samples;
-            to.threads = threads;
-            const rad::io::Exposure e = exposure_from(exposure, exposure_ev, white, exposure_scale);
-            const double scale = rad::io::exposure_scale(s, e);
-            rad::io::Image img;
-            {
-              py::gil_scoped_release release;
-              img = rad::render::trace_render(s, ro, to);
-              if (path) {
-                if (!path->parent_path().empty()) fs::create_directories(path->parent_path());
-                rad::io::write_image(img, *path, scale, 0, rad::io::exposure_record(e, scale));
-              }
-            }
-            py::array_t<float> a({static_cast<py::ssize_t>(img.height), static_cast<py::ssize_t>(img.width),
-                                  py::ssize_t{3}});
-            std::copy(img.rgb.begin(), img.rgb.end(), a.mutable_data());
+          "H per cell, (cells, 3) float64, W/m^2; None for a .vtp written without it.")
+      .def_property_readonly("reflectance", [](const SolutionFile& f) { return rgb_array(f.s->cell_reflectance); })
+      .def_property_readonly("emission", [](const SolutionFile& f) { return rgb_array(f.s->cell_emission); })
+      .def_property_readonly(
+          "cell_surface",
+          [](const SolutionFile& f) {
+            py::array_t<std::int32_t> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(f.s->cell_surface.size())});
+            std::copy(f.s->cell_surface.begin(), f.s->cell_surface.end(), a.mutable_data());
             return a;
           },
-          py::arg("path") = py::none(), py::kw_only(), py::arg("camera") = py::none(), py::arg("width") = 512,
-          py::arg("height") = 512, py::arg("samples") = 3, py::arg("threads") = 0, py::arg("exposure") = 0.0,
-          py::arg("exposure_ev") = py::none(), py::arg("white") = py::none(), py::arg("exposure_scale") = py::none(),
-          "Renders the solution headless (`radiosity render`); writes `path` (.png / .exr) when given and "
-          "returns the linear radiance L = B/pi as a height x width x 3 float32 array.");
+          "Surface index per cell (into surface_names), int32.")
+      .def_property_readonly("surface_names", [](const SolutionFile& f) { return f.s->surface_names; })
+      .def_property_readonly("unit", [](const SolutionFile& f) { return f.s->unit; })
+      .def_property_readonly("meters_per_unit", [](const SolutionFile& f) { return f.s->meters_per_unit; })
+      .def_property_readonly("metadata", [](const SolutionFile& f) { return f.s->metadata; },
+                             "Settings, report fields and source, as the .vtp's field data (text).")
+      .def_property_readonly("cameras",
+                             [](const SolutionFile& f) {
+                               py::list out;
+                               for (const auto& c : f.s->cameras) out.append(camera_dict(c));
+                               return out;
+                             });
+  add_outputs(solution_class, [](SolutionFile& f) -> const rad::io::BakedSolution& { return *f.s; });
 }

@@ -324,6 +324,29 @@ def test_exports_write_readable_files(tmp_path, cornell_bake):
         cornell_bake.export(glb, exposure_ev=0, white=10)
 
 
+def test_a_vtp_reads_back_and_exports_like_the_bake(tmp_path, cornell_bake):
+    vtp = tmp_path / "box.vtp"
+    cornell_bake.write(vtp)
+    sol = radiosity.read_solution(vtp)
+    # Float64 arrays in the file: exactly the bake's values, cell = element.
+    np.testing.assert_array_equal(sol.radiosity, cornell_bake.radiosity)
+    np.testing.assert_array_equal(sol.irradiance, cornell_bake.irradiance)
+    np.testing.assert_array_equal(sol.cell_surface, cornell_bake.element_surface)
+    assert sol.surface_names == cornell_bake.surface_names and sol.unit == "mm"
+    for key, value in cornell_bake.report["settings"].items():
+        assert sol.metadata[key] == value, key
+    assert [c["name"] for c in sol.cameras] == ["front"]
+    np.testing.assert_array_equal(cornell_bake.solution.radiosity, cornell_bake.radiosity)
+    # Outputs from the file are the bake's: the same exposure, the same bytes.
+    cornell_bake.export(tmp_path / "a.ply", exposure_ev=0)
+    sol.export(tmp_path / "b.ply", exposure_ev=0)
+    assert (tmp_path / "a.ply").read_bytes() == (tmp_path / "b.ply").read_bytes()
+    np.testing.assert_array_equal(sol.render(camera=0, width=16, height=12, samples=1),
+                                  cornell_bake.render(camera=0, width=16, height=12, samples=1))
+    with pytest.raises(ValueError, match="nothing.vtp"):
+        radiosity.read_solution(tmp_path / "nothing.vtp")
+
+
 def test_render_returns_the_radiance_and_writes_a_png(tmp_path, cornell_bake):
     png = tmp_path / "front.png"
     img = cornell_bake.render(png, camera="front", width=40, height=30, samples=1)
