@@ -15,6 +15,8 @@ solving and writing as the ``radiosity`` command line, with NumPy arrays out.
     bake.report             # iterations, residual, energy, times, settings, warnings
     bake.write("out.vtp"); bake.export("out.glb"); bake.render("out.png")
     radiosity.read_solution("out.vtp").export("out.ply")   # any .vtp, written by the CLI too
+    scene.reference_surfaces(rel_error=0.01)     # the independent path tracer, per surface
+    scene.reference_points(points, normals)      # ... and at points: H, B, lx with errors
 
 Bad input raises ValueError with the C++ message, which names the file and line
 ("scene.toml:12: ..."); a bad argument value raises ValueError, a failure while working
