@@ -3,9 +3,36 @@
 #   PYTHONPATH=build/release/python python3 -c "import radiosity"
 # works from the repository root; setup.py builds this target and copies the same files.
 
-# An extension module is a shared object: the static libraries it links must be PIC.
-set_target_properties(rad_core rad_meshing rad_solver rad_io rad_render
-  PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# An extension module is a shared object: the project's static libraries it links, and
+# theirs in turn (found by walking LINK_LIBRARIES, so a library added later is covered),
+# must be position-independent.
+function(rad_make_pic target)
+  if(NOT TARGET ${target})
+    return()
+  endif()
+  get_target_property(aliased ${target} ALIASED_TARGET)
+  if(aliased)
+    set(target ${aliased})
+  endif()
+  get_target_property(imported ${target} IMPORTED)
+  get_target_property(type ${target} TYPE)
+  if(imported OR NOT type STREQUAL "STATIC_LIBRARY")
+    return()
+  endif()
+  get_property(done GLOBAL PROPERTY RAD_PIC_DONE)
+  if(target IN_LIST done)
+    return()
+  endif()
+  set_property(GLOBAL APPEND PROPERTY RAD_PIC_DONE ${target})
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  get_target_property(deps ${target} LINK_LIBRARIES)
+  if(deps)
+    foreach(dep ${deps})
+      rad_make_pic(${dep})
+    endforeach()
+  endif()
+endfunction()
+rad_make_pic(rad::render)
 
 set(RAD_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/radiosity)
 
