@@ -37,3 +37,6 @@ set_target_properties(rad_oiio PROPERTIES PREFIX "lib" OUTPUT_NAME "rad_oiio"
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps/radiosity)
 target_compile_definitions(rad_io PRIVATE RAD_OIIO_MODULE_PATH="$<TARGET_FILE:rad_oiio>")
 add_dependencies(rad_io rad_oiio)
+
+# The bake as one call (rad/io/bake.h): the CLI's and the Python module's pipeline.
+target_sources(rad_io PRIVATE src/bake.cpp)

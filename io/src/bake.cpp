@@ -1,0 +1,76 @@
+// The bake pipeline in one call (rad/io/bake.h).
+#include "rad/io/bake.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "rad/core/atomic_file.h"
+#include "rad/core/csv.h"
+#include "rad/core/format.h"
+
+namespace rad::io {
+
+BakeResult bake(const meshing::Scene& scene, const solver::BakeRequest& request, const BakeOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  meshing::validate_scene(scene);
+
+  BakeResult result;
+  // Flags override the scene file, which overrides the built-in defaults (bake_settings.h).
+  const meshing::MeshingOptions mopt = solver::resolve_meshing(scene, request);
+  result.hierarchy = meshing::build_hierarchy(scene, mopt);
+  result.settings = solver::resolve_solver(scene, result.hierarchy, request);
+  result.settings.cancel = options.cancel;
+  result.mesh_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (options.meshed) options.meshed(result.hierarchy, result.settings);
+
+  try {
+    result.solution = solver::solve(scene, result.hierarchy, result.settings, options.progress);
+  } catch (const solver::MatrixBudgetExceeded& e) {
+    // A two-level solver picked by default needs the whole matrix; a scene too big for it
+    // is still bakeable by progressive refinement, which recomputes the rows it cannot
+    // keep. An explicit solver is the user's choice: respect it.
+    if (!request.solver.empty()) throw;
+    result.warnings.push_back(e.what());
+    result.warnings.push_back("falling back to --solver progressive");
+    if (options.warning) {
+      for (const auto& w : result.warnings) options.warning(w);
+    }
+    result.fell_back_to_progressive = true;
+    result.settings.solver = solver::SolverKind::progressive;
+    result.solution = solver::solve(scene, result.hierarchy, result.settings, options.progress);
+  }
+
+  std::string path = options.scene_path;
+  if (path.empty() && !scene.source.empty()) {
+    path = std::filesystem::absolute(scene.source).lexically_normal().string();
+  }
+  result.metadata = bake_settings_metadata(path, scene, result.hierarchy, result.settings);
+  result.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return result;
+}
+
+BakedSolution baked_solution(const meshing::Scene& scene, const BakeResult& result) {
+  return make_baked_solution(scene, result.hierarchy, result.solution, result.metadata);
+}
+
+void write_surfaces_csv(const std::filesystem::path& path, const std::vector<solver::SurfaceSummary>& rows) {
+  core::write_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
+    out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b\n";
+    for (const auto& r : rows) {
+      out << core::csv_field(r.name) << ',' << core::format_g(r.area_m2, 10);
+      for (const auto* c : {&r.rho, &r.emission, &r.radiosity}) {
+        out << ',' << core::format_g(c->r, 10) << ',' << core::format_g(c->g, 10) << ',' << core::format_g(c->b, 10);
+      }
+      out << '\n';
+    }
+    out.close();
+    if (!out) throw std::runtime_error(path.string() + ": write failed");
+  });
+}
+
+}  // namespace rad::io
