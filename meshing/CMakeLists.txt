@@ -1,5 +1,6 @@
 rad_module(meshing
   src/scene.cpp
+  src/luminaire.cpp
   src/loader_common.cpp
   src/polygon_geometry.cpp
   src/obj_loader.cpp

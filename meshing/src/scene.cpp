@@ -1,6 +1,7 @@
 #include "rad/meshing/scene.h"
 
 #include "rad/core/path.h"
+#include "rad/core/photometry.h"
 
 #include <algorithm>
 #include <cctype>
@@ -30,6 +31,28 @@ double spot_attenuation(const PointLight& light, const Vec3& to_point) {
   const double a = dot(light.spot_direction, to_point);
   const double t = std::clamp((a - co) / std::max(1e-3, ci - co), 0.0, 1.0);
   return t * t;
+}
+
+void luminaire_angles(const PointLight& light, const Vec3& to_point, double& c_deg,
+                      double& gamma_deg) {
+  const Vec3 c90 = cross(light.c0, light.nadir);
+  const double down = std::clamp(dot(to_point, light.nadir), -1.0, 1.0);
+  gamma_deg = std::acos(down) * (180 / 3.14159265358979323846);
+  const double x = dot(to_point, light.c0), y = dot(to_point, c90);
+  double c = (x == 0 && y == 0) ? 0.0 : std::atan2(y, x) * (180 / 3.14159265358979323846);
+  if (c < 0) c += 360;
+  c_deg = c >= 360 ? 0 : c;
+}
+
+Rgb light_intensity(const PointLight& light, const Vec3& to_point) {
+  if (light.distribution) {
+    double c, g;
+    luminaire_angles(light, to_point, c, g);
+    const double cd = intensity_cd(*light.distribution, c, g) * light.distribution_multiplier;
+    // Luminous intensity cd -> W/sr per channel with the colour's chromaticity: its Y is cd/683.
+    return light.color * (cd / (core::kLuminousEfficacy * core::luminance_weight(light.color)));
+  }
+  return light.color * (light.power_W / (4 * 3.14159265358979323846) * spot_attenuation(light, to_point));
 }
 
 std::optional<double> meters_per_unit(const std::string& unit) {
@@ -200,7 +223,19 @@ void validate_scene(const Scene& scene) {
         throw InputError(source, 0, which + "color components must be finite and >= 0");
       }
     }
-    if (l.spot_outer_rad < 3.14159265358979323846) {
+    if (l.distribution) {
+      if (!(std::abs(length(l.nadir) - 1) < 1e-9 && std::abs(length(l.c0) - 1) < 1e-9 &&
+            std::abs(dot(l.nadir, l.c0)) < 1e-9)) {
+        throw InputError(source, 0, which + "a luminaire's nadir and C0 directions must be unit and orthogonal");
+      }
+      if (!(l.distribution_multiplier >= 0 && std::isfinite(l.distribution_multiplier))) {
+        throw InputError(source, 0, which + "the luminaire's multiplier must be finite and >= 0");
+      }
+      if (!(core::luminance_weight(l.color) > 0)) {
+        throw InputError(source, 0, which + "a luminaire's color needs a luminance Y > 0 (its candela are Y)");
+      }
+      check_distribution(*l.distribution);
+    } else if (l.spot_outer_rad < 3.14159265358979323846) {
       if (!(std::abs(length(l.spot_direction) - 1) < 1e-9)) {
         throw InputError(source, 0, which + "spot_direction must be a unit vector");
       }

@@ -12,7 +12,9 @@
 
 #include "loader_common.h"
 #include "mesh_common.h"
+#include "rad/core/photometry.h"
 #include "rad/meshing/input_error.h"
+#include "rad/meshing/luminaire.h"
 #include "rad/meshing/mesh_formats.h"
 #include "rad/meshing/scene.h"
 
@@ -69,6 +71,8 @@ class TomlSceneReader {
         any_mesh = true;
       } else if (k == "light") {
         for_each_table(node, "light", [&](const toml::table& t) { read_light(t); });
+      } else if (k == "luminaire") {
+        for_each_table(node, "luminaire", [&](const toml::table& t) { read_luminaire_table(t); });
       } else if (k == "camera") {
         for_each_table(node, "camera", [&](const toml::table& t) { read_camera(t); });
       } else if (k == "meshing") {
@@ -77,7 +81,7 @@ class TomlSceneReader {
         read_solver(as_table(node, "solver"));
       } else {
         fail(line_of(key), "unknown key '" + std::string(k) +
-                               "' (expected unit, [[mesh]], [[light]], [[camera]], [meshing] or "
+                               "' (expected unit, [[mesh]], [[light]], [[luminaire]], [[camera]], [meshing] or "
                                "[solver])");
       }
     }
@@ -319,19 +323,31 @@ class TomlSceneReader {
   }
 
   void read_light(const toml::table& t) {
-    check_keys(t, {"position", "power_W", "color", "spot_direction", "spot_inner_deg", "spot_outer_deg"},
+    check_keys(t, {"position", "power_W", "lumens", "candela", "color", "spot_direction",
+                   "spot_inner_deg", "spot_outer_deg"},
                "[[light]]");
     PointLight light;
     light.position = vec3(required(t, "position", "[[light]]"), "position");
-    const toml::node& power = required(t, "power_W", "[[light]]");
-    light.power_W = number(power, "power_W");
-    if (light.power_W < 0) {
-      fail(line_of(power), "'power_W' must be >= 0, got " + format_number(light.power_W));
+    // One of power_W (W per channel x color), lumens (the flux it emits) or candela (its
+    // luminous intensity, on the axis for a spot).
+    const toml::node* power = t.get("power_W");
+    const toml::node* lumens = t.get("lumens");
+    const toml::node* candela = t.get("candela");
+    const int given = (power != nullptr) + (lumens != nullptr) + (candela != nullptr);
+    if (given != 1) {
+      // None: the table's line; two or three: the line of the last one.
+      const toml::node* last = candela ? candela : lumens;
+      fail(given == 0 ? line_of(t) : line_of(*last),
+           "[[light]] needs exactly one of 'power_W', 'lumens' or 'candela'");
     }
-    if (const toml::node* n = t.get("color")) {
-      const Vec3 c = vec3(*n, "color");
-      if (c.x < 0 || c.y < 0 || c.z < 0) fail(line_of(*n), "'color' components must be >= 0");
-      light.color = {c.x, c.y, c.z};
+    const toml::node& amount = power ? *power : lumens ? *lumens : *candela;
+    const std::string amount_key = power ? "power_W" : lumens ? "lumens" : "candela";
+    const double value = number(amount, amount_key);
+    if (value < 0) fail(line_of(amount), "'" + amount_key + "' must be >= 0, got " + format_number(value));
+    light.color = read_color(t);
+    if (!power && !(core::luminance_weight(light.color) > 0)) {
+      fail(line_of(amount), "'" + amount_key + "' needs a 'color' of luminance Y > 0 (the lumens "
+                            "or candela are its Y)");
     }
     // A spot: spot_direction and spot_outer_deg together, spot_inner_deg optional (0).
     const toml::node* dir = t.get("spot_direction");
@@ -356,6 +372,100 @@ class TomlSceneReader {
       light.spot_inner_rad = i * kPi / 180;
       light.spot_outer_rad = o * kPi / 180;
     }
+    // power_W from lm or cd: I = power_W x color / (4 pi) W/sr inside the cone, whose
+    // luminous intensity is 683 Y(color) power_W / (4 pi) cd; the flux is that times the
+    // solid angle the cone's curve weighs (spot_solid_angle).
+    const double y = core::kLuminousEfficacy * core::luminance_weight(light.color);
+    if (candela) light.power_W = 4 * kPi * value / y;
+    if (lumens) light.power_W = 4 * kPi * value / (y * spot_solid_angle(light));
+    if (power) light.power_W = value;
+    scene_.lights.push_back(light);
+  }
+
+  Rgb read_color(const toml::table& t) const {
+    if (const toml::node* n = t.get("color")) {
+      const Vec3 c = vec3(*n, "color");
+      if (c.x < 0 || c.y < 0 || c.z < 0) fail(line_of(*n), "'color' components must be >= 0");
+      return {c.x, c.y, c.z};
+    }
+    return {1, 1, 1};
+  }
+
+  /// The integral of spot_attenuation over the sphere, sr (4 pi for an isotropic light):
+  /// 2 pi [w / 3 + 1 - (cos outer + w)], w = max(1e-3, cos inner - cos outer), where the
+  /// curve ((a - co) / w)^2 rises from the outer cone to 1 at a = co + w.
+  static double spot_solid_angle(const PointLight& l) {
+    if (!(l.spot_outer_rad < kPi)) return 4 * kPi;
+    const double co = std::cos(l.spot_outer_rad), ci = std::cos(l.spot_inner_rad);
+    const double w = std::max(1e-3, ci - co);
+    return 2 * kPi * (w / 3 + std::max(0.0, 1 - (co + w)));
+  }
+
+  /// [[luminaire]]: an IES or EULUMDAT file placed at `position`, its nadir along `aim`
+  /// (default -Y, down in the bundled Y-up scenes), spun by `rotate_deg` about the aim
+  /// (C0 turns towards C90), then tilted by `tilt_deg` (nadir towards C0).
+  void read_luminaire_table(const toml::table& t) {
+    check_keys(t, {"file", "position", "aim", "rotate_deg", "tilt_deg", "multiplier", "color"},
+               "[[luminaire]]");
+    const toml::node& file_node = required(t, "file", "[[luminaire]]");
+    const std::string name = string(file_node, "file");
+    if (name.empty()) fail(line_of(file_node), "'file' must name an .ies or .ldt file");
+    fs::path lum_path = fs::path(name);
+    if (lum_path.is_relative()) lum_path = (path_.parent_path() / lum_path).lexically_normal();
+    PointLight light;
+    light.position = vec3(required(t, "position", "[[luminaire]]"), "position");
+    Vec3 aim{0, -1, 0};
+    if (const toml::node* n = t.get("aim")) {
+      aim = vec3(*n, "aim");
+      if (!(length(aim) > 0)) fail(line_of(*n), "'aim' must not be zero");
+    }
+    aim = normalized(aim);
+    // C0: the scene's +X projected off the aim (+Z when the aim is along X).
+    Vec3 x{1, 0, 0};
+    if (std::abs(aim.x) > 0.9) x = {0, 0, 1};
+    Vec3 c0 = normalized(x - aim * dot(x, aim));
+    if (const toml::node* n = t.get("rotate_deg")) {
+      const double r = number(*n, "rotate_deg") * kPi / 180;
+      const Vec3 c90 = cross(c0, aim);
+      c0 = normalized(c0 * std::cos(r) + c90 * std::sin(r));
+    }
+    if (const toml::node* n = t.get("tilt_deg")) {
+      const double a = number(*n, "tilt_deg") * kPi / 180;
+      const Vec3 new_aim = normalized(aim * std::cos(a) + c0 * std::sin(a));
+      c0 = normalized(c0 * std::cos(a) - aim * std::sin(a));
+      aim = new_aim;
+    }
+    light.nadir = aim;
+    light.c0 = normalized(c0 - aim * dot(c0, aim));
+    if (const toml::node* n = t.get("multiplier")) {
+      light.distribution_multiplier = number(*n, "multiplier");
+      if (light.distribution_multiplier < 0) {
+        fail(line_of(*n), "'multiplier' must be >= 0, got " + format_number(light.distribution_multiplier));
+      }
+    }
+    light.color = read_color(t);
+    if (!(core::luminance_weight(light.color) > 0)) {
+      fail(line_of(t), "a luminaire's 'color' needs a luminance Y > 0 (its candela are Y)");
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(lum_path, ec)) {
+      fail(line_of(file_node),
+           "cannot open luminaire file '" + name + "' (looked for '" + lum_path.string() + "')");
+    }
+    try {
+      light.distribution = std::make_shared<const IntensityDistribution>(read_luminaire(lum_path));
+    } catch (const InputError& e) {
+      const std::string prefix = e.line() > 0 ? e.file() + ":" + std::to_string(e.line()) + ": "
+                                              : e.file() + ": ";
+      std::string message = e.what();
+      if (message.compare(0, prefix.size(), prefix) == 0) message.erase(0, prefix.size());
+      throw InputError(e.file(), e.line(),
+                       message + " (in the luminaire included at " + file_ + ":" +
+                           std::to_string(line_of(file_node)) + ")");
+    }
+    // power_W: the radiant power per unit colour, so that power_W x color is W per channel.
+    light.power_W = distribution_lumens(*light.distribution) * light.distribution_multiplier /
+                    (core::kLuminousEfficacy * core::luminance_weight(light.color));
     scene_.lights.push_back(light);
   }
 

@@ -181,8 +181,8 @@ struct ReferenceTracer::Impl {
   std::vector<double> emitter_cdf;
   struct Light {
     Vec3 position;
-    Rgb intensity;  // W/sr per channel
-    meshing::PointLight source;  // for its spot cone (meshing::spot_attenuation)
+    Rgb intensity;  // W/sr per channel of the isotropic light (power_W x color / 4 pi)
+    meshing::PointLight source;  // its intensity towards w: meshing::light_intensity
   };
   std::vector<Light> lights;
   double m2 = 1;       // (metres per unit)^2, for the point lights' inverse square law
@@ -261,12 +261,12 @@ struct ReferenceTracer::Impl {
         const double r = std::sqrt(r2);
         const double c = dot(n, d) / r;
         if (c <= 0) continue;
-        const double spot = meshing::spot_attenuation(L.source, d / -r);
-        if (!(spot > 0)) continue;
+        const Rgb I = meshing::light_intensity(L.source, d / -r);  // W/sr per channel
+        if (!(I.sum() > 0)) continue;
         ++rays;
         const Vec3 s = L.position - org;
         const double rs = length(s);
-        if (!(rs > 0) || !occluded(org, s / rs, rs)) H += beta * L.intensity * (spot * c / (r2 * m2));
+        if (!(rs > 0) || !occluded(org, s / rs, rs)) H += beta * I * (c / (r2 * m2));
       }
       // Area emitters by their power.
       if (!emitters.empty()) {

@@ -74,8 +74,7 @@ void prepare(Problem& pb) {
   const Visibility& vis = pb.engine.visibility();
   const double mpu = pb.scene.meters_per_unit;
   for (const meshing::PointLight& light : pb.scene.lights) {
-    if (!(light.power_W > 0)) continue;
-    const Rgb phi = light.color * light.power_W;  // W per channel
+    if (!(light.power_W > 0) && !light.distribution) continue;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t j = r.begin(); j != r.end(); ++j) {
         const meshing::Element& e = pb.h.elements[j];
@@ -84,14 +83,14 @@ void prepare(Problem& pb) {
         if (!(dist > 0)) continue;
         const double cos_theta = dot(e.normal, d) / dist;
         if (!(cos_theta > 0)) continue;
-        const double spot = meshing::spot_attenuation(light, d / -dist);
-        if (!(spot > 0)) continue;
+        const Rgb I = meshing::light_intensity(light, d / -dist);  // W/sr per channel
+        if (!(I.sum() > 0)) continue;
         // From the element's plane: its own polygon (and coplanar ones) cannot shadow.
         const SurfacePlane plane{e.centroid, e.normal};
         if (vis.count_visible_between(&e.centroid, &light.position, 1, &plane, nullptr) == 0)
           continue;
         const double r_m = dist * mpu;  // the one place where lengths carry a unit
-        pb.direct[j] += phi * (spot * cos_theta / (4 * M_PI * r_m * r_m));
+        pb.direct[j] += I * (cos_theta / (r_m * r_m));
       }
     });
   }

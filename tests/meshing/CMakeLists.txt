@@ -6,6 +6,7 @@ rad_test(test_meshing
     polygon_triangulation_test.cpp
     mesh_formats_test.cpp
     reader_fuzz_test.cpp
+    luminaire_test.cpp
     merge_coplanar_test.cpp
   LIBS rad::meshing)
 # White-box access to the readers' shared helpers (mesh_common.h).

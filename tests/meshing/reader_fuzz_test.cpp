@@ -13,6 +13,7 @@
 
 #include "gltf_test_util.h"
 #include "meshing_test_util.h"
+#include "rad/meshing/luminaire.h"
 #include "rad/meshing/mesh_formats.h"
 #include "rad/meshing/probe_points.h"
 #include "rad/meshing/scene.h"
@@ -104,7 +105,28 @@ std::vector<Reader> readers() {
       "endfacet\nendsolid s\n";
   const std::vector<std::vector<float>> tris = {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, 1, 1, 0, 0, 1, 0}};
 
+  const std::string ies =
+      "IESNA:LM-63-2002\n[TEST] fuzz\n[LUMINAIRE] seed\nTILT=NONE\n1 1000 2.0 3 3 1 2 0.1 0.1 0\n"
+      "0.9 1.0 20\n0 45 90\n0 90 180\n100 80 20\n50 40 10\n30 20 0\n";
+  const std::string ies_full =
+      "IESNA:LM-63-1995\nTILT=NONE\n1 -1 1 2 4 1 2 0 0 0\n1 1 0\n0 90\n0, 90, 180, 270\n100 0\n200 0\n300 0\n400 0\n";
+  auto ldt_text = [](int isym, int rows) {
+    std::string t = "fuzz\n1\n" + std::to_string(isym) + "\n4\n90\n3\n45\nr\nseed\nL\nf.ldt\nd\n";
+    for (int k = 0; k < 9; ++k) t += "10\n";
+    t += "100\n75\n1.0\n0\n1\n1\nLED\n2000\n4000K\n80\n20\n";
+    for (int k = 0; k < 10; ++k) t += "0.5\n";
+    t += "0\n90\n180\n270\n0\n45\n90\n";
+    for (int k = 0; k < rows * 3; ++k) t += std::to_string(100 - 5 * k) + "\n";
+    return t;
+  };
+  const std::string lum_toml = "[[mesh]]\nfile = \"box.obj\"\n[[luminaire]]\nfile = \"l.ies\"\n"
+                               "position = [0.5, 2, 0.5]\naim = [0, -1, 0.2]\nrotate_deg = 30\n"
+                               "tilt_deg = 10\nmultiplier = 2\ncolor = [1, 0.9, 0.8]\n"
+                               "[[light]]\nposition = [0, 1, 0]\nlumens = 500\n"
+                               "[[light]]\nposition = [0, 1, 0]\ncandela = 50\nspot_direction = [0, -1, 0]\n"
+                               "spot_outer_deg = 30\n";
   auto scene_loader = [](const fs::path& p) { validate_scene(load_scene(p)); };
+  auto luminaire_loader = [](const fs::path& p) { check_distribution(read_luminaire(p)); };
   auto ply = mesh_loader([](const fs::path& p, Scene& s) { load_ply(p, s, nullptr, grey(), ""); });
   auto stl = mesh_loader([](const fs::path& p, Scene& s) { load_stl(p, s, nullptr, grey(), ""); });
   return {
@@ -120,6 +142,11 @@ std::vector<Reader> readers() {
       {"PLY binary", "m.ply", {binary_ply(false), binary_ply(true)}, {}, ply, true},
       {"STL ascii", "m.stl", {ascii_stl}, {}, stl},
       {"STL binary", "m.stl", {test::binary_stl(tris), test::binary_stl(tris, "solid in a binary header")}, {}, stl, true},
+      {"IES", "l.ies", {ies, ies_full}, {}, luminaire_loader},
+      {"EULUMDAT", "l.ldt", {ldt_text(4, 2), ldt_text(3, 3), ldt_text(0, 4)}, {}, luminaire_loader},
+      {"TOML luminaire", "s.toml", {lum_toml}, {{"box.obj", box}, {"l.ies", ies}}, scene_loader},
+      {"IES in a scene", "l.ies", {ies}, {{"box.obj", box}, {"s.toml", lum_toml}},
+       [](const fs::path& p) { validate_scene(load_scene(p.parent_path() / "s.toml")); }},
       {"probe CSV", "p.csv", {"x,y,z,nx,ny,nz\n0,0,0,0,1,0\n# c\n\n 1 , 2 , 3 , 0 , 0 , -1\n"}, {},
        [](const fs::path& p) { read_probe_points(p); }},
   };

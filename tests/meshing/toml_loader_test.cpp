@@ -240,7 +240,7 @@ TEST_F(MeshingTomlErrors, MissingRequiredKeys) {
   const fs::path p = scene("[[mesh]]\nscale = 2\n");
   expect_input_error([&] { load_scene(p); }, p, 1, "[[mesh]] needs 'file'");
   const fs::path q = with_mesh("[[light]]\nposition = [0, 0, 0]\n");
-  expect_input_error([&] { load_scene(q); }, q, 3, "[[light]] needs 'power_W'");
+  expect_input_error([&] { load_scene(q); }, q, 3, "[[light]] needs exactly one of 'power_W', 'lumens' or 'candela'");
   const fs::path r = scene("unit = \"m\"\n");
   expect_input_error([&] { load_scene(r); }, r, 0, "no [[mesh]]");
 }

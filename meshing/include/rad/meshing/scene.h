@@ -2,10 +2,12 @@
 // The scene as read from disk: input polygons grouped into named surfaces, their
 // materials, point lights, cameras, the length unit and the settings the file asks for.
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "rad/meshing/luminaire.h"
 #include "rad/meshing/vec3.h"
 
 namespace rad::meshing {
@@ -33,7 +35,7 @@ struct Surface {
   std::string name;
 };
 
-/// An isotropic point light. The radiant power of channel c is `power_W * color[c]`:
+/// A point light: isotropic, a spot, or a luminaire with an intensity distribution. The radiant power of channel c is `power_W * color[c]`:
 /// a white light (1,1,1) with power_W = 100 carries 100 W in each of the three channels
 /// (the same convention as E and B, which are per-channel too).
 struct PointLight {
@@ -48,7 +50,32 @@ struct PointLight {
   Vec3 spot_direction{0, 0, -1};  ///< unit
   double spot_inner_rad = 0;
   double spot_outer_rad = 3.14159265358979323846;
+  /// A luminaire (IES/LDT, `[[luminaire]]`): when set, the intensity towards w is
+  /// I_cd(C, gamma) x distribution_multiplier / 683 x color / Y(color) W/sr per channel
+  /// (luminous intensity I_cd x multiplier; docs/conventions.md, "Luminaires"), gamma and C
+  /// taken in the frame (nadir, c0): gamma = angle between w and `nadir`, C from `c0`
+  /// counter-clockwise seen from above (looking along nadir): C90 = cross(c0, nadir), the
+  /// luminaire's +Y when nadir is its -Z and c0 its +X. The spot cone is then unused, and power_W is the
+  /// distribution's radiant power, Phi_lm / (683 Y(color)), so power_W x color stays the
+  /// power per channel.
+  std::shared_ptr<const IntensityDistribution> distribution;
+  double distribution_multiplier = 1;
+  Vec3 nadir{0, 0, -1};  ///< unit: the luminaire's gamma = 0 axis, in scene coordinates
+  Vec3 c0{1, 0, 0};      ///< unit, orthogonal to nadir: the luminaire's C = 0 direction
 };
+
+/// Radiant intensity (W/sr per channel) of the light towards the unit direction
+/// `to_point` (from the light to the lit point): power_W x color / (4 pi) x
+/// spot_attenuation for isotropic lights and spots; the distribution's, rotated into the
+/// scene by (nadir, c0), for a luminaire. The solver's direct term and the reference's
+/// next-event estimation both call this.
+Rgb light_intensity(const PointLight& light, const Vec3& to_point);
+
+/// The luminaire angles of `to_point` (unit, scene coordinates) in the light's frame:
+/// gamma = acos(dot(w, nadir)) and C = atan2(dot(w, cross(c0, nadir)), dot(w, c0)), degrees,
+/// C in [0, 360).
+void luminaire_angles(const PointLight& light, const Vec3& to_point, double& c_deg,
+                      double& gamma_deg);
 
 /// The factor in [0, 1] the light's intensity is multiplied by towards the unit direction
 /// `to_point` (from the light to the lit point): 1 for an isotropic light; for a spot
@@ -118,7 +145,8 @@ void load_obj(const std::filesystem::path& path, Scene& scene, const double tran
 /// Checks the scene as the solver needs it: finite coordinates, rho in [0,1),
 /// emission >= 0 and finite, at least one polygon of at least 3 vertices, material and
 /// surface indices in range, light positions finite, powers and colours finite and
-/// >= 0. Throws InputError (the polygon's file:line where it has one).
+/// >= 0, luminaires' distributions finite and >= 0 with a unit, orthogonal frame and a
+/// colour of Y > 0. Throws InputError (the polygon's file:line where it has one).
 void validate_scene(const Scene& scene);
 
 }  // namespace rad::meshing
