@@ -22,13 +22,14 @@ constexpr double kPi = 3.14159265358979323846;
 const Rgb kColor{1, 0.5, 0.25};
 const double kY = 0.2126 * 1 + 0.7152 * 0.5 + 0.0722 * 0.25;  // CIE Y of kColor (Rec.709)
 
-// The table (cd), gamma 0/45/90/180 by C plane; C270 mirrors C90, 360 repeats 0.
+// The table (cd), gamma 0/45/90/180 by C plane (no symmetry: C90 and C270 differ, so a
+// mirrored frame fails); 360 repeats 0.
 std::shared_ptr<const rad::meshing::IntensityDistribution> table() {
   auto d = std::make_shared<rad::meshing::IntensityDistribution>();
   d->file = "hand";
   d->c_deg = {0, 90, 180, 270, 360};
   d->gamma_deg = {0, 45, 90, 180};
-  d->candela = {{1000, 800, 100, 0}, {1000, 600, 50, 0}, {1000, 400, 20, 0}, {1000, 600, 50, 0},
+  d->candela = {{1000, 800, 100, 0}, {1000, 600, 50, 0}, {1000, 400, 20, 0}, {1000, 700, 70, 0},
                 {1000, 800, 100, 0}};
   return d;
 }
@@ -110,11 +111,11 @@ std::vector<Expect> straight_down_expectations() {
       {1.125, 0.125, hand(800, r2, 2)},         // gamma 45 in C0 (+x)
       {0.125, 1.125, hand(600, r2, 2)},         // C90 = cross(c0, nadir) = +y
       {-0.875, 0.125, hand(400, r2, 2)},        // C180
-      {0.125, -0.875, hand(600, r2, 2)},        // C270
+      {0.125, -0.875, hand(700, r2, 2)},        // C270
       // C45 at gamma 54.7: halfway between C0 (800 -> 100) and C90 (600 -> 50).
       {1.125, 1.125, hand(0.5 * ((800 + kT11 * (100 - 800)) + (600 + kT11 * (50 - 600))), r3, 3)},
-      // C225: halfway between C180 (400 -> 20) and C270 (600 -> 50).
-      {-0.875, -0.875, hand(0.5 * ((400 + kT11 * (20 - 400)) + (600 + kT11 * (50 - 600))), r3, 3)},
+      // C225: halfway between C180 (400 -> 20) and C270 (700 -> 70).
+      {-0.875, -0.875, hand(0.5 * ((400 + kT11 * (20 - 400)) + (700 + kT11 * (70 - 700))), r3, 3)},
   };
 }
 
@@ -141,7 +142,7 @@ TEST(Luminaire, RotatedLightGivesTheRotatedPattern) {
   check(s, sol, {{0.125, 1.125, hand(800, r2, 2)},    // +y is now C0
                  {-0.875, 0.125, hand(600, r2, 2)},   // -x: C90
                  {0.125, -0.875, hand(400, r2, 2)},   // -y: C180
-                 {1.125, 0.125, hand(600, r2, 2)}});  // +x: C270
+                 {1.125, 0.125, hand(700, r2, 2)}});  // +x: C270
   // And element by element: the rotated solution at R p is the original's at p
   // (R = +90 degrees about the light's vertical through (0.125, 0.125)).
   LumScene o({0, 0, -1}, {1, 0, 0});
