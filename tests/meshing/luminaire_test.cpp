@@ -392,6 +392,21 @@ TEST_F(LuminaireScene, LightsInLumensAndCandela) {
   expect_input_error([&] { load_scene(black); }, black, 5, "'lumens' needs a 'color' of luminance Y > 0");
 }
 
+TEST(LuminaireScenes, IesRoomLoadsItsThreeLuminaires) {
+  const Scene s = load_scene(fs::path(RAD_SOURCE_DIR) / "data" / "ies_room" / "ies_room.toml");
+  ASSERT_EQ(s.lights.size(), 3u);
+  for (const PointLight& l : s.lights) ASSERT_TRUE(l.distribution);
+  EXPECT_EQ(s.lights[0].distribution->format, "IES LM-63-2002");
+  EXPECT_EQ(s.lights[2].distribution->format, "EULUMDAT");
+  // Two 1500 lm downlights (white: 1500 / 683 W per channel each).
+  EXPECT_NEAR(s.lights[0].power_W * 683, distribution_lumens(*s.lights[0].distribution), 1e-9);
+  // The LDT one spun 60 degrees: C0 = cos 60 (+x) + sin 60 C90, C90 = -z for the default aim.
+  EXPECT_NEAR(length(s.lights[2].c0 - Vec3{0.5, 0, -std::sqrt(0.75)}), 0, 1e-12);
+  // Its peak (C30) is then towards -z, the back wall: brighter than towards +z.
+  const double s2 = std::sqrt(0.5);
+  EXPECT_GT(light_intensity(s.lights[2], {0, -s2, -s2}).g, 2 * light_intensity(s.lights[2], {0, -s2, s2}).g);
+}
+
 TEST(LuminaireValidation, DistributionsMustBeFiniteAndNonNegative) {
   Scene s;
   s.source = "hand";

@@ -196,3 +196,34 @@ TEST(Luminaire, ReferenceTracerDirectTermAgainstHandValues) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Luminaire, DirectTermOverAClosedBoxAddsUpToTheDistributionsFlux) {
+  // A black 2 m box (rho 0: H is the direct term alone), 40 x 40 elements a face, the
+  // luminaire off-centre. Every ray from the light lands on a wall, so sum(H_j A_j) is the
+  // light's radiant flux per channel, distribution_lumens / 683 x color / Y -- the table's
+  // closed-form integral against the solver's centroid-rule sum over 9600 elements.
+  rad::test::HandScene hs = rad::test::make_box(2.0, 40, 4, Rgb{0, 0, 0}, Rgb{0, 0, 0});
+  rad::meshing::PointLight l;
+  l.position = {0.9, 1.2, 1.3};
+  l.color = kColor;
+  l.distribution = table();
+  l.power_W = 1;
+  hs.scene.lights.push_back(l);
+  const Solution sol = solve(hs.scene, hs.hierarchy, settings());
+  Rgb sum{};
+  for (size_t j = 0; j < sol.irradiance.size(); ++j) sum += sol.irradiance[j] * hs.hierarchy.elements[j].area;
+  const double phi_lm = rad::meshing::distribution_lumens(*l.distribution);
+  for (int c = 0; c < 3; ++c) {
+    const double want = phi_lm / 683 * kColor[c] / kY;
+    // The midpoint rule over 5 cm elements at >= 0.7 m from the light: its error is
+    // O((h / d)^2) ~ 0.5% of the integrand's relative curvature, well below 0.1% summed
+    // over the walls (measured 3e-4, with the table's kinks at 45 and 90 degrees); 0.2%.
+    EXPECT_NEAR(sum[c], want, 2e-3 * want) << c;
+  }
+  std::printf("closed box: sum H A = %.6f W (g), distribution %.6f W (g)\n", sum.g,
+              phi_lm / 683 * kColor.g / kY);
+}
+
+}  // namespace

@@ -35,8 +35,9 @@ struct Surface {
   std::string name;
 };
 
-/// A point light: isotropic, a spot, or a luminaire with an intensity distribution. The radiant power of channel c is `power_W * color[c]`:
-/// a white light (1,1,1) with power_W = 100 carries 100 W in each of the three channels
+/// A point light: isotropic, a spot, or a luminaire with an intensity distribution
+/// (light_intensity gives each one's W/sr). The radiant power of channel c is
+/// `power_W * color[c]`: a white light (1,1,1) with power_W = 100 carries 100 W in each of the three channels
 /// (the same convention as E and B, which are per-channel too).
 struct PointLight {
   Vec3 position;  ///< scene units
@@ -55,9 +56,10 @@ struct PointLight {
   /// (luminous intensity I_cd x multiplier; docs/conventions.md, "Luminaires"), gamma and C
   /// taken in the frame (nadir, c0): gamma = angle between w and `nadir`, C from `c0`
   /// counter-clockwise seen from above (looking along nadir): C90 = cross(c0, nadir), the
-  /// luminaire's +Y when nadir is its -Z and c0 its +X. The spot cone is then unused, and power_W is the
-  /// distribution's radiant power, Phi_lm / (683 Y(color)), so power_W x color stays the
-  /// power per channel.
+  /// luminaire's +Y when nadir is its -Z and c0 its +X. The spot cone is then unused;
+  /// power_W is the distribution's radiant power, distribution_lumens x multiplier /
+  /// (683 Y(color)) as the TOML reader sets it, so power_W x color stays the power per
+  /// channel (for reports: the direct term takes the table itself).
   std::shared_ptr<const IntensityDistribution> distribution;
   double distribution_multiplier = 1;
   Vec3 nadir{0, 0, -1};  ///< unit: the luminaire's gamma = 0 axis, in scene coordinates
