@@ -117,7 +117,9 @@ class IesReader {
     }
     const std::string_view first = lines.empty() ? "" : detail::trim_blanks(lines[0].first);
     bool keywords = true;
-    if (first.substr(0, 16) == "IESNA:LM-63-2002") {
+    if (first.substr(0, 14) == "IES:LM-63-2019") {
+      d.format = "IES LM-63-2019";  // the 2002 layout with more keywords
+    } else if (first.substr(0, 16) == "IESNA:LM-63-2002") {
       d.format = "IES LM-63-2002";
     } else if (first.substr(0, 16) == "IESNA:LM-63-1995") {
       d.format = "IES LM-63-1995";
@@ -190,7 +192,8 @@ class IesReader {
     // 1995 and earlier: the ballast-lamp photometric factor; 2002: "future use" (1).
     const double blpf = positive("the ballast-lamp photometric factor (future use in 2002)");
     number("the input watts");
-    const double scale = multiplier * ballast * (d.format == "IES LM-63-2002" ? 1.0 : blpf);
+    const bool future_use = d.format == "IES LM-63-2002" || d.format == "IES LM-63-2019";
+    const double scale = multiplier * ballast * (future_use ? 1.0 : blpf);
     d.lamp_lumens = lumens_per_lamp > 0 ? lamps * lumens_per_lamp : 0;
 
     d.gamma_deg = angles(nv, "vertical");

@@ -64,6 +64,13 @@ TEST(Ies, BallastLampFactorCountsBefore2002Only) {
   // LM-63-1995's second number on the ballast line multiplies; 2002 calls it future use.
   EXPECT_DOUBLE_EQ(intensity_cd(parse_ies(ies_bilateral("IESNA:LM-63-1995", "0.5"), "a.ies"), 0, 0), 100 * 1.8 * 0.5);
   EXPECT_DOUBLE_EQ(intensity_cd(parse_ies(ies_bilateral("IESNA:LM-63-2002", "0.5"), "b.ies"), 0, 0), 100 * 1.8);
+  const IntensityDistribution d2019 = parse_ies(ies_bilateral("IES:LM-63-2019", "0.5"), "c.ies");
+  EXPECT_EQ(d2019.format, "IES LM-63-2019");
+  EXPECT_DOUBLE_EQ(intensity_cd(d2019, 0, 0), 100 * 1.8);
+  // 1986: no format line, free text before TILT=; the factor multiplies.
+  const std::string old = ies_bilateral("any old header text", "0.5");
+  EXPECT_EQ(parse_ies(old, "d.ies").format, "IES LM-63-1986");
+  EXPECT_DOUBLE_EQ(intensity_cd(parse_ies(old, "d.ies"), 0, 0), 100 * 1.8 * 0.5);
 }
 
 TEST(Ies, QuadrantAndFullSymmetry) {

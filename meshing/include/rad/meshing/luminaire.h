@@ -26,7 +26,7 @@ struct IntensityDistribution {
   double lamp_lumens = 0;
   /// EULUMDAT's LORL / 100 (the luminaire's flux over its lamps'); 0 where the file gives none.
   double light_output_ratio = 0;
-  std::string format;  ///< "IES LM-63-2002", "IES LM-63-1995", "IES LM-63-1991" or "EULUMDAT"
+  std::string format;  ///< "IES LM-63-2019", "-2002", "-1995", "-1991", "-1986" or "EULUMDAT"
   std::string name;    ///< [LUMINAIRE] / [TEST] keyword, or the EULUMDAT luminaire name
   std::string file;    ///< where it was read from, for messages
 };
