@@ -227,3 +227,42 @@ TEST(Luminaire, DirectTermOverAClosedBoxAddsUpToTheDistributionsFlux) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Luminaire, ReferenceInAClosedGreyBoxBalancesTheDistributionsFlux) {
+  // A closed box of uniform rho = 0.5 around the luminaire: all flux Phi lands on the
+  // walls and every bounce returns rho of it, so the total arriving is Phi / (1 - rho)
+  // and the reflected power sum_s (rho H)_s A_s = rho Phi / (1 - rho) = Phi: a closed form
+  // for the reference's inter-reflected light from a luminaire.
+  rad::test::HandScene hs = rad::test::make_box(2.0, 2, 1, Rgb{0.5, 0.5, 0.5}, Rgb{0, 0, 0});
+  rad::meshing::PointLight l;
+  l.position = {0.9, 1.2, 1.3};
+  l.color = kColor;
+  l.distribution = table();
+  l.power_W = 1;
+  hs.scene.lights.push_back(l);
+  const ReferenceTracer tracer(hs.scene, hs.hierarchy);
+  ReferenceStop stop;
+  stop.samples = 20000;
+  ReferenceSettings rs;
+  rs.seed = 11;
+  rs.threads = 2;
+  const auto surfaces = tracer.surfaces(stop, rs);
+  ASSERT_EQ(surfaces.size(), 6u);
+  const double phi_lm = rad::meshing::distribution_lumens(*l.distribution);
+  for (int c = 0; c < 3; ++c) {
+    double sum = 0, var = 0;
+    for (const SurfaceReference& s : surfaces) {
+      sum += s.reflected.mean[c] * s.area_m2;
+      var += std::pow(s.reflected.se[c] * s.area_m2, 2);  // surfaces sampled independently
+    }
+    const double want = phi_lm / 683 * kColor[c] / kY;
+    // Unbiased estimate: within 4 standard errors (a false failure ~ 1 in 16000).
+    EXPECT_NEAR(sum, want, 4 * std::sqrt(var)) << c;
+    EXPECT_LT(std::sqrt(var), 0.02 * want);  // and the test is sharp: se below 2%
+    if (c == 1) std::printf("grey box: reference sum rho H A = %.5f +- %.5f W (g), Phi = %.5f W (g)\n", sum, std::sqrt(var), want);
+  }
+}
+
+}  // namespace
