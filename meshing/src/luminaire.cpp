@@ -129,20 +129,25 @@ class IesReader {
       d.format = "IES LM-63-1986";  // no format line: free text up to TILT=
       keywords = false;
     }
-    if (tilt == lines.size()) {
-      fail(static_cast<int>(lines.back().second),
-           "no TILT= line: an IES LM-63 file gives TILT=NONE (or INCLUDE) before its numbers");
-    }
+    // The last line with something on it: where a file that stops short is reported.
+    for (const auto& [l, n] : lines)
+      if (!detail::trim_blanks(l).empty()) last_line_ = n;
+    const bool no_tilt = tilt == lines.size();
     for (size_t i = 1; i < tilt && keywords; ++i) {
       const std::string_view l = detail::trim_blanks(lines[i].first);
       if (l.empty()) continue;
       if (l.front() != '[' || l.find(']') == std::string_view::npos) {
-        fail(lines[i].second, "expected a [KEYWORD] line or TILT=, got '" +
+        fail(lines[i].second, std::string(no_tilt ? "no TILT= line before the numbers: " : "") +
+                                  "expected a [KEYWORD] line or TILT=, got '" +
                                   std::string(l.substr(0, 40)) + "'");
       }
       const std::string_view key = l.substr(0, l.find(']') + 1);
       if ((key == "[LUMINAIRE]" || (key == "[TEST]" && d.name.empty())))
         d.name = std::string(detail::trim_blanks(l.substr(key.size())));
+    }
+    if (no_tilt) {
+      fail(std::max(last_line_, 1),
+           "no TILT= line: an IES LM-63 file gives TILT=NONE (or INCLUDE) before its numbers");
     }
     const std::string_view tl = detail::trim_blanks(lines[tilt].first);
     const std::string_view tv = detail::trim_blanks(tl.substr(5));
@@ -164,7 +169,6 @@ class IesReader {
         }
       }
     }
-    last_line_ = lines.back().second;
     tilt_line_ = lines[tilt].second;
 
     const long long lamps = integer("the number of lamps", 1, kMaxAngles);

@@ -223,11 +223,12 @@ void expect_ies_error(const std::string& text, int line, const std::string& part
 TEST(Ies, MalformedFilesNameTheLine) {
   const std::string head = "IESNA:LM-63-2002\n[TEST] x\nTILT=NONE\n";
   // 1 missing TILT
-  expect_ies_error("IESNA:LM-63-2002\n[TEST] x\n1 1000 1 3 1 1 2 0 0 0\n", 4, "no TILT= line");
+  expect_ies_error("IESNA:LM-63-2002\n[TEST] x\n1 1000 1 3 1 1 2 0 0 0\n", 3, "no TILT= line before the numbers");
+  expect_ies_error("free text of a 1986 file\nmore text\n", 2, "no TILT= line");
   // 2 TILT=INCLUDE refused
   expect_ies_error("IESNA:LM-63-2002\n[TEST] x\nTILT=INCLUDE\n1\n", 3, "TILT=INCLUDE is not supported");
   // 3 truncated: the candela values run out
-  expect_ies_error(head + "1 1000 1 3 1 1 2 0 0 0\n1 1 0\n0 45 90\n0\n100 50\n", 9, "the file ends before a candela value");
+  expect_ies_error(head + "1 1000 1 3 1 1 2 0 0 0\n1 1 0\n0 45 90\n0\n100 50\n\n", 8, "the file ends before a candela value");
   // 4 negative count
   expect_ies_error(head + "1 1000 1 -3 1 1 2 0 0 0\n", 4, "the number of vertical angles must be between 2");
   // 5 not a number
