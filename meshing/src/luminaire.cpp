@@ -95,18 +95,7 @@ class IesReader {
     IntensityDistribution d;
     d.file = file_;
     // Lines up to TILT=: the format line, then [KEYWORD] lines.
-    std::vector<std::pair<std::string_view, int>> lines;
-    {
-      size_t start = 0;
-      int line = 1;
-      while (start <= text_.size()) {
-        size_t end = text_.find('\n', start);
-        if (end == std::string::npos) end = text_.size();
-        lines.push_back({std::string_view(text_).substr(start, end - start), line});
-        ++line;
-        start = end + 1;
-      }
-    }
+    const std::vector<std::pair<std::string_view, int>> lines = split_lines(text_);
     size_t tilt = lines.size();
     for (size_t i = 0; i < lines.size(); ++i) {
       const std::string_view l = detail::trim_blanks(lines[i].first);
@@ -151,25 +140,27 @@ class IesReader {
     }
     const std::string_view tl = detail::trim_blanks(lines[tilt].first);
     const std::string_view tv = detail::trim_blanks(tl.substr(5));
-    if (tv != "NONE") {
-      fail(lines[tilt].second,
-           "TILT=" + std::string(tv) +
-               " is not supported (lamp output varying with the luminaire's tilt): only "
-               "TILT=NONE; convert the file or give the tilt factors as 'multiplier'");
-    }
-    for (size_t i = tilt + 1; i < lines.size(); ++i) {
-      for (std::string_view t : detail::split_blanks(lines[i].first)) {
-        // Commas separate numbers in some files, as blanks do.
-        size_t s = 0;
-        while (s <= t.size()) {
-          size_t e = t.find(',', s);
-          if (e == std::string_view::npos) e = t.size();
-          if (e > s) tokens_.push_back({t.substr(s, e - s), lines[i].second});
-          s = e + 1;
-        }
+    tokenize(lines, tilt + 1);
+    tilt_line_ = lines[tilt].second;
+    if (tv == "INCLUDE") {
+      read_tilt(d);
+    } else if (tv != "NONE") {
+      // TILT=<file>: the same tilt block in a file of its own, beside this one.
+      if (tv.empty()) fail(tilt_line_, "TILT= needs NONE, INCLUDE or a file name");
+      const std::filesystem::path tilt_path = std::filesystem::path(file_).parent_path() / std::string(tv);
+      const std::string tilt_file = tilt_path.string();
+      const std::string tilt_text = detail::read_text_file(tilt_path, file_, tilt_line_, "tilt file");
+      IesReader sub(tilt_text, tilt_file);
+      std::vector<std::pair<std::string_view, int>> tilt_lines = split_lines(tilt_text);
+      for (const auto& [l, n] : tilt_lines)
+        if (!detail::trim_blanks(l).empty()) sub.last_line_ = n;
+      sub.tokenize(tilt_lines, 0);
+      sub.read_tilt(d);
+      if (sub.next_ < sub.tokens_.size()) {
+        sub.fail(sub.tokens_[sub.next_].line, "unexpected '" + std::string(sub.tokens_[sub.next_].text.substr(0, 40)) +
+                                                  "' after the tilt factors");
       }
     }
-    tilt_line_ = lines[tilt].second;
 
     const long long lamps = integer("the number of lamps", 1, kMaxAngles);
     const Token& lumens_token = peek();
@@ -253,6 +244,63 @@ class IesReader {
  private:
   [[noreturn]] void fail(int line, const std::string& message) const {
     throw InputError(file_, line, message);
+  }
+
+  static std::vector<std::pair<std::string_view, int>> split_lines(const std::string& text) {
+    std::vector<std::pair<std::string_view, int>> lines;
+    size_t start = 0;
+    int line = 1;
+    while (start <= text.size()) {
+      size_t end = text.find('\n', start);
+      if (end == std::string::npos) end = text.size();
+      lines.push_back({std::string_view(text).substr(start, end - start), line});
+      ++line;
+      start = end + 1;
+    }
+    return lines;
+  }
+
+  void tokenize(const std::vector<std::pair<std::string_view, int>>& lines, size_t from) {
+    for (size_t i = from; i < lines.size(); ++i) {
+      for (std::string_view t : detail::split_blanks(lines[i].first)) {
+        // Commas separate numbers in some files, as blanks do.
+        size_t s = 0;
+        while (s <= t.size()) {
+          size_t e = t.find(',', s);
+          if (e == std::string_view::npos) e = t.size();
+          if (e > s) tokens_.push_back({t.substr(s, e - s), lines[i].second});
+          s = e + 1;
+        }
+      }
+    }
+  }
+
+  /// The tilt block: lamp-to-luminaire geometry (1..3), the number of pairs, the tilt
+  /// angles (increasing, within [0, 180]) and their multiplying factors (finite, >= 0).
+  void read_tilt(IntensityDistribution& d) {
+    d.tilt_geometry = static_cast<int>(integer("the lamp-to-luminaire geometry", 1, 3));
+    const long long n = integer("the number of tilt angles", 1, kMaxAngles);
+    if (static_cast<long long>(tokens_.size() - next_) < 2 * n) {
+      fail(last_line_, "the file ends inside the tilt block (" + std::to_string(n) +
+                           " angles and factors expected, " + std::to_string(tokens_.size() - next_) +
+                           " numbers left)");
+    }
+    d.tilt_angles_deg.assign(static_cast<size_t>(n), 0.0);
+    d.tilt_factors.assign(static_cast<size_t>(n), 0.0);
+    for (size_t i = 0; i < d.tilt_angles_deg.size(); ++i) {
+      const int line = peek().line;
+      const double a = d.tilt_angles_deg[i] = number("a tilt angle");
+      if (a < 0 || a > 180) fail(line, "tilt angle " + format_number(a) + " is outside [0, 180]");
+      if (i > 0 && !(a > d.tilt_angles_deg[i - 1])) {
+        fail(line, "tilt angles must increase: " + format_number(a) + " follows " +
+                       format_number(d.tilt_angles_deg[i - 1]));
+      }
+    }
+    for (double& f : d.tilt_factors) {
+      const int line = peek().line;
+      f = number("a tilt multiplying factor");
+      if (f < 0) fail(line, "tilt multiplying factor " + format_number(f) + " is negative");
+    }
   }
 
   const Token& peek() {
@@ -589,6 +637,17 @@ double distribution_lumens(const IntensityDistribution& d) {
   return flux;
 }
 
+double tilt_factor(const IntensityDistribution& d, double tilt_deg) {
+  const std::vector<double>& a = d.tilt_angles_deg;
+  const std::vector<double>& f = d.tilt_factors;
+  if (a.empty() || f.size() != a.size()) return 1;
+  if (!(tilt_deg > a.front())) return f.front();
+  if (!(tilt_deg < a.back())) return f.back();
+  const size_t i = static_cast<size_t>(std::upper_bound(a.begin(), a.end(), tilt_deg) - a.begin()) - 1;
+  const double t = (tilt_deg - a[i]) / (a[i + 1] - a[i]);
+  return f[i] + t * (f[i + 1] - f[i]);
+}
+
 void check_distribution(const IntensityDistribution& d) {
   const std::string& f = d.file;
   auto fail = [&](const std::string& m) { throw InputError(f, 0, "intensity distribution: " + m); };
@@ -601,6 +660,12 @@ void check_distribution(const IntensityDistribution& d) {
   for (size_t j = 0; j < d.gamma_deg.size(); ++j) {
     if (!(d.gamma_deg[j] >= 0 && d.gamma_deg[j] <= 180)) fail("gamma angles must lie in [0, 180]");
     if (j > 0 && !(d.gamma_deg[j] > d.gamma_deg[j - 1])) fail("gamma angles must increase");
+  }
+  if (d.tilt_angles_deg.size() != d.tilt_factors.size()) fail("one tilt factor per tilt angle is needed");
+  for (size_t i = 0; i < d.tilt_factors.size(); ++i) {
+    if (!(d.tilt_factors[i] >= 0 && std::isfinite(d.tilt_factors[i]))) fail("tilt factors must be finite and >= 0");
+    if (!(d.tilt_angles_deg[i] >= 0 && d.tilt_angles_deg[i] <= 180)) fail("tilt angles must lie in [0, 180]");
+    if (i > 0 && !(d.tilt_angles_deg[i] > d.tilt_angles_deg[i - 1])) fail("tilt angles must increase");
   }
   for (const auto& row : d.candela) {
     if (row.size() != d.gamma_deg.size()) fail("one candela value per gamma angle is needed");

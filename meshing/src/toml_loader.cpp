@@ -463,6 +463,12 @@ class TomlSceneReader {
                        message + " (in the luminaire included at " + file_ + ":" +
                            std::to_string(line_of(file_node)) + ")");
     }
+    // An IES tilt block: the lamp's output at the installed tilt (the aim's angle from
+    // straight down, -Y) scales the candela.
+    if (!light.distribution->tilt_factors.empty()) {
+      const double down = std::clamp(-light.nadir.y, -1.0, 1.0);
+      light.distribution_multiplier *= tilt_factor(*light.distribution, std::acos(down) * 180 / kPi);
+    }
     // power_W: the radiant power per unit colour, so that power_W x color is W per channel.
     light.power_W = distribution_lumens(*light.distribution) * light.distribution_multiplier /
                     (core::kLuminousEfficacy * core::luminance_weight(light.color));

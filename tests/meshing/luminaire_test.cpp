@@ -96,6 +96,30 @@ TEST(Ies, QuadrantAndFullSymmetry) {
   EXPECT_NEAR(intensity_cd(f, 315, 45), 125, 1e-12);
 }
 
+TEST(Ies, TiltIncludeAndTiltFile) {
+  // The tilt block (geometry 1, 3 pairs) then the usual numbers; the candela are unchanged.
+  const std::string body = "1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 50\n";
+  const std::string tilt = "1\n3\n0 45 90\n1.0 0.9 0.6\n";
+  const IntensityDistribution d = parse_ies("IESNA:LM-63-2002\nTILT=INCLUDE\n" + tilt + body, "t.ies");
+  EXPECT_EQ(d.tilt_geometry, 1);
+  EXPECT_EQ(intensity_cd(d, 0, 0), 100.0);
+  EXPECT_EQ(tilt_factor(d, 0), 1.0);
+  EXPECT_EQ(tilt_factor(d, 45), 0.9);
+  EXPECT_NEAR(tilt_factor(d, 60), 0.9 + (0.6 - 0.9) / 3, 1e-12);  // a third of the way to 90
+  EXPECT_EQ(tilt_factor(d, 120), 0.6);                             // the end factor beyond
+  EXPECT_EQ(tilt_factor(parse_ies(ies_bilateral(), "n.ies"), 30), 1.0);  // TILT=NONE
+  // TILT=<file>: the block from a file beside the IES file; its errors name it.
+  ScratchDir dir;
+  dir.write("lamp.tlt", tilt);
+  const fs::path ies = dir.write("f.ies", "IESNA:LM-63-2002\nTILT=lamp.tlt\n" + body);
+  EXPECT_NEAR(tilt_factor(read_ies(ies), 60), 0.8, 1e-12);
+  dir.write("bad.tlt", "1\n2\n0 90\n1 -0.5\n");
+  const fs::path bad = dir.write("g.ies", "IESNA:LM-63-2002\nTILT=bad.tlt\n" + body);
+  expect_input_error([&] { read_ies(bad); }, dir.path() / "bad.tlt", 4, "tilt multiplying factor -0.5 is negative");
+  const fs::path gone = dir.write("h.ies", "IESNA:LM-63-2002\n[TEST] x\nTILT=gone.tlt\n" + body);
+  expect_input_error([&] { read_ies(gone); }, gone, 3, "cannot open tilt file");
+}
+
 TEST(Ies, ConstantSphereHasClosedFormFlux) {
   // I = 100 cd everywhere: Phi = 4 pi x 100 lm.
   const std::string s = "IESNA:LM-63-2002\nTILT=NONE\n1 1000 1 3 1 1 2 0 0 0\n1 1 0\n0 90 180\n0\n100 100 100\n";
@@ -225,8 +249,11 @@ TEST(Ies, MalformedFilesNameTheLine) {
   // 1 missing TILT
   expect_ies_error("IESNA:LM-63-2002\n[TEST] x\n1 1000 1 3 1 1 2 0 0 0\n", 3, "no TILT= line before the numbers");
   expect_ies_error("free text of a 1986 file\nmore text\n", 2, "no TILT= line");
-  // 2 TILT=INCLUDE refused
-  expect_ies_error("IESNA:LM-63-2002\n[TEST] x\nTILT=INCLUDE\n1\n", 3, "TILT=INCLUDE is not supported");
+  // 2 a bad tilt block: angles not increasing, a factor that is not a number, cut short
+  expect_ies_error("IESNA:LM-63-2002\n[TEST] x\nTILT=INCLUDE\n1\n3\n0 45 30\n1 1 1\n", 6, "tilt angles must increase: 30 follows 45");
+  expect_ies_error("IESNA:LM-63-2002\n[TEST] x\nTILT=INCLUDE\n1\n2\n0 45\n1 x\n", 7, "'x' is not a number (a tilt multiplying factor)");
+  expect_ies_error("IESNA:LM-63-2002\n[TEST] x\nTILT=INCLUDE\n1\n3\n0 45 90\n1\n", 7, "the file ends inside the tilt block");
+  expect_ies_error("IESNA:LM-63-2002\n[TEST] x\nTILT=INCLUDE\n4\n", 4, "the lamp-to-luminaire geometry must be between 1 and 3");
   // 3 truncated: the candela values run out
   expect_ies_error(head + "1 1000 1 3 1 1 2 0 0 0\n1 1 0\n0 45 90\n0\n100 50\n\n", 8, "the file ends before a candela value");
   // 4 negative count
@@ -370,6 +397,18 @@ TEST_F(LuminaireScene, ErrorsNameTheLuminaireFileAndTheScene) {
   dir.write("x.txt", "");
   const fs::path u = scene("[[luminaire]]\nfile = \"x.txt\"\nposition = [0, 1, 0]\n");
   expect_input_error([&] { load_scene(u); }, dir.path() / "x.txt", 0, "unsupported luminaire format '.txt'");
+}
+
+TEST_F(LuminaireScene, TiltFactorAtTheInstalledTilt) {
+  // Tilt factors 1 at 0, 0.6 at 90: a luminaire aimed 30 degrees off straight down gets
+  // 1 - 0.4 x 30/90 = 13/15 of its candela (and of its flux).
+  dir.write("t.ies", "IESNA:LM-63-2002\nTILT=INCLUDE\n1\n2\n0 90\n1 0.6\n"
+                     "1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 50\n");
+  const Scene s = load_scene(scene("[[luminaire]]\nfile = \"t.ies\"\nposition = [0, 1, 0]\ntilt_deg = 30\n"
+                                   "[[luminaire]]\nfile = \"t.ies\"\nposition = [0, 1, 0]\n"));
+  EXPECT_NEAR(s.lights[0].distribution_multiplier, 13.0 / 15, 1e-12);
+  EXPECT_NEAR(light_intensity(s.lights[0], s.lights[0].nadir).g, 100.0 * 13 / 15 / 683, 1e-12);
+  EXPECT_EQ(s.lights[1].distribution_multiplier, 1.0);
 }
 
 TEST_F(LuminaireScene, LightsInLumensAndCandela) {

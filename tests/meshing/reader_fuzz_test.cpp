@@ -109,7 +109,7 @@ std::vector<Reader> readers() {
       "IESNA:LM-63-2002\n[TEST] fuzz\n[LUMINAIRE] seed\nTILT=NONE\n1 1000 2.0 3 3 1 2 0.1 0.1 0\n"
       "0.9 1.0 20\n0 45 90\n0 90 180\n100 80 20\n50 40 10\n30 20 0\n";
   const std::string ies_full =
-      "IESNA:LM-63-1995\nTILT=NONE\n1 -1 1 2 4 1 2 0 0 0\n1 1 0\n0 90\n0, 90, 180, 270\n100 0\n200 0\n300 0\n400 0\n";
+      "IESNA:LM-63-1995\nTILT=INCLUDE\n1\n3\n0 45 90\n1 0.9 0.7\n1 -1 1 2 4 1 2 0 0 0\n1 1 0\n0 90\n0, 90, 180, 270\n100 0\n200 0\n300 0\n400 0\n";
   auto ldt_text = [](int isym, int rows) {
     std::string t = "fuzz\n1\n" + std::to_string(isym) + "\n4\n90\n3\n45\nr\nseed\nL\nf.ldt\nd\n";
     for (int k = 0; k < 9; ++k) t += "10\n";

@@ -26,13 +26,18 @@ struct IntensityDistribution {
   double lamp_lumens = 0;
   /// EULUMDAT's LORL / 100 (the luminaire's flux over its lamps'); 0 where the file gives none.
   double light_output_ratio = 0;
+  /// IES TILT=INCLUDE or TILT=<file>: the lamp output factor by the luminaire's tilt
+  /// from its photometric position (tilt_factor); empty for TILT=NONE and EULUMDAT.
+  int tilt_geometry = 0;  ///< IES lamp-to-luminaire geometry 1..3; 0 without a tilt block
+  std::vector<double> tilt_angles_deg;  ///< increasing, within [0, 180]
+  std::vector<double> tilt_factors;     ///< one per angle, >= 0
   std::string format;  ///< "IES LM-63-2019", "-2002", "-1995", "-1991", "-1986" or "EULUMDAT"
   std::string name;    ///< [LUMINAIRE] / [TEST] keyword, or the EULUMDAT luminaire name
   std::string file;    ///< where it was read from, for messages
 };
 
-/// Reads an IES LM-63 file (TILT=NONE only: TILT=INCLUDE or a tilt file is refused;
-/// photometric type C only). Throws InputError naming `path` and the line.
+/// Reads an IES LM-63 file (TILT=NONE, TILT=INCLUDE or TILT=<file> beside it; photometric
+/// type C only). Throws InputError naming `path` (or the tilt file) and the line.
 IntensityDistribution read_ies(const std::filesystem::path& path);
 /// The same from text in memory; `file` names it in errors.
 IntensityDistribution parse_ies(const std::string& text, const std::string& file);
@@ -52,6 +57,10 @@ double intensity_cd(const IntensityDistribution& d, double c_deg, double gamma_d
 /// The luminous flux of the distribution, lm: the integral of intensity_cd over the sphere
 /// (exact for the bilinear interpolant: each cell's integral in closed form).
 double distribution_lumens(const IntensityDistribution& d);
+
+/// The tilt block's multiplying factor at a tilt of `tilt_deg` from the photometric
+/// position: linear between the file's angles, the end factors beyond them; 1 without one.
+double tilt_factor(const IntensityDistribution& d, double tilt_deg);
 
 /// Checks the table's shape and values (sizes agree, angles increasing, C from 0 to 360,
 /// gamma within [0, 180], candela finite and >= 0); throws InputError naming d.file.
