@@ -181,7 +181,6 @@ struct ReferenceTracer::Impl {
   std::vector<double> emitter_cdf;
   struct Light {
     Vec3 position;
-    Rgb intensity;  // W/sr per channel of the isotropic light (power_W x color / 4 pi)
     meshing::PointLight source;  // its intensity towards w: meshing::light_intensity
   };
   std::vector<Light> lights;
@@ -589,7 +588,7 @@ ReferenceTracer::ReferenceTracer(const meshing::Scene& scene, const meshing::Hie
   for (const meshing::PointLight& L : scene.lights) {
     if (!is_finite(L.position) || !(L.power_W >= 0) || !std::isfinite(L.power_W))
       throw std::invalid_argument("reference: a point light needs a finite position and power >= 0");
-    I.lights.push_back({L.position, L.color * (L.power_W / (4 * kPi)), L});
+    I.lights.push_back({L.position, L});
   }
 
   // Surfaces: their triangles by area, and the material means the report carries.

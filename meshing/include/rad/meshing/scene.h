@@ -60,7 +60,7 @@ struct PointLight {
   /// power_W is the distribution's radiant power, distribution_lumens x multiplier /
   /// (683 Y(color)) as the TOML reader sets it, so power_W x color stays the power per
   /// channel (for reports: the direct term takes the table itself).
-  std::shared_ptr<const IntensityDistribution> distribution;
+  std::shared_ptr<const IntensityDistribution> distribution = nullptr;
   double distribution_multiplier = 1;
   Vec3 nadir{0, 0, -1};  ///< unit: the luminaire's gamma = 0 axis, in scene coordinates
   Vec3 c0{1, 0, 0};      ///< unit, orthogonal to nadir: the luminaire's C = 0 direction
