@@ -16,7 +16,8 @@ rad_module(io
   src/lightmap.cpp
   src/plot_svg.cpp
   src/vtk_support.cpp
-  src/false_colour.cpp)
+  src/false_colour.cpp
+  src/grid_output.cpp)
 target_link_libraries(rad_io PUBLIC rad::solver rad::meshing rad::core
   PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonMisc VTK::CommonCore ${CMAKE_DL_LIBS})
 # The lightmap atlas packer: stb_rect_pack from Debian's libstb-dev (pkg-config stb).

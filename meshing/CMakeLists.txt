@@ -9,6 +9,7 @@ rad_module(meshing
   src/contacts.cpp
   src/hierarchy.cpp
   src/probe_points.cpp
+  src/grid_loader.cpp
   src/mesh_common.cpp
   src/gltf_loader.cpp
   src/ply_loader.cpp

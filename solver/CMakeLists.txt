@@ -16,6 +16,7 @@ rad_module(solver
   src/system.cpp
   src/matrix_solvers.cpp
   src/summary.cpp
+  src/grid.cpp
   src/reference.cpp
   src/bake_settings.cpp)
 target_link_libraries(rad_solver PUBLIC rad::meshing PRIVATE embree TBB::tbb Eigen3::Eigen)

@@ -22,10 +22,13 @@
 #include "commands.h"
 #include "rad/core/atomic_file.h"
 #include "rad/core/format.h"
+#include "rad/core/photometry.h"
 #include "rad/io/baked_solution.h"
+#include "rad/io/grid_output.h"
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
 #include "rad/solver/bake_settings.h"
+#include "rad/solver/grid.h"
 #include "rad/solver/solve.h"
 
 namespace fs = std::filesystem;
@@ -71,11 +74,32 @@ struct BakeArgs {
 
 nlohmann::json rgb_json(const rad::meshing::Rgb& c) { return {c.r, c.g, c.b}; }
 
+// What the bake did for one calculation grid: the files and the statistics.
+struct GridReport {
+  std::string name;
+  std::string csv, png;  // png empty for a point-file grid
+  rad::solver::GridStatistics stats;
+  std::size_t ray_gathered = 0;
+};
+
+// The photometric side of the bake: the per-channel flux, in lm.
+struct Photometry {
+  double emitted_lm = 0, absorbed_lm = 0;
+};
+
+// "Emin 123.4 lx, Eavg ..., Emax ..., U0 0.61, Emin/Emax 0.42 over N points"
+std::string grid_stats_text(const rad::solver::GridStatistics& s) {
+  return "Emin " + fmt_double(s.min_lx, 5) + " lx, Eavg " + fmt_double(s.avg_lx, 5) + " lx, Emax " +
+         fmt_double(s.max_lx, 5) + " lx, U0 " + fmt_double(s.u0, 3) + ", Emin/Emax " + fmt_double(s.min_over_max, 3) +
+         " over " + std::to_string(s.points) + " points";
+}
+
 // The --json summary: the same numbers as the text one, keys named as in the .vtp's
 // report (docs/conventions.md, "Bake summary").
 std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const rad::meshing::Hierarchy& hierarchy,
                       const rad::solver::Solution& solution, const fs::path& out, double load_mesh_seconds,
-                      double write_seconds, double total_seconds, int exit_code) {
+                      double write_seconds, double total_seconds, int exit_code,
+                      const std::vector<GridReport>& grids, const Photometry& photometry) {
   const auto& r = solution.report;
   const double unshot_power = r.unshot_fraction * r.injected_power;
   nlohmann::json j;
@@ -88,6 +112,7 @@ std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const
   j["stop_reason"] = r.stop_reason;
   j["solver"] = rad::solver::to_string(r.solver);
   j["unit"] = scene.unit;
+  j["quantities"] = rad::core::to_string(scene.quantities);
   j["patch_size"] = hierarchy.options.patch_size;
   j["element_size"] = hierarchy.options.element_size;
   j["input_polygons"] = r.input_polygons;
@@ -107,11 +132,25 @@ std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const
                   {"solve", r.solve_seconds}, {"write", write_seconds}, {"total", total_seconds}};
   j["energy_W_summed_over_channels"] = {{"emitted", r.emitted_power}, {"absorbed", r.absorbed_power},
                                         {"escaped", r.escaped_power}, {"unshot", unshot_power}};
+  j["luminous_flux_lm"] = {{"emitted", photometry.emitted_lm}, {"absorbed", photometry.absorbed_lm}};
   nlohmann::json surfaces = nlohmann::json::array();
   for (const auto& s : rad::solver::summarize_surfaces(scene, hierarchy, solution))
     surfaces.push_back({{"name", s.name}, {"area_m2", s.area_m2}, {"reflectance", rgb_json(s.rho)},
-                        {"emission_W_m2", rgb_json(s.emission)}, {"radiosity_W_m2", rgb_json(s.radiosity)}});
+                        {"emission_W_m2", rgb_json(s.emission)}, {"radiosity_W_m2", rgb_json(s.radiosity)},
+                        {"irradiance_W_m2", rgb_json(s.irradiance)}, {"illuminance_lx", s.illuminance_lx},
+                        {"luminous_exitance_lm_m2", s.luminous_exitance_lm_m2},
+                        {"luminance_cd_m2", s.luminance_cd_m2}});
   j["surfaces"] = surfaces;
+  nlohmann::json gj = nlohmann::json::array();
+  for (const GridReport& g : grids) {
+    nlohmann::json e = {{"name", g.name}, {"csv", g.csv}, {"points", g.stats.points},
+                        {"Emin_lx", g.stats.min_lx}, {"Eavg_lx", g.stats.avg_lx}, {"Emax_lx", g.stats.max_lx},
+                        {"U0", g.stats.u0}, {"Emin_over_Emax", g.stats.min_over_max},
+                        {"elements_by_rays", g.ray_gathered}};
+    if (!g.png.empty()) e["png"] = g.png;
+    gj.push_back(e);
+  }
+  j["grids"] = gj;
   j["warnings"] = scene.warnings;
   return j.dump(2);
 }
@@ -124,13 +163,18 @@ void write_surfaces_csv(const fs::path& path, const std::vector<rad::solver::Sur
   rad::core::write_atomically(path, [&](const fs::path& tmp) {
     std::ofstream out(tmp);
     if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
-    out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b\n";
+    // The first eleven columns are the original ones (tests and the bench read them by
+    // name); irradiance and the photometric values follow (docs/conventions.md, "Photometry").
+    out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b,H_r,H_g,H_b,illuminance_lx,"
+           "luminous_exitance_lm_m2,luminance_cd_m2\n";
     for (const auto& r : rows) {
       // Names with commas or quotes would break the columns: quote them as RFC 4180 says.
       out << rad::app::csv_field(r.name) << ',' << fmt_g10(r.area_m2);
-      for (const auto* c : {&r.rho, &r.emission, &r.radiosity}) {
+      for (const auto* c : {&r.rho, &r.emission, &r.radiosity, &r.irradiance}) {
         out << ',' << fmt_g10(c->r) << ',' << fmt_g10(c->g) << ',' << fmt_g10(c->b);
       }
+      out << ',' << fmt_g10(r.illuminance_lx) << ',' << fmt_g10(r.luminous_exitance_lm_m2) << ','
+          << fmt_g10(r.luminance_cd_m2);
       out << '\n';
     }
     out.close();
@@ -244,6 +288,31 @@ int run_bake(const BakeArgs& a) {
       if (!h) throw std::runtime_error(hist.string() + ": write failed");
     });
   }
+  // Calculation grids and the per-channel flux, over one visibility structure.
+  std::vector<GridReport> grid_reports;
+  Photometry photometry;
+  {
+    const rad::solver::Visibility vis(hierarchy);
+    const rad::solver::ChannelFlux flux = rad::solver::channel_flux(scene, hierarchy, solution, vis);
+    photometry.emitted_lm = rad::core::photometric(flux.emitted);
+    photometry.absorbed_lm = rad::core::photometric(flux.absorbed);
+    rad::solver::GridSettings gopt;
+    gopt.threads = a.request.threads;
+    for (const rad::meshing::CalculationGrid& g : scene.grids) {
+      const rad::solver::GridResult res = rad::solver::evaluate_grid(scene, hierarchy, solution, g, vis, gopt);
+      GridReport rep;
+      rep.name = g.name;
+      rep.stats = res.statistics;
+      rep.ray_gathered = res.ray_gathered;
+      rep.csv = rad::io::grid_output_path(out, g.name, ".csv").string();
+      rad::io::write_grid_csv(rep.csv, g, res, scene.unit);
+      if (g.columns > 0 && g.rows > 0) {
+        rep.png = rad::io::grid_output_path(out, g.name, ".png").string();
+        rad::io::write_grid_png(rep.png, g, res);
+      }
+      grid_reports.push_back(rep);
+    }
+  }
   const double write_seconds = std::chrono::duration<double>(Clock::now() - t2).count();
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
 
@@ -251,8 +320,18 @@ int run_bake(const BakeArgs& a) {
   const double balance = r.emitted_power > 0
                              ? (r.emitted_power - r.absorbed_power - r.escaped_power - unshot_power) / r.emitted_power
                              : 0.0;
+  // The photometric lines: first in a photometric scene, after the energy line otherwise.
+  const bool photometric = scene.quantities == rad::core::QuantitySystem::photometric;
+  std::ostringstream photo;
+  photo << "  quantities        " << rad::core::to_string(scene.quantities)
+        << " (lm = 683 x CIE Y of the three channels' W)\n"
+        << "  luminous flux     emitted " << fmt_double(photometry.emitted_lm, 6) << " lm, absorbed "
+        << fmt_double(photometry.absorbed_lm, 6) << " lm\n";
+  for (const GridReport& g : grid_reports)
+    photo << "  grid " << g.name << std::string(g.name.size() < 13 ? 13 - g.name.size() : 1, ' ')
+          << grid_stats_text(g.stats) << "\n";
   std::ostringstream summary;
-  summary << "bake summary: " << a.scene << "\n"
+  summary << "bake summary: " << a.scene << "\n" << (photometric ? photo.str() : std::string())
             << "  input polygons    " << r.input_polygons << "\n"
             << "  patches           " << r.patches << "\n"
             << "  elements          " << r.elements << "\n"
@@ -302,16 +381,19 @@ int run_bake(const BakeArgs& a) {
             << "  residual          " << fmt_double(r.residual, 4) << " (||B - E - rho F B|| / ||B||)\n"
             << "  energy            emitted " << fmt_double(r.emitted_power, 6) << " W = absorbed "
             << fmt_double(r.absorbed_power, 6) << " + escaped " << fmt_double(r.escaped_power, 6) << " + unshot "
-            << fmt_double(unshot_power, 6) << " W (imbalance " << fmt_double(balance, 3) << ")\n"
+            << fmt_double(unshot_power, 6) << " W summed over 3 channels (imbalance " << fmt_double(balance, 3)
+            << ")\n"
+            << (photometric ? std::string() : photo.str())
             << "  wrote             " << out.string();
   if (!a.surfaces_csv.empty()) summary << ", " << a.surfaces_csv;
+  for (const GridReport& g : grid_reports) summary << ", " << g.csv << (g.png.empty() ? "" : ", " + g.png);
   summary << "\n";
   const int exit_code = r.stop_reason == "cancelled" ? rad::app::kExitInterrupted
                         : r.converged                ? rad::app::kExitOk
                                                      : rad::app::kExitNotConverged;
   if (a.json) {
     std::cout << bake_json(a, scene, hierarchy, solution, out, load_seconds + mesh_seconds, write_seconds, total,
-                           exit_code)
+                           exit_code, grid_reports, photometry)
               << "\n";
   } else {
     std::cout << summary.str();

@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "grid_loader.h"
 #include "loader_common.h"
 #include "mesh_common.h"
 #include "rad/meshing/input_error.h"
@@ -75,10 +76,14 @@ class TomlSceneReader {
         read_meshing(as_table(node, "meshing"));
       } else if (k == "solver") {
         read_solver(as_table(node, "solver"));
+      } else if (k == "scene") {
+        read_scene_table(node, file_, scene_);
+      } else if (k == "grid") {
+        read_grid_tables(node, path_, scene_);
       } else {
         fail(line_of(key), "unknown key '" + std::string(k) +
-                               "' (expected unit, [[mesh]], [[light]], [[camera]], [meshing] or "
-                               "[solver])");
+                               "' (expected unit, [[mesh]], [[light]], [[camera]], [meshing], "
+                               "[solver], [scene] or [[grid]])");
       }
     }
     if (!any_mesh) fail(0, "the scene has no [[mesh]]: there is nothing to light");

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "rad/core/photometry.h"
 #include "rad/solver/solve.h"
 
 namespace rad::solver {
@@ -32,6 +33,7 @@ std::vector<SurfaceSummary> summarize_surfaces(const meshing::Scene& scene,
     s.rho += m.rho * e.area;
     s.emission += m.emission * e.area;
     s.radiosity += solution.radiosity[j] * e.area;
+    if (j < solution.irradiance.size()) s.irradiance += solution.irradiance[j] * e.area;
   }
   const double m2 = scene.meters_per_unit * scene.meters_per_unit;
   for (size_t s = 0; s < out.size(); ++s) {
@@ -42,7 +44,11 @@ std::vector<SurfaceSummary> summarize_surfaces(const meshing::Scene& scene,
       out[s].rho = out[s].rho / area[s];
       out[s].emission = out[s].emission / area[s];
       out[s].radiosity = out[s].radiosity / (area[s] + hidden);
+      out[s].irradiance = out[s].irradiance / (area[s] + hidden);
     }
+    out[s].illuminance_lx = core::photometric(out[s].irradiance);
+    out[s].luminous_exitance_lm_m2 = core::photometric(out[s].radiosity);
+    out[s].luminance_cd_m2 = out[s].luminous_exitance_lm_m2 / 3.14159265358979323846;
     out[s].area_m2 = (area[s] + hidden) * m2;
   }
   return out;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "rad/core/photometry.h"
+#include "rad/meshing/grid.h"
 #include "rad/meshing/vec3.h"
 
 namespace rad::meshing {
@@ -80,6 +82,10 @@ struct Scene {
   std::string unit = "m";         ///< name of the length unit of every coordinate
   double meters_per_unit = 1.0;   ///< e.g. 0.001 for "mm"
   SceneSettings settings;
+  /// `[scene] quantities`: the unit system the reports lead with (docs/conventions.md,
+  /// "Photometry"). Values inside stay radiometric, per channel.
+  core::QuantitySystem quantities = core::QuantitySystem::radiometric;
+  std::vector<CalculationGrid> grids;  ///< `[[grid]]` tables (meshing/grid.h)
   std::string source;             ///< the file it was read from
   std::vector<std::string> warnings;  ///< e.g. dropped degenerate faces, with file:line
 

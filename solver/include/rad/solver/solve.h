@@ -229,6 +229,11 @@ struct SurfaceSummary {
   Rgb rho;       ///< area-weighted mean reflectance
   Rgb emission;  ///< area-weighted mean E, W/m^2
   Rgb radiosity; ///< area-weighted mean B, W/m^2
+  Rgb irradiance; ///< area-weighted mean H, W/m^2 (hidden parts count 0, as for B)
+  /// Photometric values of the means (core::photometric, docs/conventions.md "Photometry"):
+  double illuminance_lx = 0;            ///< of `irradiance`, lx
+  double luminous_exitance_lm_m2 = 0;   ///< of `radiosity`, lm/m^2
+  double luminance_cd_m2 = 0;           ///< of radiosity / pi (Lambertian), cd/m^2
 };
 std::vector<SurfaceSummary> summarize_surfaces(const meshing::Scene& scene,
                                                const meshing::Hierarchy& hierarchy,
