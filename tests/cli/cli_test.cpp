@@ -109,8 +109,12 @@ TEST_F(Cli, BakeTwoSquaresSummaryAndSurfaceReport) {
   EXPECT_TRUE(fs::exists(dir_ / "s.vtp"));
   std::vector<std::string> header;
   auto rows = read_csv(dir_ / "s.csv", &header);
+  // The original columns first, by name (the bench reads them), then irradiance and the
+  // photometric values (docs/conventions.md, "Photometry").
   const std::vector<std::string> expected = {"surface", "area", "rho_r", "rho_g", "rho_b", "E_r",
-                                             "E_g",     "E_b",  "B_r",   "B_g",   "B_b"};
+                                             "E_g",     "E_b",  "B_r",   "B_g",   "B_b",
+                                             "H_r",     "H_g",  "H_b",   "illuminance_lx",
+                                             "luminous_exitance_lm_m2", "luminance_cd_m2"};
   EXPECT_EQ(header, expected);
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0]["surface"], "floor");

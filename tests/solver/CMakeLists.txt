@@ -18,6 +18,7 @@ rad_test(test_solver
     test_hierarchical.cpp
     test_node_tree.cpp
     test_spot_light.cpp
+    test_grid.cpp
   LIBS rad::solver)
 # test_sampling.cpp checks the internal sample pattern (solver/src/sampling.h).
 target_include_directories(test_solver PRIVATE ${PROJECT_SOURCE_DIR}/solver/src)

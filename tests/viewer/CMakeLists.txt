@@ -22,6 +22,7 @@ rad_test(test_viewer
     test_export.cpp
     test_lightmap_gltf.cpp
     test_false_colour.cpp
+    test_grid_output.cpp
   LIBS rad::viewer rad::render OpenImageIO::OpenImageIO)
 # Independent readers for the exports (test_export.cpp): VTK's glTF/OBJ and PLY readers.
 target_link_libraries(test_viewer PRIVATE VTK::IOGeometry VTK::IOPLY VTK::IOImport)
