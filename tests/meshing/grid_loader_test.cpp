@@ -98,6 +98,24 @@ TEST_F(MeshingGrid, PointFile) {
   expect_input_error([&] { load_scene(p); }, bad, 2, "");
 }
 
+// tests/data/meshing/all_keys.toml holds every key of docs/scene-format.md, these too.
+TEST_F(MeshingGrid, EveryKeyOfTheFormat) {
+  const Scene s = load_scene(test::data_dir() / "all_keys.toml");
+  EXPECT_EQ(s.quantities, core::QuantitySystem::photometric);
+  ASSERT_EQ(s.grids.size(), 3u);
+  EXPECT_EQ(s.grids[0].name, "desk");
+  EXPECT_EQ(s.grids[0].columns, 4);  // 1 / 0.25
+  EXPECT_EQ(s.grids[0].rows, 2);     // 0.5 / 0.25
+  EXPECT_NEAR(s.grids[0].positions[0].x, 0.375, 1e-12);
+  EXPECT_NEAR(s.grids[0].positions[0].y, 0.75, 1e-12);
+  EXPECT_NEAR(s.grids[0].positions[0].z, 0.625, 1e-12);
+  EXPECT_EQ(s.grids[1].name, "wall");
+  EXPECT_EQ(s.grids[1].positions.size(), 4u);
+  EXPECT_EQ(s.grids[2].name, "probes");
+  ASSERT_EQ(s.grids[2].positions.size(), 2u);
+  EXPECT_EQ(s.grids[2].normals[1], (Vec3{0, 0, 1}));
+}
+
 TEST_F(MeshingGrid, Errors) {
   struct Case {
     std::string toml;
