@@ -80,6 +80,7 @@ struct GridReport {
   std::string csv, png;  // png empty for a point-file grid
   rad::solver::GridStatistics stats;
   std::size_t ray_gathered = 0;
+  double seconds = 0;  // its evaluation alone (part of the write time, with the files)
 };
 
 // The photometric side of the bake: the per-channel flux, in lm.
@@ -146,7 +147,7 @@ std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const
     nlohmann::json e = {{"name", g.name}, {"csv", g.csv}, {"points", g.stats.points},
                         {"Emin_lx", g.stats.min_lx}, {"Eavg_lx", g.stats.avg_lx}, {"Emax_lx", g.stats.max_lx},
                         {"U0", g.stats.u0}, {"Emin_over_Emax", g.stats.min_over_max},
-                        {"elements_by_rays", g.ray_gathered}};
+                        {"elements_by_rays", g.ray_gathered}, {"seconds", g.seconds}};
     if (!g.png.empty()) e["png"] = g.png;
     gj.push_back(e);
   }
@@ -299,11 +300,13 @@ int run_bake(const BakeArgs& a) {
     rad::solver::GridSettings gopt;
     gopt.threads = a.request.threads;
     for (const rad::meshing::CalculationGrid& g : scene.grids) {
+      const auto tg = Clock::now();
       const rad::solver::GridResult res = rad::solver::evaluate_grid(scene, hierarchy, solution, g, vis, gopt);
       GridReport rep;
       rep.name = g.name;
       rep.stats = res.statistics;
       rep.ray_gathered = res.ray_gathered;
+      rep.seconds = std::chrono::duration<double>(Clock::now() - tg).count();
       rep.csv = rad::io::grid_output_path(out, g.name, ".csv").string();
       rad::io::write_grid_csv(rep.csv, g, res, scene.unit);
       if (g.columns > 0 && g.rows > 0) {
@@ -329,7 +332,7 @@ int run_bake(const BakeArgs& a) {
         << fmt_double(photometry.absorbed_lm, 6) << " lm\n";
   for (const GridReport& g : grid_reports)
     photo << "  grid " << g.name << std::string(g.name.size() < 13 ? 13 - g.name.size() : 1, ' ')
-          << grid_stats_text(g.stats) << "\n";
+          << grid_stats_text(g.stats) << " (" << format_seconds(g.seconds) << ")\n";
   std::ostringstream summary;
   summary << "bake summary: " << a.scene << "\n" << (photometric ? photo.str() : std::string())
             << "  input polygons    " << r.input_polygons << "\n"
