@@ -124,7 +124,7 @@ Rgb gather(const meshing::Hierarchy& h, const Solution& sol, const Visibility& v
     double f = f0;
     const int nt = static_cast<int>(s.occluders.size() / 3);
     const int np = static_cast<int>(s.poly.size());
-    bool rays = nt > kGridMaxExactOccluders;
+    bool rays = nt > settings.max_exact_occluders;
     if (nt > 0 && !rays) {
       s.shadow.overflow = false;
       f = detail::occluded_point_to_polygon(p, n, s.poly.data(), np, e.normal, s.occluders.data(), nt, s.shadow);

@@ -208,6 +208,15 @@ TEST(Grid, GatherPastAnOccluderMatchesTheClosedForm) {
   const double exact = centre_factor(1, 1) - centre_factor(0.5, 1);
   EXPECT_NEAR(res.values[0].indirect.g, exact, 1e-9) << centre_factor(1, 1);
   EXPECT_EQ(res.ray_gathered, 0u);  // exact past the occluder, no rays
+
+  // The shadow-ray fallback (forced: no pair exact): every element with a candidate
+  // occluder (here all 100) by ~72 stratified rays, the shadow's outline crossing some.
+  // Measured 3.5e-6 from the closed form; 0.5% is the accuracy asked of the gather.
+  GridSettings rays;
+  rays.max_exact_occluders = 0;
+  const GridResult by_rays = evaluate_grid(hs.scene, hs.hierarchy, sol, point_list({{0, 0, 0}}, {0, 0, 1}), rays);
+  EXPECT_EQ(by_rays.ray_gathered, 100u);
+  EXPECT_NEAR(by_rays.values[0].indirect.g, exact, 0.005 * exact);
 }
 
 // Inside a closed box whose every element has radiosity B, every point sees H = B

@@ -16,14 +16,15 @@ namespace rad::solver {
 
 struct GridSettings {
   int threads = 0;  ///< 0: TBB's default (all cores)
+  /// Candidate occluders (input triangles) of a point/element pair above which the pair
+  /// is gathered with shadow rays instead of the exact occluded factor.
+  int max_exact_occluders = 32;
   /// Shadow rays per element where the exact occluded factor is not taken (more than
-  /// kMaxExactOccluders candidate occluders, or a shadow too fragmented to follow): the
-  /// unoccluded factor times the visible fraction of that many stratified points.
+  /// max_exact_occluders candidates, or a shadow too fragmented to follow): the
+  /// unoccluded factor times the kernel-weighted visible fraction of about that many
+  /// stratified points on the element.
   int fallback_rays = 64;
 };
-
-/// Candidate occluders above which an element is gathered with shadow rays.
-constexpr int kGridMaxExactOccluders = 32;
 
 /// Values at one grid point, per channel, W/m^2 (irradiance on the front of the point's
 /// normal), and the illuminance in lx.
