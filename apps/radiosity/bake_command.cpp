@@ -85,6 +85,7 @@ struct GridReport {
 
 // The photometric side of the bake: the per-channel flux, in lm.
 struct Photometry {
+  double lamps_lm = 0;  // what the point lights emit (their cones included)
   double emitted_lm = 0, absorbed_lm = 0;
 };
 
@@ -133,7 +134,8 @@ std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const
                   {"solve", r.solve_seconds}, {"write", write_seconds}, {"total", total_seconds}};
   j["energy_W_summed_over_channels"] = {{"emitted", r.emitted_power}, {"absorbed", r.absorbed_power},
                                         {"escaped", r.escaped_power}, {"unshot", unshot_power}};
-  j["luminous_flux_lm"] = {{"emitted", photometry.emitted_lm}, {"absorbed", photometry.absorbed_lm}};
+  j["luminous_flux_lm"] = {{"lamps", photometry.lamps_lm}, {"emitted", photometry.emitted_lm},
+                           {"absorbed", photometry.absorbed_lm}};
   nlohmann::json surfaces = nlohmann::json::array();
   for (const auto& s : rad::solver::summarize_surfaces(scene, hierarchy, solution))
     surfaces.push_back({{"name", s.name}, {"area_m2", s.area_m2}, {"reflectance", rgb_json(s.rho)},
@@ -297,6 +299,8 @@ int run_bake(const BakeArgs& a) {
     const rad::solver::ChannelFlux flux = rad::solver::channel_flux(scene, hierarchy, solution, vis);
     photometry.emitted_lm = rad::core::photometric(flux.emitted);
     photometry.absorbed_lm = rad::core::photometric(flux.absorbed);
+    for (const rad::meshing::PointLight& l : scene.lights)
+      photometry.lamps_lm += rad::core::photometric(rad::solver::light_flux(l));
     rad::solver::GridSettings gopt;
     gopt.threads = a.request.threads;
     for (const rad::meshing::CalculationGrid& g : scene.grids) {
@@ -328,8 +332,9 @@ int run_bake(const BakeArgs& a) {
   std::ostringstream photo;
   photo << "  quantities        " << rad::core::to_string(scene.quantities)
         << " (lm = 683 x CIE Y of the three channels' W)\n"
-        << "  luminous flux     emitted " << fmt_double(photometry.emitted_lm, 6) << " lm, absorbed "
-        << fmt_double(photometry.absorbed_lm, 6) << " lm\n";
+        << "  luminous flux     lamps " << fmt_double(photometry.lamps_lm, 6) << " lm; on the surfaces: emitted "
+        << fmt_double(photometry.emitted_lm, 6) << " lm, absorbed " << fmt_double(photometry.absorbed_lm, 6)
+        << " lm\n";
   for (const GridReport& g : grid_reports)
     photo << "  grid " << g.name << std::string(g.name.size() < 13 ? 13 - g.name.size() : 1, ' ')
           << grid_stats_text(g.stats) << " (" << format_seconds(g.seconds) << ")\n";

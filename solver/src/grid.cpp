@@ -218,6 +218,26 @@ GridResult evaluate_grid(const meshing::Scene& scene, const meshing::Hierarchy& 
   return evaluate_grid(scene, hierarchy, solution, grid, vis, settings);
 }
 
+Rgb light_flux(const meshing::PointLight& light) {
+  if (!(light.power_W > 0)) return {};
+  // An orthonormal frame about the axis (spot_direction; any unit vector for a light
+  // without a cone, whose factor is 1 everywhere).
+  const Vec3 w = length(light.spot_direction) > 0 ? normalized(light.spot_direction) : Vec3{0, 0, 1};
+  const Vec3 a = std::abs(w.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  const Vec3 u = normalized(cross(w, a)), v = cross(w, u);
+  constexpr int kBands = 4096, kAzimuths = 64;
+  double sum = 0;  // sum of factor x solid angle
+  const double d_omega = (2.0 / kBands) * (2 * kPi / kAzimuths);
+  for (int i = 0; i < kBands; ++i) {
+    const double c = -1 + (i + 0.5) * 2.0 / kBands, s = std::sqrt(std::max(0.0, 1 - c * c));
+    for (int k = 0; k < kAzimuths; ++k) {
+      const double phi = (k + 0.5) * 2 * kPi / kAzimuths;
+      sum += light_factor(light, w * c + u * (s * std::cos(phi)) + v * (s * std::sin(phi))) * d_omega;
+    }
+  }
+  return light.color * (light.power_W / (4 * kPi) * sum);
+}
+
 ChannelFlux channel_flux(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy, const Solution& solution,
                          const Visibility& vis) {
   check_solution(hierarchy, solution, "channel_flux");

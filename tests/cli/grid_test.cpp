@@ -125,7 +125,8 @@ TEST_F(CliGrid, BakeWritesGridFilesAndReportsThem) {
   const size_t q = r.out.find("quantities        photometric"), polys = r.out.find("input polygons");
   ASSERT_NE(q, std::string::npos) << r.out;
   EXPECT_LT(q, polys) << r.out;
-  EXPECT_NE(r.out.find("luminous flux     emitted"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("luminous flux     lamps 34150 lm; on the surfaces: emitted"), std::string::npos)
+      << r.out;  // 683 x 50 W
   EXPECT_NE(r.out.find("W summed over 3 channels"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("grid desk         Emin"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(csv.string()), std::string::npos) << r.out;
@@ -152,6 +153,7 @@ TEST_F(CliGrid, BakeWritesGridFilesAndReportsThem) {
   EXPECT_EQ(doc["grids"][0]["points"], 16);
   EXPECT_NEAR(doc["grids"][0]["Emin_lx"].get<double>(), lo, 1e-8 * lo);
   EXPECT_NEAR(doc["grids"][0]["Eavg_lx"].get<double>(), sum / 16, 1e-8 * sum);
+  EXPECT_NEAR(doc["luminous_flux_lm"]["lamps"].get<double>(), 683 * 50, 1e-9 * 683 * 50);
   const double emitted_w = doc["energy_W_summed_over_channels"]["emitted"].get<double>();
   EXPECT_NEAR(doc["luminous_flux_lm"]["emitted"].get<double>(), 683.0 / 3 * emitted_w, 1e-9 * 683 * emitted_w);
   // In a closed box nothing escapes: what is emitted is absorbed (to the solve's tolerance).

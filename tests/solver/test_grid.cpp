@@ -254,6 +254,28 @@ TEST(Grid, StatisticsByHand) {
   EXPECT_EQ(grid_statistics({}).points, 0u);
 }
 
+// The lamps' flux: power_W x colour for an isotropic light; for a spot, I times the
+// cone's solid-angle integral of glTF's curve: with a = cos(angle), full inside ci, ((a -
+// co) / (ci - co))^2 between: 2 pi [(1 - ci) + (ci - co) / 3]. The midpoint rule on 4096
+// bands of a: 3.1e-6 relative for this cone (the same sum in Python; the kinks at co and
+// ci cost O(h^2) each).
+TEST(Grid, LightFluxIsotropicAndSpot) {
+  rad::meshing::PointLight iso;
+  iso.power_W = 80;
+  iso.color = {1, 0.5, 0.25};
+  const Rgb fi = light_flux(iso);
+  EXPECT_NEAR(fi.r, 80, 1e-9 * 80);
+  EXPECT_NEAR(fi.b, 20, 1e-9 * 20);
+  rad::meshing::PointLight spot = iso;
+  spot.spot_direction = rad::meshing::normalized(Vec3{0.3, -1, 0.2});
+  spot.spot_inner_rad = 20 * kPi / 180;
+  spot.spot_outer_rad = 35 * kPi / 180;
+  const double ci = std::cos(spot.spot_inner_rad), co = std::cos(spot.spot_outer_rad);
+  const double exact = 80 / (4 * kPi) * 2 * kPi * ((1 - ci) + (ci - co) / 3);
+  EXPECT_NEAR(light_flux(spot).r, exact, 1e-5 * exact);
+  EXPECT_LT(exact, 0.1 * 80);  // a narrow cone: far less than the isotropic light
+}
+
 // --- against the path tracer ----------------------------------------------------------
 
 // A closed 3 x 3 x 2.5 room (rho 0.6 grey walls) lit by a point light: the inter-reflected

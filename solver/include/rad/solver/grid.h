@@ -69,6 +69,12 @@ GridResult evaluate_grid(const meshing::Scene& scene, const meshing::Hierarchy& 
                          const meshing::CalculationGrid& grid, const Visibility& visibility,
                          const GridSettings& settings = {});
 
+/// The radiant flux per channel a point light emits, W: its intensity power_W x color /
+/// (4 pi) times the integral of its factor (the cone) over the sphere, by the midpoint
+/// rule on 4096 bands of cos(angle to the light's axis) x 64 of azimuth -- power_W x color
+/// exactly for an isotropic light (factor 1), the spot's smaller flux otherwise.
+Rgb light_flux(const meshing::PointLight& light);
+
 /// Flux per channel, W (scene areas in m^2): what the emitters put on the surfaces
 /// (sum over elements of (E + direct H from point lights) A, the bake's "emitted") and
 /// what the surfaces absorb (sum of (1 - rho) H A) -- the per-channel split of the bake's
