@@ -284,28 +284,31 @@ TEST(Grid, LightFluxIsotropicAndSpot) {
 // piecewise-constant B on 0.25 m elements and its ray-cast form factors (measured: the
 // gather 0.4 to 1.3% from the tracer over these points) plus the tracer's noise at
 // 400000 paths a point (standard error 0.3% of the indirect part; 3 sigma 0.9%).
-TEST(Grid, InterreflectedPartMatchesThePathTracer) {
+HandScene closed_room(const Rgb& rho, const Rgb& ceiling_emission) {
   HandScene hs;
-  const Rgb rho{0.6, 0.6, 0.6};
   const double w = 3, h = 2.5;
   const int el = 12;
   hs.add(rad::test::room_face({0, 0, 0}, {w, 0, 0}, {0, w, 0}, {0, 0, 1}, el, 3, rho, {}));
-  hs.add(rad::test::room_face({0, 0, h}, {w, 0, 0}, {0, w, 0}, {0, 0, -1}, el, 3, rho, {}));
+  hs.add(rad::test::room_face({0, 0, h}, {w, 0, 0}, {0, w, 0}, {0, 0, -1}, el, 3, rho, ceiling_emission));
   hs.add(rad::test::room_face({0, 0, 0}, {0, w, 0}, {0, 0, h}, {1, 0, 0}, el, 3, rho, {}));
   hs.add(rad::test::room_face({w, 0, 0}, {0, w, 0}, {0, 0, h}, {-1, 0, 0}, el, 3, rho, {}));
   hs.add(rad::test::room_face({0, 0, 0}, {w, 0, 0}, {0, 0, h}, {0, 1, 0}, el, 3, rho, {}));
   hs.add(rad::test::room_face({0, w, 0}, {w, 0, 0}, {0, 0, h}, {0, -1, 0}, el, 3, rho, {}));
-  rad::meshing::PointLight light;
-  light.position = {1.1, 1.7, 2.1};
-  light.power_W = 100;
-  hs.scene.lights.push_back(light);
+  return hs;
+}
+
+// The grid's values at `pts` (normal up) and the tracer's H there, for a solved scene.
+struct TracedGrid {
+  GridResult grid;
+  std::vector<PointReference> ref;
+};
+TracedGrid trace_grid(HandScene& hs, const std::vector<Vec3>& pts) {
   SolverSettings st;
   st.solver = SolverKind::gauss_seidel;
   st.tolerance = 1e-6;
   const Solution sol = solve(hs.scene, hs.hierarchy, st);
-  const std::vector<Vec3> pts = {{0.5, 0.5, 0.8}, {1.5, 1.5, 0.8}, {2.5, 0.7, 0.8}, {0.4, 2.6, 0.8}, {1.1, 1.7, 0.8}};
-  const GridResult res = evaluate_grid(hs.scene, hs.hierarchy, sol, point_list(pts, {0, 0, 1}));
-
+  TracedGrid out;
+  out.grid = evaluate_grid(hs.scene, hs.hierarchy, sol, point_list(pts, {0, 0, 1}));
   ReferenceTracer tracer(hs.scene, hs.hierarchy);
   std::vector<ProbePoint> probes;
   for (const Vec3& p : pts) probes.push_back({p, {0, 0, 1}});
@@ -313,12 +316,41 @@ TEST(Grid, InterreflectedPartMatchesThePathTracer) {
   stop.rel_error = 0.001;
   stop.min_samples = 4096;
   stop.samples = 400000;
-  const std::vector<PointReference> ref = tracer.points(probes, stop, {});
+  out.ref = tracer.points(probes, stop, {});
+  return out;
+}
+
+TEST(Grid, InterreflectedPartMatchesThePathTracer) {
+  HandScene hs = closed_room({0.6, 0.6, 0.6}, {});
+  rad::meshing::PointLight light;
+  light.position = {1.1, 1.7, 2.1};
+  light.power_W = 100;
+  hs.scene.lights.push_back(light);
+  const std::vector<Vec3> pts = {{0.5, 0.5, 0.8}, {1.5, 1.5, 0.8}, {2.5, 0.7, 0.8}, {0.4, 2.6, 0.8}, {1.1, 1.7, 0.8}};
+  const TracedGrid t = trace_grid(hs, pts);
+  const GridResult& res = t.grid;
+  const std::vector<PointReference>& ref = t.ref;
   for (size_t i = 0; i < pts.size(); ++i) {
     const double traced = ref[i].irradiance.mean.g - res.values[i].direct.g;
     const double gathered = res.values[i].indirect.g;
     EXPECT_NEAR(gathered, traced, 0.02 * traced) << i << " direct " << res.values[i].direct.g << " se "
                                                    << ref[i].irradiance.se.g;
+  }
+}
+
+// A luminous ceiling (E = 100 W/m^2, an element like any other, B = E + rho H): no point
+// light, so the grid's whole value is the gather, the ceiling's own light included,
+// against the tracer's H, a floor point (z = 0) included. Same 2% as above: measured
+// -0.19, -0.12, +1.14 (the corner point, 0.1 m from two walls, where the walls' B varies
+// most inside their elements) and -0.13%, tracer standard errors 0.10 to 0.15%.
+TEST(Grid, LuminousCeilingIsGatheredAndMatchesThePathTracer) {
+  HandScene hs = closed_room({0.6, 0.6, 0.6}, {100, 100, 100});
+  const std::vector<Vec3> pts = {{0.5, 0.5, 0.8}, {1.5, 1.5, 0.8}, {2.9, 0.1, 0.8}, {1.5, 1.5, 0}};
+  const TracedGrid t = trace_grid(hs, pts);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    EXPECT_EQ(t.grid.values[i].direct.g, 0.0);
+    const double traced = t.ref[i].irradiance.mean.g;
+    EXPECT_NEAR(t.grid.values[i].indirect.g, traced, 0.02 * traced) << i << " se " << t.ref[i].irradiance.se.g;
   }
 }
 
