@@ -76,65 +76,98 @@ double visible_fraction(const Visibility& vis, const Vec3& p, const Vec3& n, con
 struct Scratch {
   detail::ShadowScratch shadow;
   std::vector<int> candidates;
-  std::vector<Vec3> occluders;
+  std::vector<Vec3> patch_occluders;  ///< 3 vertices per triangle, the patch's candidates
+  std::vector<Vec3> lo, hi;           ///< their boxes
+  std::vector<Vec3> occluders;        ///< an element's candidates
   std::vector<Vec3> poly;
   std::size_t ray_gathered = 0;
 };
 
-// The inter-reflected irradiance at (p, n): sum_j B_j F(p -> element j) V.
+Vec3 min3(const Vec3& a, const Vec3& b) { return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)}; }
+Vec3 max3(const Vec3& a, const Vec3& b) { return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}; }
+bool boxes_meet(const Vec3& alo, const Vec3& ahi, const Vec3& blo, const Vec3& bhi, double eps) {
+  return alo.x <= bhi.x + eps && blo.x <= ahi.x + eps && alo.y <= bhi.y + eps && blo.y <= ahi.y + eps &&
+         alo.z <= bhi.z + eps && blo.z <= ahi.z + eps;
+}
+
+// The inter-reflected irradiance at (p, n): sum_j B_j F(p -> element j) V, patch by patch:
+// a patch's elements share its plane, so the occluder candidates are found once per patch
+// (the box of the point and the patch, the triangles reaching in front of both planes:
+// nothing else can meet a segment between them) and narrowed per element by boxes.
 Rgb gather(const meshing::Hierarchy& h, const Solution& sol, const Visibility& vis, const Vec3& p, const Vec3& n,
            const GridSettings& settings, Scratch& s) {
   const double eps = vis.plane_tolerance();
   Rgb sum{};
-  for (size_t j = 0; j < h.elements.size(); ++j) {
-    const Rgb& b = sol.radiosity[j];
-    if (!(b.r > 0 || b.g > 0 || b.b > 0)) continue;
-    const meshing::Element& e = h.elements[j];
-    // The element shines from its front only: the point must lie strictly in front of it.
-    if (!(dot(e.normal, p - e.centroid) > eps)) continue;
-    s.poly.clear();
-    Vec3 lo = p, hi = p;
+  for (const meshing::Patch& patch : h.patches) {
+    // Shines from its front only: the point must lie strictly in front of its plane.
+    if (!(dot(patch.normal, p - patch.centroid) > eps)) continue;
+    Vec3 plo = p, phi = p;
     bool in_front = false;
-    for (int vi : e.vertices) {
-      const Vec3& v = h.vertices[static_cast<size_t>(vi)];
-      s.poly.push_back(v);
-      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
-      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
-      in_front = in_front || dot(n, v - p) > 0;
+    for (const Vec3& c : patch.corners) {
+      plo = min3(plo, c);
+      phi = max3(phi, c);
+      in_front = in_front || dot(n, c - p) > 0;
     }
     if (!in_front) continue;
-    const double f0 = point_to_polygon(p, n, s.poly);
-    if (!(f0 > 0)) continue;
-    // Occluder candidates: input triangles in the box of the point and the element that
-    // reach in front of both the element's plane and the point's plane (nothing else can
-    // meet a segment between them).
+    bool lit = false;
+    for (int j = patch.first_element; j < patch.first_element + patch.element_count && !lit; ++j) {
+      const Rgb& b = sol.radiosity[static_cast<size_t>(j)];
+      lit = b.r > 0 || b.g > 0 || b.b > 0;
+    }
+    if (!lit) continue;
     s.candidates.clear();
-    vis.triangles_in_box(lo, hi, s.candidates);
-    s.occluders.clear();
+    vis.triangles_in_box(plo, phi, s.candidates);
+    s.patch_occluders.clear();
+    s.lo.clear();
+    s.hi.clear();
     for (int t : s.candidates) {
       Vec3 tv[3];
       vis.triangle(t, tv);
-      bool before_elem = false, before_point = false;
+      bool before_patch = false, before_point = false;
       for (const Vec3& v : tv) {
-        before_elem = before_elem || dot(e.normal, v - e.centroid) > eps;
+        before_patch = before_patch || dot(patch.normal, v - patch.centroid) > eps;
         before_point = before_point || dot(n, v - p) > eps;
       }
-      if (before_elem && before_point) s.occluders.insert(s.occluders.end(), tv, tv + 3);
+      if (!(before_patch && before_point)) continue;
+      s.patch_occluders.insert(s.patch_occluders.end(), tv, tv + 3);
+      s.lo.push_back(min3(tv[0], min3(tv[1], tv[2])));
+      s.hi.push_back(max3(tv[0], max3(tv[1], tv[2])));
     }
-    double f = f0;
-    const int nt = static_cast<int>(s.occluders.size() / 3);
-    const int np = static_cast<int>(s.poly.size());
-    bool rays = nt > settings.max_exact_occluders;
-    if (nt > 0 && !rays) {
-      s.shadow.overflow = false;
-      f = detail::occluded_point_to_polygon(p, n, s.poly.data(), np, e.normal, s.occluders.data(), nt, s.shadow);
-      rays = s.shadow.overflow;
+    for (int j = patch.first_element; j < patch.first_element + patch.element_count; ++j) {
+      const Rgb& b = sol.radiosity[static_cast<size_t>(j)];
+      if (!(b.r > 0 || b.g > 0 || b.b > 0)) continue;
+      const meshing::Element& e = h.elements[static_cast<size_t>(j)];
+      if (!(dot(e.normal, p - e.centroid) > eps)) continue;
+      s.poly.clear();
+      Vec3 lo = p, hi = p;
+      for (int vi : e.vertices) {
+        const Vec3& v = h.vertices[static_cast<size_t>(vi)];
+        s.poly.push_back(v);
+        lo = min3(lo, v);
+        hi = max3(hi, v);
+      }
+      const double f0 = point_to_polygon(p, n, s.poly);
+      if (!(f0 > 0)) continue;
+      s.occluders.clear();
+      for (size_t t = 0; t < s.lo.size(); ++t)
+        if (boxes_meet(s.lo[t], s.hi[t], lo, hi, eps))
+          s.occluders.insert(s.occluders.end(), s.patch_occluders.begin() + 3 * t,
+                             s.patch_occluders.begin() + 3 * t + 3);
+      double f = f0;
+      const int nt = static_cast<int>(s.occluders.size() / 3);
+      const int np = static_cast<int>(s.poly.size());
+      bool rays = nt > settings.max_exact_occluders;
+      if (nt > 0 && !rays) {
+        s.shadow.overflow = false;
+        f = detail::occluded_point_to_polygon(p, n, s.poly.data(), np, e.normal, s.occluders.data(), nt, s.shadow);
+        rays = s.shadow.overflow;
+      }
+      if (rays) {
+        ++s.ray_gathered;
+        f = f0 * visible_fraction(vis, p, n, s.poly.data(), np, e.normal, e.centroid, settings.fallback_rays);
+      }
+      sum += b * f;
     }
-    if (rays) {
-      ++s.ray_gathered;
-      f = f0 * visible_fraction(vis, p, n, s.poly.data(), np, e.normal, e.centroid, settings.fallback_rays);
-    }
-    sum += b * f;
   }
   return sum;
 }
