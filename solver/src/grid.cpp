@@ -164,7 +164,11 @@ Rgb gather(const meshing::Hierarchy& h, const Solution& sol, const Visibility& v
       }
       if (rays) {
         ++s.ray_gathered;
-        f = f0 * visible_fraction(vis, p, n, s.poly.data(), np, e.normal, e.centroid, settings.fallback_rays);
+        // Rays by the pair's weight: fallback_rays at F >= 0.01, fewer (down to 4) as
+        // sqrt(F) for the many small far pairs, whose noise the sum averages away.
+        const int want = static_cast<int>(std::ceil(settings.fallback_rays * std::sqrt(f0 / 0.01)));
+        const int nrays = std::clamp(want, std::min(4, settings.fallback_rays), settings.fallback_rays);
+        f = f0 * visible_fraction(vis, p, n, s.poly.data(), np, e.normal, e.centroid, nrays);
       }
       sum += b * f;
     }

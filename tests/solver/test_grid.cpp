@@ -210,8 +210,9 @@ TEST(Grid, GatherPastAnOccluderMatchesTheClosedForm) {
   EXPECT_EQ(res.ray_gathered, 0u);  // exact past the occluder, no rays
 
   // The shadow-ray fallback (forced: no pair exact): every element with a candidate
-  // occluder (here all 100) by ~72 stratified rays, the shadow's outline crossing some.
-  // Measured 3.5e-6 from the closed form; 0.5% is the accuracy asked of the gather.
+  // occluder (here all 100) by stratified rays (F ~ 0.003 each: 32 rays), the shadow's
+  // outline crossing some. Measured 1.2e-5 from the closed form; 0.5% is the accuracy
+  // asked of the gather.
   GridSettings rays;
   rays.max_exact_occluders = 0;
   const GridResult by_rays = evaluate_grid(hs.scene, hs.hierarchy, sol, point_list({{0, 0, 0}}, {0, 0, 1}), rays);

@@ -21,8 +21,8 @@ struct GridSettings {
   int max_exact_occluders = 32;
   /// Shadow rays per element where the exact occluded factor is not taken (more than
   /// max_exact_occluders candidates, or a shadow too fragmented to follow): the
-  /// unoccluded factor times the kernel-weighted visible fraction of about that many
-  /// stratified points on the element.
+  /// unoccluded factor F times the kernel-weighted visible fraction of stratified points
+  /// on the element, about fallback_rays x sqrt(F / 0.01) of them, clamped to [4, fallback_rays].
   int fallback_rays = 64;
 };
 
