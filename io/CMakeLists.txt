@@ -18,7 +18,8 @@ rad_module(io
   src/vtk_support.cpp
   src/false_colour.cpp
   src/quantity.cpp
-  src/camera_path.cpp)
+  src/camera_path.cpp
+  src/grid_output.cpp)
 target_link_libraries(rad_io PUBLIC rad::solver rad::meshing rad::core
   PRIVATE tomlplusplus::tomlplusplus VTK::IOXML VTK::CommonDataModel VTK::CommonMisc VTK::CommonCore ${CMAKE_DL_LIBS})
 # The lightmap atlas packer: stb_rect_pack from Debian's libstb-dev (pkg-config stb).
