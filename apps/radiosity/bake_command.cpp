@@ -23,6 +23,7 @@
 #include "rad/core/atomic_file.h"
 #include "rad/core/format.h"
 #include "rad/core/photometry.h"
+#include "rad/io/bake.h"
 #include "rad/io/baked_solution.h"
 #include "rad/io/grid_output.h"
 #include "rad/meshing/hierarchy.h"
@@ -49,8 +50,6 @@ std::string visibility_line(const rad::solver::RowVisibilityStats& v) {
 }
 
 
-// Report values: 10 significant digits, far finer than any error the bake reports.
-std::string fmt_g10(double v) { return rad::app::format_g(v, 10); }
 
 
 bool stderr_is_tty() { return ::isatty(fileno(stderr)) != 0; }
@@ -74,21 +73,6 @@ struct BakeArgs {
 
 nlohmann::json rgb_json(const rad::meshing::Rgb& c) { return {c.r, c.g, c.b}; }
 
-// What the bake did for one calculation grid: the files and the statistics.
-struct GridReport {
-  std::string name;
-  std::string csv, png;  // png empty for a point-file grid
-  rad::solver::GridStatistics stats;
-  std::size_t ray_gathered = 0;
-  double seconds = 0;  // its evaluation alone (part of the write time, with the files)
-};
-
-// The photometric side of the bake: the per-channel flux, in lm.
-struct Photometry {
-  double lamps_lm = 0;  // what the point lights emit (their cones included)
-  double emitted_lm = 0, absorbed_lm = 0;
-};
-
 // "Emin 123.4 lx, Eavg ..., Emax ..., U0 0.61, Emin/Emax 0.42 over N points"
 std::string grid_stats_text(const rad::solver::GridStatistics& s) {
   return "Emin " + fmt_double(s.min_lx, 5) + " lx, Eavg " + fmt_double(s.avg_lx, 5) + " lx, Emax " +
@@ -101,7 +85,7 @@ std::string grid_stats_text(const rad::solver::GridStatistics& s) {
 std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const rad::meshing::Hierarchy& hierarchy,
                       const rad::solver::Solution& solution, const fs::path& out, double load_mesh_seconds,
                       double write_seconds, double total_seconds, int exit_code,
-                      const std::vector<GridReport>& grids, const Photometry& photometry) {
+                      const std::vector<rad::io::GridOutput>& grids, const rad::io::LuminousFlux& photometry) {
   const auto& r = solution.report;
   const double unshot_power = r.unshot_fraction * r.injected_power;
   nlohmann::json j;
@@ -145,11 +129,11 @@ std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const
                         {"luminance_cd_m2", s.luminance_cd_m2}});
   j["surfaces"] = surfaces;
   nlohmann::json gj = nlohmann::json::array();
-  for (const GridReport& g : grids) {
-    nlohmann::json e = {{"name", g.name}, {"csv", g.csv}, {"points", g.stats.points},
-                        {"Emin_lx", g.stats.min_lx}, {"Eavg_lx", g.stats.avg_lx}, {"Emax_lx", g.stats.max_lx},
-                        {"U0", g.stats.u0}, {"Emin_over_Emax", g.stats.min_over_max},
-                        {"elements_by_rays", g.ray_gathered}, {"seconds", g.seconds}};
+  for (const rad::io::GridOutput& g : grids) {
+    nlohmann::json e = {{"name", g.name}, {"csv", g.csv}, {"points", g.result.statistics.points},
+                        {"Emin_lx", g.result.statistics.min_lx}, {"Eavg_lx", g.result.statistics.avg_lx}, {"Emax_lx", g.result.statistics.max_lx},
+                        {"U0", g.result.statistics.u0}, {"Emin_over_Emax", g.result.statistics.min_over_max},
+                        {"elements_by_rays", g.result.ray_gathered}, {"seconds", g.seconds}};
     if (!g.png.empty()) e["png"] = g.png;
     gj.push_back(e);
   }
@@ -162,29 +146,6 @@ std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const
 // its current iterate (written, marked not converged, exit 130); a second one kills the
 // process.
 
-void write_surfaces_csv(const fs::path& path, const std::vector<rad::solver::SurfaceSummary>& rows) {
-  rad::core::write_atomically(path, [&](const fs::path& tmp) {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
-    // The first eleven columns are the original ones (tests and the bench read them by
-    // name); irradiance and the photometric values follow (docs/conventions.md, "Photometry").
-    out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b,H_r,H_g,H_b,illuminance_lx,"
-           "luminous_exitance_lm_m2,luminance_cd_m2\n";
-    for (const auto& r : rows) {
-      // Names with commas or quotes would break the columns: quote them as RFC 4180 says.
-      out << rad::app::csv_field(r.name) << ',' << fmt_g10(r.area_m2);
-      for (const auto* c : {&r.rho, &r.emission, &r.radiosity, &r.irradiance}) {
-        out << ',' << fmt_g10(c->r) << ',' << fmt_g10(c->g) << ',' << fmt_g10(c->b);
-      }
-      out << ',' << fmt_g10(r.illuminance_lx) << ',' << fmt_g10(r.luminous_exitance_lm_m2) << ','
-          << fmt_g10(r.luminance_cd_m2);
-      out << '\n';
-    }
-    out.close();
-    if (!out) throw std::runtime_error(path.string() + ": write failed");
-  });
-}
-
 int run_bake(const BakeArgs& a) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -193,20 +154,12 @@ int run_bake(const BakeArgs& a) {
   for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   const double load_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
-  // Flags override the scene file, which overrides the built-in defaults (bake_settings.h).
-  const rad::meshing::MeshingOptions mopt = rad::solver::resolve_meshing(scene, a.request);
-  const auto t1 = Clock::now();
-  rad::meshing::Hierarchy hierarchy = rad::meshing::build_hierarchy(scene, mopt);
-  rad::solver::SolverSettings sopt = rad::solver::resolve_solver(scene, hierarchy, a.request);
-  sopt.cancel = &rad::app::cancel_flag();
-  const double mesh_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
-  if (!a.quiet) {
-    std::cerr << "meshed " << scene.polygons.size() << " polygons into " << hierarchy.patches.size()
-              << " patches and " << hierarchy.elements.size() << " elements (patch "
-              << fmt_double(hierarchy.options.patch_size) << " " << scene.unit << ", element "
-              << fmt_double(hierarchy.options.element_size) << " " << scene.unit << ")\n";
-  }
-
+  // The pipeline is io::bake's (flags over the scene file over the defaults); the CLI
+  // adds the progress lines, Ctrl-C and the files.
+  rad::solver::SolverSettings sopt;  // as resolved, for the progress lines
+  rad::io::BakeOptions bopt;
+  bopt.scene_path = fs::absolute(a.scene).lexically_normal().string();
+  bopt.cancel = &rad::app::cancel_flag();
   const bool tty = stderr_is_tty();
   double last_print = -1e9;
   double iteration_start = -1;
@@ -249,37 +202,38 @@ int run_bake(const BakeArgs& a) {
       std::cerr << line.str() << "\n";
     }
   };
-  rad::solver::Solution solution;
+  bopt.progress = progress;
+  bopt.meshed = [&](const rad::meshing::Hierarchy& h, const rad::solver::SolverSettings& settings) {
+    sopt = settings;
+    if (a.quiet) return;
+    std::cerr << "meshed " << scene.polygons.size() << " polygons into " << h.patches.size() << " patches and "
+              << h.elements.size() << " elements (patch " << fmt_double(h.options.patch_size) << " " << scene.unit
+              << ", element " << fmt_double(h.options.element_size) << " " << scene.unit << ")\n";
+  };
+  bopt.warning = [&](const std::string& w) {
+    if (tty && !a.quiet) std::cerr << "\n";
+    std::cerr << "warning: " << w << "\n";
+  };
   std::optional<rad::app::CancelScope> cancel_scope;
   cancel_scope.emplace();
-  try {
-    solution = rad::solver::solve(scene, hierarchy, sopt, progress);
-  } catch (const rad::solver::MatrixBudgetExceeded& e) {
-    // A two-level solver picked by default (the hemicube's) needs the whole matrix; a
-    // scene too big for it is still bakeable by progressive refinement, which recomputes
-    // the rows it cannot keep. An explicit --solver is the user's choice: respect it and
-    // report.
-    if (!a.request.solver.empty()) throw;
-    if (tty && !a.quiet) std::cerr << "\n";
-    std::cerr << "warning: " << e.what() << "\nwarning: falling back to --solver progressive\n";
-    sopt.solver = rad::solver::SolverKind::progressive;
-    solution = rad::solver::solve(scene, hierarchy, sopt, progress);
-  }
+  const rad::io::BakeResult baked_run = rad::io::bake(scene, a.request, bopt);
   cancel_scope.reset();
   if (tty && !a.quiet) std::cerr << "\n";
+  sopt = baked_run.settings;
+  const rad::meshing::Hierarchy& hierarchy = baked_run.hierarchy;
+  const rad::solver::Solution& solution = baked_run.solution;
+  const double mesh_seconds = baked_run.mesh_seconds;
   const auto& r = solution.report;
 
-  const std::map<std::string, std::string> settings = rad::io::bake_settings_metadata(
-      fs::absolute(a.scene).lexically_normal().string(), scene, hierarchy, sopt);
   const auto t2 = Clock::now();
-  rad::io::BakedSolution baked = rad::io::make_baked_solution(scene, hierarchy, solution, settings);
+  const rad::io::BakedSolution baked = rad::io::baked_solution(scene, baked_run);
   fs::path out(a.output);
   if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
   rad::io::write_solution(baked, out);
   if (!a.surfaces_csv.empty()) {
     fs::path csv(a.surfaces_csv);
     if (!csv.parent_path().empty()) fs::create_directories(csv.parent_path());
-    write_surfaces_csv(csv, rad::solver::summarize_surfaces(scene, hierarchy, solution));
+    rad::io::write_surfaces_csv(csv, rad::solver::summarize_surfaces(scene, hierarchy, solution));
   }
   if (!a.history_csv.empty()) {
     fs::path hist(a.history_csv);
@@ -291,35 +245,11 @@ int run_bake(const BakeArgs& a) {
       if (!h) throw std::runtime_error(hist.string() + ": write failed");
     });
   }
-  // Calculation grids and the per-channel flux, over one visibility structure.
-  std::vector<GridReport> grid_reports;
-  Photometry photometry;
-  {
-    const rad::solver::Visibility vis(hierarchy);
-    const rad::solver::ChannelFlux flux = rad::solver::channel_flux(scene, hierarchy, solution, vis);
-    photometry.emitted_lm = rad::core::photometric(flux.emitted);
-    photometry.absorbed_lm = rad::core::photometric(flux.absorbed);
-    for (const rad::meshing::PointLight& l : scene.lights)
-      photometry.lamps_lm += rad::core::photometric(rad::solver::light_flux(l));
-    rad::solver::GridSettings gopt;
-    gopt.threads = a.request.threads;
-    for (const rad::meshing::CalculationGrid& g : scene.grids) {
-      const auto tg = Clock::now();
-      const rad::solver::GridResult res = rad::solver::evaluate_grid(scene, hierarchy, solution, g, vis, gopt);
-      GridReport rep;
-      rep.name = g.name;
-      rep.stats = res.statistics;
-      rep.ray_gathered = res.ray_gathered;
-      rep.seconds = std::chrono::duration<double>(Clock::now() - tg).count();
-      rep.csv = rad::io::grid_output_path(out, g.name, ".csv").string();
-      rad::io::write_grid_csv(rep.csv, g, res, scene.unit);
-      if (g.columns > 0 && g.rows > 0) {
-        rep.png = rad::io::grid_output_path(out, g.name, ".png").string();
-        rad::io::write_grid_png(rep.png, g, res);
-      }
-      grid_reports.push_back(rep);
-    }
-  }
+  // Calculation grids and the luminous flux, then the grids' files.
+  rad::io::BakeMeasures measures = rad::io::measure_bake(scene, hierarchy, solution, a.request.threads);
+  rad::io::write_grid_outputs(scene, out, measures);
+  const rad::io::LuminousFlux& photometry = measures.flux;
+  const std::vector<rad::io::GridOutput>& grid_reports = measures.grids;
   const double write_seconds = std::chrono::duration<double>(Clock::now() - t2).count();
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
 
@@ -335,9 +265,9 @@ int run_bake(const BakeArgs& a) {
         << "  luminous flux     lamps " << fmt_double(photometry.lamps_lm, 6) << " lm; on the surfaces: emitted "
         << fmt_double(photometry.emitted_lm, 6) << " lm, absorbed " << fmt_double(photometry.absorbed_lm, 6)
         << " lm\n";
-  for (const GridReport& g : grid_reports)
+  for (const rad::io::GridOutput& g : grid_reports)
     photo << "  grid " << g.name << std::string(g.name.size() < 13 ? 13 - g.name.size() : 1, ' ')
-          << grid_stats_text(g.stats) << " (" << format_seconds(g.seconds) << ")\n";
+          << grid_stats_text(g.result.statistics) << " (" << format_seconds(g.seconds) << ")\n";
   std::ostringstream summary;
   summary << "bake summary: " << a.scene << "\n" << (photometric ? photo.str() : std::string())
             << "  input polygons    " << r.input_polygons << "\n"
@@ -394,7 +324,7 @@ int run_bake(const BakeArgs& a) {
             << (photometric ? std::string() : photo.str())
             << "  wrote             " << out.string();
   if (!a.surfaces_csv.empty()) summary << ", " << a.surfaces_csv;
-  for (const GridReport& g : grid_reports) summary << ", " << g.csv << (g.png.empty() ? "" : ", " + g.png);
+  for (const rad::io::GridOutput& g : grid_reports) summary << ", " << g.csv << (g.png.empty() ? "" : ", " + g.png);
   summary << "\n";
   const int exit_code = r.stop_reason == "cancelled" ? rad::app::kExitInterrupted
                         : r.converged                ? rad::app::kExitOk

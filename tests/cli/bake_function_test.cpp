@@ -26,13 +26,16 @@ const std::string kCornell = std::string(RAD_SOURCE_DIR) + "/data/cornell_box/co
 // The CSV's rows as the CLI prints them (bake_command.cpp: %.10g, RFC 4180 names).
 std::string csv_rows(const std::vector<rad::solver::SurfaceSummary>& rows) {
   std::ostringstream out;
-  out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b\n";
+  out << "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b,H_r,H_g,H_b,illuminance_lx,"
+         "luminous_exitance_lm_m2,luminance_cd_m2\n";
   for (const auto& r : rows) {
     out << r.name << ',' << rad::core::format_g(r.area_m2, 10);
-    for (const auto* c : {&r.rho, &r.emission, &r.radiosity}) {
+    for (const auto* c : {&r.rho, &r.emission, &r.radiosity, &r.irradiance}) {
       out << ',' << rad::core::format_g(c->r, 10) << ',' << rad::core::format_g(c->g, 10) << ','
           << rad::core::format_g(c->b, 10);
     }
+    for (double v : {r.illuminance_lx, r.luminous_exitance_lm_m2, r.luminance_cd_m2})
+      out << ',' << rad::core::format_g(v, 10);
     out << '\n';
   }
   return out.str();
@@ -62,7 +65,7 @@ TEST_F(BakeFunction, GivesTheCliSurfaceCsvDigitForDigit) {
     const auto rows = rad::solver::summarize_surfaces(scene, b.hierarchy, b.solution);
     ASSERT_GE(rows.size(), 8u);  // the box's walls, blocks and light
     EXPECT_EQ(csv_rows(rows), cli);
-    // io::write_surfaces_csv (the CLI's format for the integrator to switch to) too.
+    // io::write_surfaces_csv (what the CLI writes) too.
     rad::io::write_surfaces_csv(dir_ / "function.csv", rows);
     EXPECT_EQ(rad::test::slurp(dir_ / "function.csv"), cli);
     EXPECT_TRUE(b.solution.report.converged);

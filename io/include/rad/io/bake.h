@@ -14,6 +14,7 @@
 #include "rad/meshing/hierarchy.h"
 #include "rad/meshing/scene.h"
 #include "rad/solver/bake_settings.h"
+#include "rad/solver/grid.h"
 #include "rad/solver/solve.h"
 
 namespace rad::io {
@@ -63,9 +64,39 @@ BakeResult bake(const meshing::Scene& scene, const solver::BakeRequest& request,
 BakedSolution baked_solution(const meshing::Scene& scene, const BakeResult& result);
 
 /// The per-surface CSV of `radiosity bake --surfaces`, byte for byte: the header
-/// "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b", then one row per summary, the
-/// name as an RFC 4180 field, numbers %.10g (area m^2, the rest W/m^2 or 1). Written
+/// "surface,area,rho_r,rho_g,rho_b,E_r,E_g,E_b,B_r,B_g,B_b,H_r,H_g,H_b,illuminance_lx,
+/// luminous_exitance_lm_m2,luminance_cd_m2", then one row per summary, the name as an RFC
+/// 4180 field, numbers %.10g (area m^2, the rest W/m^2, 1, lx, lm/m^2, cd/m^2). Written
 /// atomically; throws std::runtime_error when the file cannot be written.
 void write_surfaces_csv(const std::filesystem::path& path, const std::vector<solver::SurfaceSummary>& rows);
+
+
+/// One calculation grid of a bake: its values and statistics, and the files written.
+struct GridOutput {
+  std::string name;
+  solver::GridResult result;
+  double seconds = 0;    ///< its evaluation
+  std::string csv, png;  ///< set by write_grid_outputs; png empty for a point-file grid
+};
+
+/// The photometric side of a bake: the per-channel fluxes as luminous flux (lm).
+struct LuminousFlux {
+  double lamps_lm = 0;     ///< what the point lights emit (cones and luminaire tables included)
+  double emitted_lm = 0;   ///< emitted by or arriving directly at the surfaces (E A + direct)
+  double absorbed_lm = 0;  ///< absorbed by the surfaces
+};
+
+/// What a bake measures after the solve: the luminous flux and every `[[grid]]` of the
+/// scene (solver::evaluate_grid over one visibility structure), `threads` workers (0: all).
+struct BakeMeasures {
+  LuminousFlux flux;
+  std::vector<GridOutput> grids;
+};
+BakeMeasures measure_bake(const meshing::Scene& scene, const meshing::Hierarchy& hierarchy,
+                          const solver::Solution& solution, int threads = 0);
+
+/// Writes each grid's CSV and (rectangles) PNG beside `output` (grid_output_path), atomically,
+/// and records the paths in `measures`.
+void write_grid_outputs(const meshing::Scene& scene, const std::filesystem::path& output, BakeMeasures& measures);
 
 }  // namespace rad::io
