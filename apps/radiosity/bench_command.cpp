@@ -733,6 +733,15 @@ std::string scene_hash(const Scene& s) {
       h = fnv(h, &l.spot_inner_rad, sizeof l.spot_inner_rad);
       h = fnv(h, &l.spot_outer_rad, sizeof l.spot_outer_rad);
     }
+    if (l.distribution) {  // a luminaire: its table, multiplier and frame
+      const meshing::IntensityDistribution& d = *l.distribution;
+      h = fnv(h, d.c_deg.data(), d.c_deg.size() * sizeof(double));
+      h = fnv(h, d.gamma_deg.data(), d.gamma_deg.size() * sizeof(double));
+      for (const auto& row : d.candela) h = fnv(h, row.data(), row.size() * sizeof(double));
+      h = fnv(h, &l.distribution_multiplier, sizeof l.distribution_multiplier);
+      h = fnv(h, &l.nadir, sizeof l.nadir);
+      h = fnv(h, &l.c0, sizeof l.c0);
+    }
   }
   h = fnv(h, &s.meters_per_unit, sizeof s.meters_per_unit);
   char b[32];
