@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,50 @@ void luminaire_angles(const PointLight& light, const Vec3& to_point, double& c_d
   double c = (x == 0 && y == 0) ? 0.0 : std::atan2(y, x) * (180 / 3.14159265358979323846);
   if (c < 0) c += 360;
   c_deg = c >= 360 ? 0 : c;
+}
+
+PointLight luminaire_light(std::shared_ptr<const IntensityDistribution> distribution,
+                           const LuminairePlacement& p) {
+  constexpr double kPi = 3.14159265358979323846;
+  if (!distribution) throw std::invalid_argument("luminaire: no intensity distribution");
+  if (!(length(p.aim) > 0) || !std::isfinite(length(p.aim))) throw std::invalid_argument("luminaire: 'aim' must be finite and non-zero");
+  if (!(p.multiplier >= 0) || !std::isfinite(p.multiplier))
+    throw std::invalid_argument("luminaire: 'multiplier' must be >= 0");
+  if (!(core::luminance_weight(p.color) > 0))
+    throw std::invalid_argument("a luminaire's 'color' needs a luminance Y > 0 (its candela are Y)");
+  PointLight light;
+  light.position = p.position;
+  light.color = p.color;
+  light.distribution_multiplier = p.multiplier;
+  Vec3 aim = normalized(p.aim);
+  // C0: the scene's +X projected off the aim (+Z when the aim is along X).
+  Vec3 x{1, 0, 0};
+  if (std::abs(aim.x) > 0.9) x = {0, 0, 1};
+  Vec3 c0 = normalized(x - aim * dot(x, aim));
+  if (p.rotate_deg != 0) {
+    const double r = p.rotate_deg * kPi / 180;
+    const Vec3 c90 = cross(c0, aim);
+    c0 = normalized(c0 * std::cos(r) + c90 * std::sin(r));
+  }
+  if (p.tilt_deg != 0) {
+    const double a = p.tilt_deg * kPi / 180;
+    const Vec3 new_aim = normalized(aim * std::cos(a) + c0 * std::sin(a));
+    c0 = normalized(c0 * std::cos(a) - aim * std::sin(a));
+    aim = new_aim;
+  }
+  light.nadir = aim;
+  light.c0 = normalized(c0 - aim * dot(c0, aim));
+  light.distribution = std::move(distribution);
+  // An IES tilt block: the lamp's output at the installed tilt (the aim's angle from
+  // straight down, -Y) scales the candela.
+  if (!light.distribution->tilt_factors.empty()) {
+    const double down = std::clamp(-light.nadir.y, -1.0, 1.0);
+    light.distribution_multiplier *= tilt_factor(*light.distribution, std::acos(down) * 180 / kPi);
+  }
+  // power_W: the radiant power per unit colour, so that power_W x color is W per channel.
+  light.power_W = distribution_lumens(*light.distribution) * light.distribution_multiplier /
+                  (core::kLuminousEfficacy * core::luminance_weight(light.color));
+  return light;
 }
 
 Rgb light_intensity(const PointLight& light, const Vec3& to_point) {

@@ -417,39 +417,22 @@ class TomlSceneReader {
     if (name.empty()) fail(line_of(file_node), "'file' must name an .ies or .ldt file");
     fs::path lum_path = fs::path(name);
     if (lum_path.is_relative()) lum_path = (path_.parent_path() / lum_path).lexically_normal();
-    PointLight light;
-    light.position = vec3(required(t, "position", "[[luminaire]]"), "position");
-    Vec3 aim{0, -1, 0};
+    LuminairePlacement place;
+    place.position = vec3(required(t, "position", "[[luminaire]]"), "position");
     if (const toml::node* n = t.get("aim")) {
-      aim = vec3(*n, "aim");
-      if (!(length(aim) > 0)) fail(line_of(*n), "'aim' must not be zero");
+      place.aim = vec3(*n, "aim");
+      if (!(length(place.aim) > 0)) fail(line_of(*n), "'aim' must not be zero");
     }
-    aim = normalized(aim);
-    // C0: the scene's +X projected off the aim (+Z when the aim is along X).
-    Vec3 x{1, 0, 0};
-    if (std::abs(aim.x) > 0.9) x = {0, 0, 1};
-    Vec3 c0 = normalized(x - aim * dot(x, aim));
-    if (const toml::node* n = t.get("rotate_deg")) {
-      const double r = number(*n, "rotate_deg") * kPi / 180;
-      const Vec3 c90 = cross(c0, aim);
-      c0 = normalized(c0 * std::cos(r) + c90 * std::sin(r));
-    }
-    if (const toml::node* n = t.get("tilt_deg")) {
-      const double a = number(*n, "tilt_deg") * kPi / 180;
-      const Vec3 new_aim = normalized(aim * std::cos(a) + c0 * std::sin(a));
-      c0 = normalized(c0 * std::cos(a) - aim * std::sin(a));
-      aim = new_aim;
-    }
-    light.nadir = aim;
-    light.c0 = normalized(c0 - aim * dot(c0, aim));
+    if (const toml::node* n = t.get("rotate_deg")) place.rotate_deg = number(*n, "rotate_deg");
+    if (const toml::node* n = t.get("tilt_deg")) place.tilt_deg = number(*n, "tilt_deg");
     if (const toml::node* n = t.get("multiplier")) {
-      light.distribution_multiplier = number(*n, "multiplier");
-      if (light.distribution_multiplier < 0) {
-        fail(line_of(*n), "'multiplier' must be >= 0, got " + format_number(light.distribution_multiplier));
+      place.multiplier = number(*n, "multiplier");
+      if (place.multiplier < 0) {
+        fail(line_of(*n), "'multiplier' must be >= 0, got " + format_number(place.multiplier));
       }
     }
-    light.color = read_color(t);
-    if (!(core::luminance_weight(light.color) > 0)) {
+    place.color = read_color(t);
+    if (!(core::luminance_weight(place.color) > 0)) {
       fail(line_of(t), "a luminaire's 'color' needs a luminance Y > 0 (its candela are Y)");
     }
     std::error_code ec;
@@ -457,8 +440,9 @@ class TomlSceneReader {
       fail(line_of(file_node),
            "cannot open luminaire file '" + name + "' (looked for '" + lum_path.string() + "')");
     }
+    std::shared_ptr<const IntensityDistribution> table;
     try {
-      light.distribution = std::make_shared<const IntensityDistribution>(read_luminaire(lum_path));
+      table = std::make_shared<const IntensityDistribution>(read_luminaire(lum_path));
     } catch (const InputError& e) {
       const std::string prefix = e.line() > 0 ? e.file() + ":" + std::to_string(e.line()) + ": "
                                               : e.file() + ": ";
@@ -468,15 +452,7 @@ class TomlSceneReader {
                        message + " (in the luminaire included at " + file_ + ":" +
                            std::to_string(line_of(file_node)) + ")");
     }
-    // An IES tilt block: the lamp's output at the installed tilt (the aim's angle from
-    // straight down, -Y) scales the candela.
-    if (!light.distribution->tilt_factors.empty()) {
-      const double down = std::clamp(-light.nadir.y, -1.0, 1.0);
-      light.distribution_multiplier *= tilt_factor(*light.distribution, std::acos(down) * 180 / kPi);
-    }
-    // power_W: the radiant power per unit colour, so that power_W x color is W per channel.
-    light.power_W = distribution_lumens(*light.distribution) * light.distribution_multiplier /
-                    (core::kLuminousEfficacy * core::luminance_weight(light.color));
+    const PointLight light = luminaire_light(std::move(table), place);
     scene_.lights.push_back(light);
   }
 

@@ -20,9 +20,12 @@
 #include "rad/io/baked_solution.h"
 #include "rad/io/export.h"
 #include "rad/io/image.h"
+#include "rad/meshing/grid.h"
+#include "rad/meshing/luminaire.h"
 #include "rad/meshing/scene.h"
 #include "rad/render/trace.h"
 #include "rad/solver/bake_settings.h"
+#include "rad/solver/grid.h"
 #include "rad/solver/reference.h"
 #include "rad/solver/solve.h"
 
@@ -99,6 +102,70 @@ py::array_t<double> photometric_array(const std::vector<Rgb>& values, double sca
   auto m = a.mutable_unchecked<1>();
   for (std::size_t i = 0; i < values.size(); ++i) m(i) = rad::core::photometric(values[i]) * scale;
   return a;
+}
+
+// (n, 3) float64 array of points.
+py::array_t<double> vec_array(const std::vector<Vec3>& values) {
+  py::array_t<double> a({static_cast<py::ssize_t>(values.size()), py::ssize_t{3}});
+  auto m = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    m(i, 0) = values[i].x;
+    m(i, 1) = values[i].y;
+    m(i, 2) = values[i].z;
+  }
+  return a;
+}
+
+// (n, 3) arrays of points and normals -> Vec3 lists (finite points, non-zero normals, normalised).
+void points_and_normals(const py::array_t<double, py::array::c_style | py::array::forcecast>& points,
+                        const py::array_t<double, py::array::c_style | py::array::forcecast>& normals,
+                        std::vector<Vec3>& p_out, std::vector<Vec3>& n_out) {
+  if (points.ndim() != 2 || points.shape(1) != 3) throw py::value_error("points: expected shape (n, 3)");
+  if (normals.ndim() != 2 || normals.shape(1) != 3 || normals.shape(0) != points.shape(0))
+    throw py::value_error("normals: expected shape (n, 3), one per point");
+  const auto n = static_cast<std::size_t>(points.shape(0));
+  p_out.resize(n);
+  n_out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* p = points.data() + 3 * i;
+    const double* q = normals.data() + 3 * i;
+    const Vec3 nn{q[0], q[1], q[2]};
+    const double len = std::sqrt(nn.x * nn.x + nn.y * nn.y + nn.z * nn.z);
+    if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) || !(len > 0 && std::isfinite(len)))
+      throw py::value_error("point " + std::to_string(i) + ": position must be finite and the normal non-zero");
+    p_out[i] = {p[0], p[1], p[2]};
+    n_out[i] = nn / len;
+  }
+}
+
+py::dict grid_dict(const rad::meshing::CalculationGrid& g) {
+  return py::dict(py::arg("name") = g.name, py::arg("positions") = vec_array(g.positions),
+                  py::arg("normals") = vec_array(g.normals), py::arg("columns") = g.columns,
+                  py::arg("rows") = g.rows, py::arg("spacing") = g.spacing);
+}
+
+// One evaluated grid: its points, the irradiance split (n, 3) W/m^2, the illuminance (n,)
+// lx and the statistics (lx).
+py::dict grid_result_dict(const rad::meshing::CalculationGrid& g, const rad::solver::GridResult& r) {
+  std::vector<Rgb> direct, indirect, total;
+  py::array_t<double> lux(std::vector<py::ssize_t>{static_cast<py::ssize_t>(r.values.size())});
+  auto l = lux.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < r.values.size(); ++i) {
+    direct.push_back(r.values[i].direct);
+    indirect.push_back(r.values[i].indirect);
+    total.push_back(r.values[i].total);
+    l(i) = r.values[i].illuminance_lx;
+  }
+  const rad::solver::GridStatistics& st = r.statistics;
+  py::dict d = grid_dict(g);
+  d["direct"] = rgb_array(direct);
+  d["indirect"] = rgb_array(indirect);
+  d["irradiance"] = rgb_array(total);
+  d["illuminance"] = lux;
+  d["statistics"] = py::dict(py::arg("Emin") = st.min_lx, py::arg("Eavg") = st.avg_lx, py::arg("Emax") = st.max_lx,
+                             py::arg("U0") = st.u0, py::arg("Emin_over_Emax") = st.min_over_max,
+                             py::arg("points") = st.points);
+  return d;
 }
 
 // A finished bake: the scene as it was baked (a copy: later edits do not change it), the
@@ -302,23 +369,12 @@ py::dict reference_points(const Scene& scene, const py::array_t<double, py::arra
                           const py::array_t<double, py::array::c_style | py::array::forcecast>& normals,
                           std::optional<std::uint64_t> samples, std::optional<double> rel_error, std::uint64_t seed,
                           int threads, double max_seconds) {
-  if (points.ndim() != 2 || points.shape(1) != 3) throw py::value_error("points: expected shape (n, 3)");
-  if (normals.ndim() != 2 || normals.shape(1) != 3 || normals.shape(0) != points.shape(0)) {
-    throw py::value_error("normals: expected shape (n, 3), one per point");
-  }
+  std::vector<Vec3> positions, directions;
+  points_and_normals(points, normals, positions, directions);
   const rad::solver::ReferenceStop stop = reference_stop(samples, rel_error, max_seconds);
   if (threads < 0) throw py::value_error("threads must be >= 0 (0: all cores)");
-  std::vector<rad::solver::ProbePoint> probes(static_cast<std::size_t>(points.shape(0)));
-  for (std::size_t i = 0; i < probes.size(); ++i) {
-    const double* p = points.data() + 3 * i;
-    const double* n = normals.data() + 3 * i;
-    const Vec3 nn{n[0], n[1], n[2]};
-    const double len = std::sqrt(nn.x * nn.x + nn.y * nn.y + nn.z * nn.z);
-    if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) || !(len > 0 && std::isfinite(len))) {
-      throw py::value_error("point " + std::to_string(i) + ": position must be finite and the normal non-zero");
-    }
-    probes[i] = {{p[0], p[1], p[2]}, {nn.x / len, nn.y / len, nn.z / len}};
-  }
+  std::vector<rad::solver::ProbePoint> probes(positions.size());
+  for (std::size_t i = 0; i < probes.size(); ++i) probes[i] = {positions[i], directions[i]};
   const Scene copy = scene;
   std::atomic<bool> cancel{false};
   rad::solver::ReferenceSettings settings{seed, threads, &cancel};
@@ -681,6 +737,69 @@ PYBIND11_MODULE(_radiosity, m) {
            },
            py::arg("position"), py::arg("power"), py::arg("colour") = py::make_tuple(1.0, 1.0, 1.0),
            "Adds an isotropic point light; returns it.")
+      .def("add_luminaire",
+           [](const std::shared_ptr<Scene>& s, const fs::path& file, const py::object& position, const py::object& aim,
+              double rotate_deg, double tilt_deg, double multiplier, const py::object& colour) {
+             rad::meshing::LuminairePlacement place;
+             place.position = to_vec3(position, "position");
+             place.aim = to_vec3(aim, "aim");
+             if (!std::isfinite(rotate_deg) || !std::isfinite(tilt_deg))
+               throw py::value_error("rotate_deg and tilt_deg must be finite");
+             place.rotate_deg = rotate_deg;
+             place.tilt_deg = tilt_deg;
+             place.multiplier = multiplier;
+             place.color = to_rgb(colour, "colour");
+             auto table = std::make_shared<const rad::meshing::IntensityDistribution>(rad::meshing::read_luminaire(file));
+             s->lights.push_back(rad::meshing::luminaire_light(std::move(table), place));
+             return LightRef{s, s->lights.size() - 1};
+           },
+           py::arg("file"), py::arg("position"), py::kw_only(), py::arg("aim") = py::make_tuple(0.0, -1.0, 0.0),
+           py::arg("rotate_deg") = 0.0, py::arg("tilt_deg") = 0.0, py::arg("multiplier") = 1.0,
+           py::arg("colour") = py::make_tuple(1.0, 1.0, 1.0),
+           "Adds a luminaire from an IES LM-63 (.ies) or EULUMDAT (.ldt) file, installed as a TOML "
+           "[[luminaire]] is (docs/scene-format.md); returns its Light.")
+      .def_property(
+          "quantities", [](const Scene& s) { return rad::core::to_string(s.quantities); },
+          [](Scene& s, const std::string& q) {
+            if (q == "radiometric") s.quantities = rad::core::QuantitySystem::radiometric;
+            else if (q == "photometric") s.quantities = rad::core::QuantitySystem::photometric;
+            else throw py::value_error("quantities must be 'radiometric' or 'photometric', got '" + q + "'");
+          },
+          "The quantity system the CLI reports in: 'radiometric' or 'photometric' ([scene] quantities).")
+      .def_property_readonly("grids",
+                             [](const Scene& s) {
+                               py::list out;
+                               for (const auto& g : s.grids) out.append(grid_dict(g));
+                               return out;
+                             },
+                             "The calculation grids ([[grid]]): name, positions and normals (n, 3), columns, "
+                             "rows, spacing.")
+      .def("add_grid",
+           [](Scene& s, const std::string& name, const py::object& origin, const py::object& u, const py::object& v,
+              double spacing, const py::object& normal) {
+             for (const auto& g : s.grids)
+               if (g.name == name) throw py::value_error("a grid named '" + name + "' already exists");
+             s.grids.push_back(rad::meshing::make_rectangle_grid(name, to_vec3(origin, "origin"), to_vec3(u, "u"),
+                                                                 to_vec3(v, "v"), spacing, to_vec3(normal, "normal")));
+             return grid_dict(s.grids.back());
+           },
+           py::arg("name"), py::arg("origin"), py::arg("u"), py::arg("v"), py::arg("spacing"),
+           py::arg("normal") = py::make_tuple(0.0, 1.0, 0.0),
+           "Adds a rectangular calculation grid (a corner, two edge vectors, the cell size; points at the "
+           "cell centres), as [[grid]] origin/u/v/spacing/normal does.")
+      .def("add_grid_points",
+           [](Scene& s, const std::string& name, const py::array_t<double, py::array::c_style | py::array::forcecast>& pts,
+              const py::array_t<double, py::array::c_style | py::array::forcecast>& normals) {
+             for (const auto& g : s.grids)
+               if (g.name == name) throw py::value_error("a grid named '" + name + "' already exists");
+             rad::meshing::CalculationGrid g;
+             g.name = name;
+             points_and_normals(pts, normals, g.positions, g.normals);
+             s.grids.push_back(std::move(g));
+             return grid_dict(s.grids.back());
+           },
+           py::arg("name"), py::arg("points"), py::arg("normals"),
+           "Adds a calculation grid of given points (n, 3) facing normals (n, 3).")
       .def("validate", [](const Scene& s) { rad::meshing::validate_scene(s); },
            "Checks the scene as a bake would (ValueError naming the file and line).")
       .def("copy", [](const Scene& s) { return std::make_shared<Scene>(s); }, "An independent copy.")
@@ -805,7 +924,11 @@ PYBIND11_MODULE(_radiosity, m) {
                   rad::solver::summarize_surfaces(*b.scene, b.result.hierarchy, b.result.solution)) {
                out.append(py::dict(py::arg("name") = s.name, py::arg("area") = s.area_m2,
                                    py::arg("rho") = rgb_tuple(s.rho), py::arg("emission") = rgb_tuple(s.emission),
-                                   py::arg("radiosity") = rgb_tuple(s.radiosity)));
+                                   py::arg("radiosity") = rgb_tuple(s.radiosity),
+                                   py::arg("irradiance") = rgb_tuple(s.irradiance),
+                                   py::arg("illuminance") = s.illuminance_lx,
+                                   py::arg("luminous_exitance") = s.luminous_exitance_lm_m2,
+                                   py::arg("luminance") = s.luminance_cd_m2));
              }
              return out;
            },
@@ -818,6 +941,73 @@ PYBIND11_MODULE(_radiosity, m) {
                 path, rad::solver::summarize_surfaces(*b.scene, b.result.hierarchy, b.result.solution));
           },
           py::arg("path"), "Writes the per-surface CSV of `radiosity bake --surfaces`, byte for byte.")
+      .def(
+          "grids",
+          [](Bake& b, int threads) {
+            rad::io::BakeMeasures measured;
+            {
+              py::gil_scoped_release release;
+              measured = rad::io::measure_bake(*b.scene, b.result.hierarchy, b.result.solution, threads);
+            }
+            py::list out;
+            for (std::size_t i = 0; i < measured.grids.size(); ++i)
+              out.append(grid_result_dict(b.scene->grids[i], measured.grids[i].result));
+            return out;
+          },
+          py::kw_only(), py::arg("threads") = 0,
+          "Evaluates the scene's calculation grids on the converged solution (what `radiosity bake` writes "
+          "as <output>.grid-<name>.csv): per grid its points, direct / indirect / total irradiance (n, 3) "
+          "W/m^2, illuminance (n,) lx and statistics (Emin, Eavg, Emax, U0 = Emin/Eavg, Emin_over_Emax).")
+      .def(
+          "evaluate_points",
+          [](Bake& b, const py::array_t<double, py::array::c_style | py::array::forcecast>& pts,
+             const py::array_t<double, py::array::c_style | py::array::forcecast>& normals, int threads) {
+            rad::meshing::CalculationGrid g;
+            g.name = "points";
+            points_and_normals(pts, normals, g.positions, g.normals);
+            rad::solver::GridResult r;
+            {
+              py::gil_scoped_release release;
+              rad::solver::GridSettings gs;
+              gs.threads = threads;
+              r = rad::solver::evaluate_grid(*b.scene, b.result.hierarchy, b.result.solution, g, gs);
+            }
+            return grid_result_dict(g, r);
+          },
+          py::arg("points"), py::arg("normals"), py::kw_only(), py::arg("threads") = 0,
+          "The irradiance at any points (n, 3) facing normals (n, 3), as a grid: direct, indirect, "
+          "irradiance (n, 3) W/m^2, illuminance (n,) lx, statistics.")
+      .def(
+          "write_grids",
+          [](Bake& b, const fs::path& output, int threads) {
+            rad::io::BakeMeasures measured;
+            {
+              py::gil_scoped_release release;
+              measured = rad::io::measure_bake(*b.scene, b.result.hierarchy, b.result.solution, threads);
+              rad::io::write_grid_outputs(*b.scene, output, measured);
+            }
+            py::list out;
+            for (const auto& g : measured.grids) out.append(py::make_tuple(g.csv, g.png.empty() ? py::object(py::none()) : py::object(py::str(g.png))));
+            return out;
+          },
+          py::arg("output"), py::kw_only(), py::arg("threads") = 0,
+          "Writes each grid's CSV and PNG beside `output` (<stem>.grid-<name>.csv / .png), as the bake "
+          "does; returns [(csv, png or None)].")
+      .def_property_readonly(
+          "luminous_flux",
+          [](Bake& b) {
+            rad::io::LuminousFlux f;
+            {
+              py::gil_scoped_release release;
+              rad::meshing::Scene no_grids = *b.scene;
+              no_grids.grids.clear();
+              f = rad::io::measure_bake(no_grids, b.result.hierarchy, b.result.solution).flux;
+            }
+            return py::dict(py::arg("lamps") = f.lamps_lm, py::arg("emitted") = f.emitted_lm,
+                            py::arg("absorbed") = f.absorbed_lm);
+          },
+          "Luminous flux, lm: what the point lights emit, what the surfaces emit or receive directly, and "
+          "what they absorb (the bake summary's 'luminous flux' line).")
       .def_property_readonly("report", &report_dict,
                              "The solve report as a dict: solver, converged, stop_reason, iterations, "
                              "residual, error_estimate, unshot_fraction, elements, rays_cast, links, "

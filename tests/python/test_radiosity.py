@@ -356,3 +356,71 @@ def test_render_returns_the_radiance_and_writes_a_png(tmp_path, cornell_bake):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ValueError, match="no camera named"):
         cornell_bake.render(camera="side", width=8, height=8)
+
+
+IES_ROOM = os.path.join(ROOT, "data", "ies_room", "ies_room.toml")
+DOWNLIGHT = os.path.join(ROOT, "data", "luminaires", "downlight_cos2.ies")
+IES_ROOM_SIZES = dict(patch_size=1.0, element_size=0.5)
+
+
+def test_grids_match_the_cli_grid_csv(tmp_path):
+    """The work plane of data/ies_room from Python equals the CLI's grid CSV (its digits)."""
+    scene = radiosity.load_scene(IES_ROOM)
+    assert [g["name"] for g in scene.grids] == ["workplane"]
+    grids = scene.bake(threads=2, **IES_ROOM_SIZES).grids(threads=2)
+    out = tmp_path / "room.vtp"
+    subprocess.run([radiosity_binary(), "bake", IES_ROOM, "-o", str(out), "-q", "--patch-size", "1",
+                    "--element-size", "0.5", "--threads", "2"], check=True, capture_output=True)
+    with open(tmp_path / "room.grid-workplane.csv", newline="") as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    header, rows = rows[0], rows[1:]
+    g = grids[0]
+    assert len(rows) == len(g["illuminance"]) == 48
+    lux = header.index([h for h in header if h.startswith("illuminance")][0])
+    for i, r in enumerate(rows):
+        assert float(r[lux]) == pytest.approx(g["illuminance"][i], rel=1e-8), i
+        assert float(r[0]) == pytest.approx(g["positions"][i][0], abs=1e-12)
+    st = g["statistics"]
+    assert st["Emin"] == pytest.approx(g["illuminance"].min(), rel=1e-12)
+    assert st["Eavg"] == pytest.approx(g["illuminance"].mean(), rel=1e-12)
+    assert st["U0"] == pytest.approx(st["Emin"] / st["Eavg"], rel=1e-12)
+    np.testing.assert_allclose(g["irradiance"], g["direct"] + g["indirect"], rtol=1e-12, atol=0)
+
+
+def test_a_luminaire_added_from_python_lights_a_point_as_its_table_says():
+    """A black room (rho = 0: no inter-reflection) and the cos^2 downlight 2 m above a floor
+    point: E = I(0) / d^2 = 716.20 / 4 lx straight below, I(gamma) cos(gamma) / r^2 beside."""
+    scene = radiosity.load_scene(ROOM)
+    for m in scene.materials:
+        m.rho = 0.0
+        m.emission = 0.0
+    for light in scene.lights:
+        light.power = 0.0
+    lum = scene.add_luminaire(DOWNLIGHT, (1.0, 2.0, 1.0))
+    assert lum.power > 0
+    b = scene.bake(threads=2, **ROOM_SIZES)
+    # Beside: 2 m down and 2 tan(30 deg) across, gamma = 30 deg, a published angle.
+    dx = 2 * np.tan(np.radians(30))
+    pts = np.array([[1.0, 0.0, 1.0], [1.0 + dx, 0.0, 1.0]])
+    r = b.evaluate_points(pts, np.array([[0, 1, 0], [0, 1, 0]]), threads=2)
+    r30 = 2 / np.cos(np.radians(30))
+    hand = np.array([716.20 / 4, 537.15 * np.cos(np.radians(30)) / r30 ** 2])
+    np.testing.assert_allclose(r["illuminance"], hand, rtol=1e-9)
+    np.testing.assert_array_equal(r["indirect"], np.zeros((2, 3)))
+    flux = b.luminous_flux
+    assert flux["lamps"] == pytest.approx(1501.911, rel=1e-5)  # the table's flux (luminaire tests)
+
+
+def test_grid_and_quantity_edits_are_checked():
+    scene = radiosity.load_scene(ROOM)
+    g = scene.add_grid("floor", (0, 0.01, 0), (2, 0, 0), (0, 0, 1), 0.5)
+    assert g["positions"].shape == (8, 3)
+    assert g["positions"][0] == pytest.approx([0.25, 0.01, 0.25])
+    with pytest.raises(ValueError, match="already exists"):
+        scene.add_grid("floor", (0, 0, 0), (1, 0, 0), (0, 0, 1), 0.5)
+    scene.quantities = "photometric"
+    assert scene.quantities == "photometric"
+    with pytest.raises(ValueError, match="radiometric"):
+        scene.quantities = "lumens"
+    with pytest.raises(ValueError):
+        scene.add_luminaire(os.path.join(ROOT, "data", "room", "room.toml"), (0, 1, 0))

@@ -81,6 +81,25 @@ Rgb light_intensity(const PointLight& light, const Vec3& to_point);
 void luminaire_angles(const PointLight& light, const Vec3& to_point, double& c_deg,
                       double& gamma_deg);
 
+/// Where and how a luminaire is installed (the keys of a TOML [[luminaire]]).
+struct LuminairePlacement {
+  Vec3 position;
+  Vec3 aim{0, -1, 0};      ///< the nadir's direction (non-zero; normalised)
+  double rotate_deg = 0;   ///< spins C0 about the aim towards C90
+  double tilt_deg = 0;     ///< then leans the nadir towards C0
+  double multiplier = 1;   ///< on every candela, >= 0
+  Rgb color{1, 1, 1};      ///< luminance Y > 0 (the table's candela are Y)
+};
+
+/// The light of a luminaire installed as `placement` (docs/scene-format.md, [[luminaire]]):
+/// nadir = aim; C0 = the scene's +X made perpendicular to it (+Z when the aim is within
+/// 26 degrees of X), spun by rotate_deg, then the tilt; an IES tilt block's factor at the
+/// installed tilt (the nadir's angle from -Y) folded into the multiplier; power_W = the
+/// table's flux x multiplier / (683 Y(color)). Throws std::invalid_argument for a zero or
+/// non-finite aim, a multiplier < 0, a colour with Y <= 0 or a null distribution.
+PointLight luminaire_light(std::shared_ptr<const IntensityDistribution> distribution,
+                           const LuminairePlacement& placement);
+
 /// The factor in [0, 1] the light's intensity is multiplied by towards the unit direction
 /// `to_point` (from the light to the lit point): 1 for an isotropic light; for a spot
 /// (with a = cos angle to spot_direction, co = cos outer, ci = cos inner)
