@@ -289,13 +289,7 @@ class TomlSceneReader {
       }
     } catch (const InputError& e) {
       // The OBJ's own file:line leads; where it was included from follows.
-      const std::string prefix = e.line() > 0 ? e.file() + ":" + std::to_string(e.line()) + ": "
-                                              : e.file() + ": ";
-      std::string message = e.what();
-      if (message.compare(0, prefix.size(), prefix) == 0) message.erase(0, prefix.size());
-      throw InputError(e.file(), e.line(),
-                       message + " (in the mesh included at " + file_ + ":" +
-                           std::to_string(line_of(file_node)) + ")");
+      throw included_error(e, "mesh", line_of(file_node));
     }
   }
 
@@ -406,6 +400,16 @@ class TomlSceneReader {
     return 2 * kPi * (w / 3 + std::max(0.0, 1 - (co + w)));
   }
 
+  /// An included file's error: its own file:line leads, then "(in the <what> included at
+  /// scene.toml:N)".
+  InputError included_error(const InputError& e, const std::string& what, int line) const {
+    const std::string prefix = e.line() > 0 ? e.file() + ":" + std::to_string(e.line()) + ": " : e.file() + ": ";
+    std::string message = e.what();
+    if (message.compare(0, prefix.size(), prefix) == 0) message.erase(0, prefix.size());
+    return InputError(e.file(), e.line(),
+                      message + " (in the " + what + " included at " + file_ + ":" + std::to_string(line) + ")");
+  }
+
   /// [[luminaire]]: an IES or EULUMDAT file placed at `position`, its nadir along `aim`
   /// (default -Y, down in the bundled Y-up scenes), spun by `rotate_deg` about the aim
   /// (C0 turns towards C90), then tilted by `tilt_deg` (nadir towards C0).
@@ -444,13 +448,7 @@ class TomlSceneReader {
     try {
       table = std::make_shared<const IntensityDistribution>(read_luminaire(lum_path));
     } catch (const InputError& e) {
-      const std::string prefix = e.line() > 0 ? e.file() + ":" + std::to_string(e.line()) + ": "
-                                              : e.file() + ": ";
-      std::string message = e.what();
-      if (message.compare(0, prefix.size(), prefix) == 0) message.erase(0, prefix.size());
-      throw InputError(e.file(), e.line(),
-                       message + " (in the luminaire included at " + file_ + ":" +
-                           std::to_string(line_of(file_node)) + ")");
+      throw included_error(e, "luminaire", line_of(file_node));
     }
     const PointLight light = luminaire_light(std::move(table), place);
     scene_.lights.push_back(light);

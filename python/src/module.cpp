@@ -872,28 +872,16 @@ PYBIND11_MODULE(_radiosity, m) {
                              "Element material indices (into Scene.materials), (elements,) int32.")
       .def_property_readonly("element_centroid",
                              [](const Bake& b) {
-                               const auto& el = b.result.hierarchy.elements;
-                               py::array_t<double> a({static_cast<py::ssize_t>(el.size()), py::ssize_t{3}});
-                               auto m2 = a.mutable_unchecked<2>();
-                               for (std::size_t i = 0; i < el.size(); ++i) {
-                                 m2(i, 0) = el[i].centroid.x;
-                                 m2(i, 1) = el[i].centroid.y;
-                                 m2(i, 2) = el[i].centroid.z;
-                               }
-                               return a;
+                               std::vector<Vec3> v;
+                               for (const auto& e : b.result.hierarchy.elements) v.push_back(e.centroid);
+                               return vec_array(v);
                              },
                              "Element centroids, (elements, 3) float64, scene units.")
       .def_property_readonly("element_normal",
                              [](const Bake& b) {
-                               const auto& el = b.result.hierarchy.elements;
-                               py::array_t<double> a({static_cast<py::ssize_t>(el.size()), py::ssize_t{3}});
-                               auto m2 = a.mutable_unchecked<2>();
-                               for (std::size_t i = 0; i < el.size(); ++i) {
-                                 m2(i, 0) = el[i].normal.x;
-                                 m2(i, 1) = el[i].normal.y;
-                                 m2(i, 2) = el[i].normal.z;
-                               }
-                               return a;
+                               std::vector<Vec3> v;
+                               for (const auto& e : b.result.hierarchy.elements) v.push_back(e.normal);
+                               return vec_array(v);
                              },
                              "Element unit normals (the lit side), (elements, 3) float64.")
       .def_property_readonly("surface_names",
