@@ -253,6 +253,29 @@ void trace_span(const Tracer& tracer, const PinholeCamera& camera, int y, int x0
   }
 }
 
+// Traces every pixel's n x n sub-samples, kSpan pixels of a row at a time, rows in
+// parallel, and calls pixel(x, y, hits, first): the pixel's samples are hits.tri/u/v
+// [first, first + n * n).
+template <typename Pixel>
+void for_each_pixel(const Tracer& tracer, const PinholeCamera& camera, int w, int h, int n, const Pixel& pixel) {
+  const std::size_t per_pixel = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+  for_rows(h, [&](int row_begin, int row_end) {
+    RowHits hits;
+    for (int y = row_begin; y < row_end; ++y)
+      for (int x0 = 0; x0 < w; x0 += kSpan) {
+        const int x1 = std::min(w, x0 + kSpan);
+        trace_span(tracer, camera, y, x0, x1, n, hits);
+        for (int x = x0; x < x1; ++x) pixel(x, y, hits, static_cast<std::size_t>(x - x0) * per_pixel);
+      }
+  });
+}
+
+// The linear interpolation of three corner values at barycentric (u, v).
+template <typename T>
+T barycentric(const T& a, const T& b, const T& c, double u, double v) {
+  return a * (1 - u - v) + b * u + c * v;
+}
+
 }  // namespace
 
 io::Image trace_render(const io::BakedSolution& solution,
@@ -273,30 +296,19 @@ io::Image trace_render(const io::BakedSolution& solution,
     const PinholeCamera camera(options.camera, w, h, tracer.origin());
     const double inv_samples = 1.0 / (static_cast<double>(n) * n);
     const std::size_t per_pixel = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
-    for_rows(h, [&](int row_begin, int row_end) {
-      RowHits hits;
-      for (int y = row_begin; y < row_end; ++y)
-        for (int x0 = 0; x0 < w; x0 += kSpan) {
-          const int x1 = std::min(w, x0 + kSpan);
-          trace_span(tracer, camera, y, x0, x1, n, hits);
-          for (int x = x0; x < x1; ++x) {
-            Rgb sum{};
-            bool hit_any = false;
-            const std::size_t first = static_cast<std::size_t>(x - x0) * per_pixel;
-            for (std::size_t k = first; k < first + per_pixel; ++k) {
-              if (hits.tri[k] < 0) continue;  // a miss adds 0, like the background
-              hit_any = true;
-              const auto& L = tracer.triangle(hits.tri[k]).radiance;
-              const double bu = hits.u[k], bv = hits.v[k];
-              sum += L[0] * (1 - bu - bv) + L[1] * bu + L[2] * bv;
-            }
-            const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                                  static_cast<std::size_t>(x);
-            image.coverage[p] = hit_any ? 1 : 0;
-            for (int c = 0; c < 3; ++c)
-              image.rgb[p * 3 + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] * inv_samples);
-          }
-        }
+    for_each_pixel(tracer, camera, w, h, n, [&](int x, int y, const RowHits& hits, std::size_t first) {
+      Rgb sum{};
+      bool hit_any = false;
+      for (std::size_t k = first; k < first + per_pixel; ++k) {
+        if (hits.tri[k] < 0) continue;  // a miss adds 0, like the background
+        hit_any = true;
+        const auto& L = tracer.triangle(hits.tri[k]).radiance;
+        sum += barycentric(L[0], L[1], L[2], hits.u[k], hits.v[k]);
+      }
+      const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      image.coverage[p] = hit_any ? 1 : 0;
+      for (int c = 0; c < 3; ++c)
+        image.rgb[p * 3 + static_cast<std::size_t>(c)] = static_cast<float>(sum[c] * inv_samples);
     });
   });
   return image;
@@ -311,20 +323,11 @@ std::vector<int> trace_cell_ids(const io::BakedSolution& solution,
   with_threads(threads, [&] {
     const Tracer tracer(solution);
     const PinholeCamera camera(options.camera, w, h, tracer.origin());
-    for_rows(h, [&](int row_begin, int row_end) {
-      RowHits hits;
-      for (int y = row_begin; y < row_end; ++y) {
-        for (int x0 = 0; x0 < w; x0 += kSpan) {
-          const int x1 = std::min(w, x0 + kSpan);
-          trace_span(tracer, camera, y, x0, x1, 1, hits);
-          for (int x = x0; x < x1; ++x) {
-            const int t = hits.tri[static_cast<std::size_t>(x - x0)];
-            if (t >= 0)
-              ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
-                  tracer.triangle(t).cell;
-          }
-        }
-      }
+    for_each_pixel(tracer, camera, w, h, 1, [&](int x, int y, const RowHits& hits, std::size_t first) {
+      const int t = hits.tri[first];
+      if (t >= 0)
+        ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
+            tracer.triangle(t).cell;
     });
   });
   return ids;
@@ -349,35 +352,24 @@ io::Picture8 trace_false_colour(const io::BakedSolution& solution, const io::Ren
     const PinholeCamera camera(options.camera, w, h, tracer.origin());
     const double inv_samples = 1.0 / (static_cast<double>(n) * n);
     const std::size_t per_pixel = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
-    for_rows(h, [&](int row_begin, int row_end) {
-      RowHits hits;
-      for (int y = row_begin; y < row_end; ++y)
-        for (int x0 = 0; x0 < w; x0 += kSpan) {
-          const int x1 = std::min(w, x0 + kSpan);
-          trace_span(tracer, camera, y, x0, x1, n, hits);
-          for (int x = x0; x < x1; ++x) {
-            double sum[3] = {0, 0, 0};
-            const std::size_t first = static_cast<std::size_t>(x - x0) * per_pixel;
-            for (std::size_t k = first; k < first + per_pixel; ++k) {
-              io::Colour8 c = colour.background;
-              if (hits.tri[k] >= 0) {
-                const Triangle& t = tracer.triangle(hits.tri[k]);
-                const auto cell = static_cast<std::size_t>(t.cell);
-                if (colour.flat) {
-                  c = cell_colours[cell];
-                } else {
-                  const double bu = hits.u[k], bv = hits.v[k];
-                  const Rgb b = (t.radiance[0] * (1 - bu - bv) + t.radiance[1] * bu + t.radiance[2] * bv) * kPi;
-                  c = io::false_colour(io::quantity_at(solution, colour.quantity, cell, b), colour.scale);
-                }
-              }
-              for (int ch = 0; ch < 3; ++ch) sum[ch] += c[static_cast<std::size_t>(ch)];
-            }
-            std::uint8_t* out = picture.at(x, y);
-            for (int ch = 0; ch < 3; ++ch)
-              out[ch] = static_cast<std::uint8_t>(std::lround(sum[ch] * inv_samples));
+    for_each_pixel(tracer, camera, w, h, n, [&](int x, int y, const RowHits& hits, std::size_t first) {
+      double sum[3] = {0, 0, 0};
+      for (std::size_t k = first; k < first + per_pixel; ++k) {
+        io::Colour8 c = colour.background;
+        if (hits.tri[k] >= 0) {
+          const Triangle& t = tracer.triangle(hits.tri[k]);
+          const auto cell = static_cast<std::size_t>(t.cell);
+          if (colour.flat) {
+            c = cell_colours[cell];
+          } else {
+            const Rgb b = barycentric(t.radiance[0], t.radiance[1], t.radiance[2], hits.u[k], hits.v[k]) * kPi;
+            c = io::false_colour(io::quantity_at(solution, colour.quantity, cell, b), colour.scale);
           }
         }
+        for (int ch = 0; ch < 3; ++ch) sum[ch] += c[static_cast<std::size_t>(ch)];
+      }
+      std::uint8_t* out = picture.at(x, y);
+      for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<std::uint8_t>(std::lround(sum[ch] * inv_samples));
     });
   });
   return picture;
@@ -400,10 +392,10 @@ SurfaceHit trace_point(const io::BakedSolution& solution, const io::RenderOption
   const Triangle& t = tracer.triangle(tri);
   hit.cell = t.cell;
   const double bu = u, bv = v;
-  hit.point = solution.points[static_cast<std::size_t>(t.corners[0])] * (1 - bu - bv) +
-              solution.points[static_cast<std::size_t>(t.corners[1])] * bu +
-              solution.points[static_cast<std::size_t>(t.corners[2])] * bv;
-  hit.radiosity = (t.radiance[0] * (1 - bu - bv) + t.radiance[1] * bu + t.radiance[2] * bv) * kPi;
+  hit.point = barycentric(solution.points[static_cast<std::size_t>(t.corners[0])],
+                          solution.points[static_cast<std::size_t>(t.corners[1])],
+                          solution.points[static_cast<std::size_t>(t.corners[2])], bu, bv);
+  hit.radiosity = barycentric(t.radiance[0], t.radiance[1], t.radiance[2], bu, bv) * kPi;
   return hit;
 }
 
