@@ -1,6 +1,7 @@
 rad_test(test_meshing
   SOURCES
     obj_loader_test.cpp
+    atomic_file_test.cpp
     toml_loader_test.cpp
     hierarchy_test.cpp
     polygon_triangulation_test.cpp
