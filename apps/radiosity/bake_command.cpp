@@ -22,7 +22,9 @@
 #include "commands.h"
 #include "rad/core/atomic_file.h"
 #include "rad/core/format.h"
+#include "rad/core/path.h"
 #include "rad/core/photometry.h"
+#include "rad/core/input_error.h"
 #include "rad/io/bake.h"
 #include "rad/io/baked_solution.h"
 #include "rad/io/grid_output.h"
@@ -64,7 +66,7 @@ struct BakeArgs {
   std::string scene;
   std::string output;
   std::string surfaces_csv;
-  std::string unit = "m";
+  std::string unit;  // --unit: empty = not given ("m" for a bare mesh)
   rad::solver::BakeRequest request;
   bool quiet = false;
   bool json = false;         // --json: a JSON summary on stdout instead of the text
@@ -149,7 +151,16 @@ std::string bake_json(const BakeArgs& a, const rad::meshing::Scene& scene, const
 int run_bake(const BakeArgs& a) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  rad::meshing::Scene scene = rad::meshing::load_scene(a.scene, a.unit);
+  // An output path that cannot be written (a FIFO, a device, a folder) is refused before
+  // the work, not after it.
+  for (const std::string& p : {a.output, a.surfaces_csv, a.history_csv})
+    if (!p.empty()) rad::core::atomic_target(p);
+  // A .toml gives its own unit: a --unit beside it would be ignored, so it is refused.
+  if (!a.unit.empty() && rad::core::lower_extension(a.scene) == ".toml")
+    throw rad::core::InputError("--unit", 0,
+                                "applies to a bare .obj/.gltf/.glb scene; '" + a.scene +
+                                    "' is a .toml, which gives its own 'unit'");
+  rad::meshing::Scene scene = rad::meshing::load_scene(a.scene, a.unit.empty() ? "m" : a.unit);
   rad::meshing::validate_scene(scene);
   for (const auto& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   const double load_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -357,15 +368,15 @@ Command add_bake_command(CLI::App& app) {
       ->required();
   c->add_option("-o,--output", a->output, "Solution file to write (.vtp)")->required();
   c->add_option("--surfaces", a->surfaces_csv, "Also write a per-surface CSV report");
-  c->add_option("--unit", a->unit, "Length unit of a bare .obj (m, cm, mm, km, in, ft)")->capture_default_str();
+  c->add_option("--unit", a->unit, "Length unit of a bare .obj (m, cm, mm, km, in, ft; default m); a .toml gives its own");
   c->add_option("--patch-size", q.patch_size, "Largest patch edge, scene units (default: scene file, else diagonal/10)")
-      ->check(CLI::PositiveNumber);
+      ->check(rad::app::positive_number());
   c->add_option("--element-size", q.element_size,
                 "Largest element edge, scene units (default: scene file, else patch size / 4)")
-      ->check(CLI::PositiveNumber);
+      ->check(rad::app::positive_number());
   c->add_option("--tolerance", q.tolerance, "Stop when the estimated relative error of B falls below this (default 1e-3)")
       ->check(CLI::Range(1e-12, 1.0));
-  c->add_option("--max-iterations", q.max_iterations, "Cap on patch shots (default 100000)")->check(CLI::PositiveNumber);
+  c->add_option("--max-iterations", q.max_iterations, "Cap on patch shots (default 100000)")->check(rad::app::positive_number());
   c->add_option("--form-factors", q.form_factors, "Form-factor method: raycast or hemicube")
       ->check(CLI::IsMember({"raycast", "hemicube"}))
       ->capture_default_str();
@@ -383,8 +394,8 @@ Command add_bake_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--visibility-rays", q.visibility_rays, "Ray cast: shadow rays per pair by rays (default 16)")
       ->check(CLI::Range(1, 4096));
-  c->add_option("--threads", q.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
-  c->add_option("--seed", q.seed, "Seed of the sample patterns")->capture_default_str();
+  c->add_option("--threads", q.threads, "Worker threads (0: all cores)")->check(rad::app::non_negative_number());
+  c->add_option("--seed", q.seed, "Seed of the sample patterns")->capture_default_str()->check(rad::app::non_negative_number());
   c->add_flag("-q,--quiet", a->quiet, "No progress output (warnings and the summary stay)");
   c->add_flag("--json", a->json, "Print the summary as JSON on stdout (instead of the text summary)");
   c->add_option("--solver", q.solver,
@@ -393,11 +404,11 @@ Command add_bake_command(CLI::App& app) {
       ->check(CLI::IsMember({"progressive", "gauss-seidel", "jacobi", "direct", "hierarchical"}));
   c->add_option("--history", a->history_csv, "Write the convergence history (CSV)");
   c->add_option("--max-seconds", q.max_seconds, "Stop the solve after this many seconds (not converged)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(rad::app::non_negative_number());
   c->add_flag("--overshoot", q.overshoot, "Progressive: overshoot by the ambient estimate");
   c->add_option("--max-matrix-MiB", q.max_matrix_MiB,
                 "Memory for stored form-factor rows (progressive recomputes rows beyond it)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(rad::app::non_negative_number());
   return {c, [a] { return run_bake(*a); }};
 }
 

@@ -1532,12 +1532,12 @@ Command add_bench_command(CLI::App& app) {
   bench_cmd->add_flag("--quick", bench.quick, "A tiny sweep (CI smoke test)");
   bench_cmd->add_option("--repeats", bench.repeats, "Timed repeats per configuration, median (default 3, --quick 1)")
       ->check(CLI::Range(1, 100));
-  bench_cmd->add_option("--threads", bench.threads, "Solver threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  bench_cmd->add_option("--threads", bench.threads, "Solver threads (0: all cores)")->check(rad::app::non_negative_number());
   bench_cmd->add_option("--seed", bench.seed, "Seed of the bakes' sample patterns (the reference keeps its own)")
       ->capture_default_str();
   bench_cmd->add_option("--unit", bench.unit, "Length unit of a bare .obj")->capture_default_str();
   bench_cmd->add_option("--patch-size", bench.patch_size, "Patch size, scene units (default: the scene's)")
-      ->check(CLI::PositiveNumber);
+      ->check(rad::app::positive_number());
   bench_cmd->add_option("--element-sizes", bench.element_sizes, "Element sizes to sweep, scene units, e.g. 80,40,20");
   bench_cmd->add_option("--methods", bench.methods, "Form-factor methods, e.g. raycast:16,hemicube:256");
   bench_cmd->add_option("--solvers", bench.solvers, "Solvers and tolerances, e.g. gauss-seidel:1e-3,direct");

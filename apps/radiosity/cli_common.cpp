@@ -1,6 +1,9 @@
 #include "cli_common.h"
 
 #include <cctype>
+#include <cmath>
+#include <stdexcept>
+#include <string>
 #include <csignal>
 #include <filesystem>
 #include <sstream>
@@ -102,9 +105,9 @@ void add_exposure_flags(CLI::App& c, ExposureFlags& f) {
   f.absolute = c.add_option("--ev", f.absolute_ev,
                             "Fixed exposure: radiance x 2^EV, the same for every bake (pieces baked apart match)");
   f.white_opt = c.add_option("--white", f.white, "Fixed exposure: this radiosity B (W/m^2) is shown as white")
-                    ->check(CLI::PositiveNumber);
+                    ->check(rad::app::positive_number());
   f.scale_opt = c.add_option("--exposure-scale", f.scale, "Fixed exposure: radiance x this factor")
-                    ->check(CLI::NonNegativeNumber);
+                    ->check(rad::app::non_negative_number());
   f.relative->excludes(f.absolute)->excludes(f.white_opt)->excludes(f.scale_opt);
   f.absolute->excludes(f.white_opt)->excludes(f.scale_opt);
   f.white_opt->excludes(f.scale_opt);
@@ -127,5 +130,33 @@ CancelScope::CancelScope() {
 }
 
 CancelScope::~CancelScope() { std::signal(SIGINT, previous_); }
+
+namespace {
+
+CLI::Validator number_validator(bool allow_zero) {
+  return CLI::Validator(
+      [allow_zero](std::string& text) -> std::string {
+        double v = 0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::out_of_range&) {
+          return "'" + text + "' is out of range";
+        } catch (const std::exception&) {
+          return "'" + text + "' is not a number";
+        }
+        if (used != text.size()) return "'" + text + "' is not a number";
+        if (!std::isfinite(v)) return "'" + text + "' is not a finite number";
+        if (allow_zero ? !(v >= 0) : !(v > 0))
+          return "must be " + std::string(allow_zero ? ">= 0" : "> 0") + ", got " + text;
+        return "";
+      },
+      allow_zero ? "NUMBER >= 0" : "NUMBER > 0");
+}
+
+}  // namespace
+
+CLI::Validator positive_number() { return number_validator(false); }
+CLI::Validator non_negative_number() { return number_validator(true); }
 
 }  // namespace rad::app

@@ -2,6 +2,8 @@
 // What several subcommands share: vector flags, CSV quoting, and the Ctrl-C flag that
 // stops a long run early (its result written, marked as stopped).
 #include <atomic>
+
+#include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
 
@@ -81,5 +83,10 @@ class CancelScope {
  private:
   void (*previous_)(int);
 };
+
+/// Flag validators that name the value and the range in plain words (CLI11's own print
+/// DBL_MAX as 309 digits) and refuse NaN and infinities: a number > 0, a number >= 0.
+CLI::Validator positive_number();
+CLI::Validator non_negative_number();
 
 }  // namespace rad::app

@@ -125,7 +125,7 @@ Command add_export_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--lightmap-texel-size", a->lightmap_options.texel_size,
                 "Lightmap texel size, scene units (default: from --lightmap-resolution)")
-      ->check(CLI::PositiveNumber);
+      ->check(rad::app::positive_number());
   c->add_option("--lightmap-padding", a->lightmap_options.padding, "Gutter texels around each chart")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();

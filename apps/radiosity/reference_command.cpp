@@ -290,7 +290,7 @@ ReferenceCommand add_reference_command(CLI::App& app) {
   samples->excludes(rel);
   c->add_option("--max-seconds", a.max_seconds, "Stop each stage after this many seconds (results say so)");
   c->add_option("--seed", a.seed, "Seed: the same seed gives the same numbers at any thread count")->capture_default_str();
-  c->add_option("--threads", a.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  c->add_option("--threads", a.threads, "Worker threads (0: all cores)")->check(rad::app::non_negative_number());
   c->add_flag("-q,--quiet", a.quiet, "No progress output");
   return {c};
 }

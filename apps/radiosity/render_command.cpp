@@ -237,7 +237,7 @@ Command add_render_command(CLI::App& app) {
                 "Rays per pixel along each axis (n x n, averaged: antialiased edges, no value blended across them)")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
-  c->add_option("--threads", a->threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  c->add_option("--threads", a->threads, "Worker threads (0: all cores)")->check(rad::app::non_negative_number());
   c->add_option("--false-colour", a->false_colour,
                 "Picture of a quantity in false colour with a legend: radiosity, irradiance, illuminance, "
                 "luminance or reflectance (.png)");

@@ -148,14 +148,14 @@ ViewFactorsCommand add_viewfactors_command(CLI::App& app) {
   c->add_option("--hemicube-res", a.hemicube_res, "Hemicube: pixels along the top face (default 256)")
       ->check(CLI::Range(2, 8192));
   c->add_flag("--hemicube-jitter", a.jitter, "Hemicube: jitter each pixel's ray");
-  c->add_option("--patch-size", a.patch_size, "Largest patch edge, scene units")->check(CLI::PositiveNumber);
+  c->add_option("--patch-size", a.patch_size, "Largest patch edge, scene units")->check(rad::app::positive_number());
   c->add_option("--element-size", a.element_size, "Largest element edge, scene units")
-      ->check(CLI::PositiveNumber);
+      ->check(rad::app::positive_number());
   c->add_option("--seed", a.seed, "Seed of the sample patterns")->capture_default_str();
   c->add_flag("--enclosure-correction", a.enclosure,
               "Closed scenes: write the matrix adjusted so that rows sum to 1 and A_i F_ij = A_j F_ji "
               "(symmetric rescaling; the summary reports the raw matrix too)");
-  c->add_option("--threads", a.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  c->add_option("--threads", a.threads, "Worker threads (0: all cores)")->check(rad::app::non_negative_number());
   c->add_flag("-q,--quiet", a.quiet, "No progress output");
   return {c};
 }

@@ -2,6 +2,7 @@
 #include "rad/io/bake.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -45,6 +46,14 @@ BakeResult bake(const meshing::Scene& scene, const solver::BakeRequest& request,
     result.solution = solver::solve(scene, result.hierarchy, result.settings, options.progress);
   }
 
+  // A safety net under validate_scene's bounds: a non-finite radiosity is never written
+  // or reported as converged.
+  for (std::size_t j = 0; j < result.solution.radiosity.size(); ++j) {
+    const core::Rgb& b = result.solution.radiosity[j];
+    if (!std::isfinite(b.r) || !std::isfinite(b.g) || !std::isfinite(b.b))
+      throw std::runtime_error("the solve overflowed: element " + std::to_string(j) +
+                               " has a non-finite radiosity (emission or light power too large?)");
+  }
   std::string path = options.scene_path;
   if (path.empty() && !scene.source.empty()) {
     path = std::filesystem::absolute(scene.source).lexically_normal().string();

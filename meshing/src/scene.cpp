@@ -231,6 +231,12 @@ void validate_scene(const Scene& scene) {
                              detail::format_number(m.emission[c]) +
                              " must be finite and >= 0");
       }
+      if (m.emission[c] > kMaxRadiometricValue) {
+        throw InputError(source, 0,
+                         "material '" + m.name + "': emission " + detail::format_number(m.emission[c]) +
+                             " W/m^2 is too large (at most 1e100: the solver squares radiosities in its "
+                             "error norms, which would overflow)");
+      }
     }
   }
   for (size_t i = 0; i < scene.polygons.size(); ++i) {
@@ -266,6 +272,11 @@ void validate_scene(const Scene& scene) {
     for (int c = 0; c < 3; ++c) {
       if (!(l.color[c] >= 0 && std::isfinite(l.color[c]))) {
         throw InputError(source, 0, which + "color components must be finite and >= 0");
+      }
+      if (!(l.power_W * l.color[c] <= kMaxRadiometricValue)) {
+        throw InputError(source, 0, which + "power " + detail::format_number(l.power_W * l.color[c]) +
+                                        " W per channel is too large (at most 1e100: the solver's norms "
+                                        "would overflow)");
       }
     }
     if (l.distribution) {

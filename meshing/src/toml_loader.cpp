@@ -499,12 +499,23 @@ class TomlSceneReader {
 
   void read_solver(const toml::table& t) {
     check_keys(t, {"tolerance", "max_iterations", "visibility_rays"}, "[solver]");
-    if (const toml::node* n = t.get("tolerance"))
-      scene_.settings.tolerance = positive(*n, "tolerance");
+    if (const toml::node* n = t.get("tolerance")) {
+      const double v = positive(*n, "tolerance");
+      if (v < kMinTolerance || v > kMaxTolerance)
+        fail(line_of(*n), "'tolerance' must be between " + format_number(kMinTolerance) + " and " +
+                              format_number(kMaxTolerance) + ", got " + format_number(v));
+      scene_.settings.tolerance = v;
+    }
     if (const toml::node* n = t.get("max_iterations"))
       scene_.settings.max_iterations = positive_integer(*n, "max_iterations");
-    if (const toml::node* n = t.get("visibility_rays"))
-      scene_.settings.visibility_rays = positive_integer(*n, "visibility_rays");
+    if (const toml::node* n = t.get("visibility_rays")) {
+      const int v = positive_integer(*n, "visibility_rays");
+      // Each pair's rays are sampled into one buffer: a billion grew to 24 GB.
+      if (v > kMaxVisibilityRays)
+        fail(line_of(*n), "'visibility_rays' must be between 1 and " + std::to_string(kMaxVisibilityRays) +
+                              ", got " + std::to_string(v));
+      scene_.settings.visibility_rays = v;
+    }
   }
 
   fs::path path_;

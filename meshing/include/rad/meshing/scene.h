@@ -112,6 +112,13 @@ struct Camera {
   double fov_deg = 45;  ///< vertical field of view
 };
 
+/// The ranges a bake accepts for its settings, from a flag, a scene file or a script alike.
+inline constexpr double kMinTolerance = 1e-12, kMaxTolerance = 1;
+inline constexpr int kMaxVisibilityRays = 4096;
+/// The largest emission (W/m^2) and light power per channel (W) a scene may have: the
+/// solver squares radiosities in its norms, and 1e300 overflowed them to a NaN residual.
+inline constexpr double kMaxRadiometricValue = 1e100;
+
 /// Settings a scene file may give. Unset ones fall back to the defaults of the stage.
 struct SceneSettings {
   std::optional<double> patch_size;    ///< scene units
@@ -170,7 +177,7 @@ void drop_duplicate_faces(Scene& scene);
 void load_obj(const std::filesystem::path& path, Scene& scene, const double transform[12]);
 
 /// Checks the scene as the solver needs it: finite coordinates, rho in [0,1),
-/// emission >= 0 and finite, at least one polygon of at least 3 vertices, material and
+/// emission >= 0, finite and at most kMaxRadiometricValue (the light powers too), at least one polygon of at least 3 vertices, material and
 /// surface indices in range, light positions finite, powers and colours finite and
 /// >= 0, luminaires' distributions finite and >= 0 with a unit, orthogonal frame and a
 /// colour of Y > 0. Throws InputError (the polygon's file:line where it has one).

@@ -31,6 +31,11 @@ struct BakeRequest {
   double max_matrix_MiB = 0;   ///< 0: the solver's default
 };
 
+/// Throws core::InputError naming the flag ("--tolerance: must be between 1e-12 and 1, got
+/// nan") for a value given (non-zero) that is not finite or outside its range: NaN and
+/// infinities never fall back to a default. resolve_meshing and resolve_solver call it.
+void check_request(const BakeRequest& request);
+
 /// The meshing sizes for `request` on `scene` (meshing::resolve_options applied).
 meshing::MeshingOptions resolve_meshing(const meshing::Scene& scene, const BakeRequest& request);
 
