@@ -195,6 +195,16 @@ struct SolutionFile {
   std::shared_ptr<rad::io::BakedSolution> s;
 };
 
+// A 1-D array of one value per element of the bake.
+template <typename T, typename F>
+py::array_t<T> per_element(const Bake& b, const F& value) {
+  const auto& el = b.result.hierarchy.elements;
+  py::array_t<T> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(el.size())});
+  auto m = a.template mutable_unchecked<1>();
+  for (std::size_t i = 0; i < el.size(); ++i) m(static_cast<py::ssize_t>(i)) = static_cast<T>(value(el[i]));
+  return a;
+}
+
 std::shared_ptr<Bake> bake_scene(const std::shared_ptr<Scene>& scene, std::optional<double> element_size,
                                  std::optional<double> patch_size, std::optional<double> tolerance,
                                  std::optional<std::string> solver, std::optional<int> visibility_rays,
@@ -844,30 +854,18 @@ PYBIND11_MODULE(_radiosity, m) {
                              "Radiosity not yet distributed per element (progressive), W/m^2.")
       .def_property_readonly("element_area",
                              [](const Bake& b) {
-                               const auto& el = b.result.hierarchy.elements;
                                const double k = b.scene->meters_per_unit * b.scene->meters_per_unit;
-                               py::array_t<double> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(el.size())});
-                               auto m2 = a.mutable_unchecked<1>();
-                               for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].area * k;
-                               return a;
+                               return per_element<double>(b, [k](const rad::meshing::Element& e) { return e.area * k; });
                              },
                              "Element areas, (elements,) float64, m^2.")
       .def_property_readonly("element_surface",
                              [](const Bake& b) {
-                               const auto& el = b.result.hierarchy.elements;
-                               py::array_t<std::int32_t> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(el.size())});
-                               auto m2 = a.mutable_unchecked<1>();
-                               for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].surface;
-                               return a;
+                               return per_element<std::int32_t>(b, [](const rad::meshing::Element& e) { return e.surface; });
                              },
                              "Element surface indices (into surface_names), (elements,) int32.")
       .def_property_readonly("element_material",
                              [](const Bake& b) {
-                               const auto& el = b.result.hierarchy.elements;
-                               py::array_t<std::int32_t> a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(el.size())});
-                               auto m2 = a.mutable_unchecked<1>();
-                               for (std::size_t i = 0; i < el.size(); ++i) m2(i) = el[i].material;
-                               return a;
+                               return per_element<std::int32_t>(b, [](const rad::meshing::Element& e) { return e.material; });
                              },
                              "Element material indices (into Scene.materials), (elements,) int32.")
       .def_property_readonly("element_centroid",
